@@ -70,7 +70,23 @@ rpm = 1000.0
     assert!(header.starts_with("t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,u_mps,v_mps,w_mps,p_radps,q_radps,r_radps,fin_rudder_rad,"), "{header}");
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 101, "5 Hz for 20 s plus t = 0");
-    let last: Vec<f64> = rows[100].split(',').map(|v| v.parse().unwrap()).collect();
+    // Empty cells are quantities that have no value now (no sonar echo in open water).
+    let cells: Vec<&str> = rows[100].split(',').collect();
+    let last: Vec<f64> = cells
+        .iter()
+        .map(|v| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.parse().unwrap()
+            }
+        })
+        .collect();
+    assert!(
+        header.ends_with(",contact_surface,contact_normal_speed_mps,sonar_1_m,sonar_2_m,sonar_3_m,sonar_4_m,sonar_5_m,altitude_m,depth_sensor_m,floor_depth_m,avoiding"),
+        "{header}"
+    );
+    assert!(last[..13].iter().all(|v| v.is_finite()));
     assert_eq!(last[0], 20.0);
     assert!(
         last[12] < 0.0,

@@ -70,7 +70,7 @@ pub fn execute(cli: Cli) -> Result<()> {
             log_hz,
             realtime,
         } => {
-            let scenario = match &scenario {
+            let mut scenario = match &scenario {
                 Some(p) => Scenario::load(p)?,
                 None => Scenario::from_toml(
                     Path::new("<embedded default scenario>"),
@@ -81,8 +81,10 @@ pub fn execute(cli: Cli) -> Result<()> {
             if !(hz.is_finite() && hz > 0.0) {
                 bail!("--log-hz: expected a rate > 0, got {hz}");
             }
+            let terrain = dynasim_world::prepare(&mut scenario)?;
             let summary = run(
                 &scenario,
+                terrain,
                 &RunOptions {
                     csv: csv.clone(),
                     log_hz: hz,
@@ -149,12 +151,17 @@ pub fn check_file(path: &Path) -> Result<()> {
         .with_context(|| format!("{}: cannot read", path.display()))?;
     let table: toml::Table = dynasim_sim::error::parse_toml(path, &text)?;
     if table.contains_key("vehicle") {
-        let s = Scenario::from_toml(path, &text)?;
+        let mut s = Scenario::from_toml(path, &text)?;
+        let terrain = dynasim_world::prepare(&mut s)?;
+        let world = match (&s.spec.terrain, terrain) {
+            (Some(name), Some(_)) => format!(", terrain {name}"),
+            _ => String::new(),
+        };
         let mission = s.spec.mission.as_ref().map_or(String::new(), |m| {
             format!(", mission {:?} flown by {:?}", m.kind, m.law)
         });
         println!(
-            "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}",
+            "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{world}",
             path.display(),
             s.model.spec.name,
             s.vehicle_source,

@@ -3,7 +3,8 @@
 
 use anyhow::{Context, Result};
 use dynasim_sim::recorder::CsvRecorder;
-use dynasim_sim::{Scenario, ScenarioRun};
+use dynasim_sim::Scenario;
+use dynasim_world::{Terrain, WorldRun};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -40,11 +41,16 @@ pub struct RunSummary {
     pub final_attitude_deg: [f64; 3],
     /// Final speed through the water (m/s).
     pub final_speed_mps: f64,
+    /// Collisions (first steps of contact with a surface).
+    pub contacts: usize,
+    /// Every world event (contacts, the avoider), as logged.
+    pub events: Vec<String>,
 }
 
-/// Runs a scenario to its end.
-pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary> {
-    let mut run = ScenarioRun::new(scenario);
+/// Runs a scenario (prepared by [`dynasim_world::prepare`]) in its terrain to its end,
+/// logging each world event to stderr as it happens.
+pub fn run(scenario: &Scenario, terrain: Option<Terrain>, opts: &RunOptions) -> Result<RunSummary> {
+    let mut world = WorldRun::new(scenario, terrain);
     let dt = scenario.spec.dt_s;
     let every = ((1.0 / (opts.log_hz * dt)).round() as u64).max(1);
     let mut recorder = match &opts.csv {
@@ -52,7 +58,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary> {
             let f = std::fs::File::create(p)
                 .with_context(|| format!("{}: cannot create", p.display()))?;
             Some(
-                CsvRecorder::new(f, &run)
+                CsvRecorder::with_columns(f, &world.run, &world.csv_columns())
                     .with_context(|| format!("{}: cannot write", p.display()))?,
             )
         }
@@ -60,18 +66,26 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary> {
     };
     let start = Instant::now();
     let mut distance_m = 0.0;
-    let mut max_depth_m = run.sim.state.position_ned_m.z;
-    let mut last = run.sim.state.position_ned_m;
+    let mut max_depth_m = world.run.sim.state.position_ned_m.z;
+    let mut last = world.run.sim.state.position_ned_m;
+    let mut logged = 0;
     loop {
+        for e in &world.events[logged..] {
+            eprintln!("{e}");
+        }
+        logged = world.events.len();
         if let Some(rec) = recorder.as_mut() {
-            if run.sim.step_index() % every == 0 {
-                rec.record(&run).context("writing the CSV log")?;
+            if world.run.sim.step_index() % every == 0 {
+                let cells = world.csv_cells();
+                rec.record_with(&world.run, &cells)
+                    .context("writing the CSV log")?;
             }
         }
-        if run.finished() {
+        if world.finished() {
             break;
         }
-        run.step();
+        world.step();
+        let run = &world.run;
         let p = run.sim.state.position_ned_m;
         distance_m += (p - last).length();
         last = p;
@@ -83,6 +97,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary> {
             }
         }
     }
+    let run = &world.run;
     let (roll, pitch, yaw) = run.sim.euler_rad();
     let s = &run.sim.state;
     Ok(RunSummary {
@@ -95,6 +110,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary> {
         final_position_m: s.position_ned_m.to_array(),
         final_attitude_deg: [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()],
         final_speed_mps: (s.nu[0] * s.nu[0] + s.nu[1] * s.nu[1] + s.nu[2] * s.nu[2]).sqrt(),
+        contacts: world.contacts().count(),
+        events: world.events.iter().map(ToString::to_string).collect(),
     })
 }
 
@@ -134,6 +151,13 @@ impl RunSummary {
             o,
             "          speed {:.3} m/s; track {:.1} m; deepest {:.2} m",
             self.final_speed_mps, self.distance_m, self.max_depth_m
+        );
+        let _ = writeln!(
+            o,
+            "world     {}; {} collisions, {} events",
+            scenario.spec.terrain.as_deref().unwrap_or("open water"),
+            self.contacts,
+            self.events.len()
         );
         if let Some(p) = csv {
             let _ = writeln!(o, "csv       {} ({} rows)", p.display(), self.rows);

@@ -1,5 +1,6 @@
 //! dynasim's simulation core: vehicles as data, the 6-DOF hydrodynamic step, actuator
-//! dynamics and casualties, the ocean current, kinematic mode, scenarios and the CSV recorder.
+//! dynamics and casualties, the ocean current, kinematic mode, scenarios and the CSV recorder; the sensors (sonars,
+//! altimeter, depth) and the obstacle avoider, which see the world through a ray caster.
 //!
 //! This crate knows nothing of windows, GPUs, egui or rerun: it hands out plain data that the
 //! renderer, the panels and the rerun stream consume. Everything is f64 and deterministic: the
@@ -7,6 +8,7 @@
 
 pub mod actuators;
 pub mod autopilot;
+pub mod avoider;
 pub mod catalog;
 pub mod dynamics;
 pub mod environment;
@@ -16,8 +18,10 @@ pub mod holds;
 pub mod manoeuvres;
 pub mod math;
 pub mod mission;
+pub mod obstacle;
 pub mod recorder;
 pub mod scenario;
+pub mod sensors;
 pub mod simulation;
 pub mod trim;
 pub mod vehicle;

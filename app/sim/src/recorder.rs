@@ -85,8 +85,20 @@ fn sim_columns(sim: &Simulation) -> Vec<String> {
 
 impl<W: Write> CsvRecorder<W> {
     /// Writes the header for `run`'s vehicle and mission.
-    pub fn new(mut out: W, run: &ScenarioRun) -> std::io::Result<CsvRecorder<W>> {
-        let mut header = columns(run).join(",");
+    pub fn new(out: W, run: &ScenarioRun) -> std::io::Result<CsvRecorder<W>> {
+        Self::with_columns(out, run, &[])
+    }
+
+    /// Writes the header for `run` followed by `extra` columns (the world's), whose cells
+    /// [`CsvRecorder::record_with`] takes.
+    pub fn with_columns(
+        mut out: W,
+        run: &ScenarioRun,
+        extra: &[String],
+    ) -> std::io::Result<CsvRecorder<W>> {
+        let mut cols = columns(run);
+        cols.extend(extra.iter().cloned());
+        let mut header = cols.join(",");
         header.push('\n');
         out.write_all(header.as_bytes())?;
         out.flush()?;
@@ -109,6 +121,12 @@ impl<W: Write> CsvRecorder<W> {
 
     /// Writes one row for the run's present state.
     pub fn record(&mut self, run: &ScenarioRun) -> std::io::Result<()> {
+        self.record_with(run, "")
+    }
+
+    /// Writes one row with `extra` appended: the cells of the extra columns, each preceded by
+    /// a comma.
+    pub fn record_with(&mut self, run: &ScenarioRun, extra: &str) -> std::io::Result<()> {
         self.line.clear();
         let sim = &run.sim;
         let s = &sim.state;
@@ -154,6 +172,7 @@ impl<W: Write> CsvRecorder<W> {
                 }
             }
         }
+        self.line.push_str(extra);
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes())?;
         self.out.flush()?;

@@ -77,28 +77,43 @@ pub struct ScenarioSpec {
     /// A mission flown by guidance and autopilots.
     #[serde(default)]
     pub mission: Option<crate::mission::MissionSpec>,
+    /// The terrain: `"pool"`, `"harbor"`, `"bay"` or a grid file (ESRI ASCII or GeoTIFF,
+    /// relative to this file); open water if omitted. Without `initial.x_m`/`y_m`/`z_m` the
+    /// vehicle starts at the terrain's default start pose.
+    #[serde(default)]
+    pub terrain: Option<String>,
+    /// User obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<crate::obstacle::ObstacleSpec>,
+    /// Sonars, altimeter and depth sensor; DYNASIM's set if omitted.
+    #[serde(default)]
+    pub sensors: Option<crate::sensors::SensorsSpec>,
+    /// The obstacle avoider (needs a mission); off if omitted.
+    #[serde(default)]
+    pub avoider: Option<crate::avoider::AvoiderSpec>,
 }
 
 fn default_dt() -> f64 {
     0.01
 }
 
-/// Initial state; omitted fields are zero.
+/// Initial state; omitted fields are zero, but for the position and heading, which come from
+/// the terrain's default start pose when the scenario names a terrain.
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
     /// North (m).
-    pub x_m: f64,
+    pub x_m: Option<f64>,
     /// East (m).
-    pub y_m: f64,
+    pub y_m: Option<f64>,
     /// Down, i.e. depth (m).
-    pub z_m: f64,
+    pub z_m: Option<f64>,
     /// Roll (deg).
     pub roll_deg: f64,
     /// Pitch (deg).
     pub pitch_deg: f64,
     /// Yaw, i.e. heading (deg).
-    pub yaw_deg: f64,
+    pub yaw_deg: Option<f64>,
     /// Surge (m/s).
     pub u_mps: f64,
     /// Sway (m/s).
@@ -302,6 +317,25 @@ pub const GROUP_KEYS: [(&str, &str); 6] = [
 ];
 
 impl Scenario {
+    /// Whether the file gives the start position (any of `initial.x_m`, `y_m`, `z_m`).
+    pub fn position_given(&self) -> bool {
+        let i = &self.spec.initial;
+        i.x_m.is_some() || i.y_m.is_some() || i.z_m.is_some()
+    }
+
+    /// Starts the vehicle at `position_ned_m` and, unless the file gives its heading, at
+    /// `yaw_deg`: a terrain's default start pose for a scenario that gives no position.
+    pub fn start_at(&mut self, position_ned_m: DVec3, yaw_deg: f64) {
+        let i = &self.spec.initial;
+        self.initial_state.position_ned_m = position_ned_m;
+        let yaw = i.yaw_deg.unwrap_or(yaw_deg);
+        self.initial_state.world_from_body = quat_from_euler_zyx(
+            i.roll_deg.to_radians(),
+            i.pitch_deg.to_radians(),
+            yaw.to_radians(),
+        );
+    }
+
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, InputError> {
         let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
@@ -353,12 +387,12 @@ impl Scenario {
 
         let i = &spec.initial;
         for (name, v) in [
-            ("x_m", i.x_m),
-            ("y_m", i.y_m),
-            ("z_m", i.z_m),
+            ("x_m", i.x_m.unwrap_or(0.0)),
+            ("y_m", i.y_m.unwrap_or(0.0)),
+            ("z_m", i.z_m.unwrap_or(0.0)),
             ("roll_deg", i.roll_deg),
             ("pitch_deg", i.pitch_deg),
-            ("yaw_deg", i.yaw_deg),
+            ("yaw_deg", i.yaw_deg.unwrap_or(0.0)),
             ("u_mps", i.u_mps),
             ("v_mps", i.v_mps),
             ("w_mps", i.w_mps),
@@ -385,11 +419,15 @@ impl Scenario {
             ));
         }
         let initial_state = VehicleState {
-            position_ned_m: DVec3::new(i.x_m, i.y_m, i.z_m),
+            position_ned_m: DVec3::new(
+                i.x_m.unwrap_or(0.0),
+                i.y_m.unwrap_or(0.0),
+                i.z_m.unwrap_or(0.0),
+            ),
             world_from_body: quat_from_euler_zyx(
                 i.roll_deg.to_radians(),
                 i.pitch_deg.to_radians(),
-                i.yaw_deg.to_radians(),
+                i.yaw_deg.unwrap_or(0.0).to_radians(),
             ),
             nu: [
                 i.u_mps,
@@ -510,6 +548,30 @@ impl Scenario {
             if model.kinematic.is_none() {
                 return Err(inv("mission", format!("vehicle `{}` has no [kinematic] table (its speed per rpm feeds the speed autopilot)", model.spec.name)));
             }
+        }
+
+        for (k, o) in spec.obstacles.iter().enumerate() {
+            o.validate(path, k)?;
+        }
+        if let Some(s) = &spec.sensors {
+            s.validate(path)?;
+        }
+        if let Some(a) = &spec.avoider {
+            if spec.mission.is_none() {
+                return Err(inv(
+                    "avoider",
+                    "the avoider overrides a mission's path; add a [mission]".into(),
+                ));
+            }
+            let names: Vec<String> = spec
+                .sensors
+                .clone()
+                .unwrap_or_default()
+                .sonar
+                .into_iter()
+                .map(|s| s.name)
+                .collect();
+            a.validate(path, &names)?;
         }
 
         let mut casualties = Vec::new();

@@ -1,5 +1,6 @@
 //! Load time of the built-in bay and of an imported 4096 × 4096 grid (ESRI ASCII and
-//! GeoTIFF), and their memory (printed once: 8 bytes a cell).
+//! GeoTIFF), and their memory (printed once: 8 bytes a cell); ray casts against the bay; one
+//! tick of a scenario run in the pool with an obstacle.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -44,6 +45,25 @@ fn bench(c: &mut Criterion) {
             let a = f64::from(k % 360).to_radians();
             let dir = DVec3::new(a.cos(), a.sin(), 0.6);
             world.cast_ray(DVec3::new(30_000.0, 30_000.0, 20.0), dir, 2000.0)
+        })
+    });
+
+    // One tick of a run in its world: the scenario step, the hull swept against the pool and
+    // a pillar, the sensors (5 sonars of 5 rays at 10 Hz) and the avoider.
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/pool-obstacle.toml"),
+    )
+    .unwrap();
+    let mut scenario =
+        dynasim_sim::Scenario::from_toml(Path::new("pool-obstacle.toml"), &text).unwrap();
+    let terrain = dynasim_world::prepare(&mut scenario).unwrap();
+    let mut run = dynasim_world::WorldRun::new(&scenario, terrain.clone());
+    c.bench_function("world_step/pool_obstacle", |b| {
+        b.iter(|| {
+            if run.finished() {
+                run = dynasim_world::WorldRun::new(&scenario, terrain.clone());
+            }
+            run.step()
         })
     });
 

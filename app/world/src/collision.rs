@@ -1,7 +1,6 @@
-//! The collision world (rapier3d): the terrain's surfaces as static colliders in NED, the water
-//! surface as a ceiling, and ray casts against them (the basis of the sonars and altimeter).
-//! Vehicle–terrain contacts and their resolution build on the same colliders (issue 4, still to
-//! come).
+//! The collision world (rapier3d): the terrain's surfaces and the user's obstacles as static
+//! colliders in NED, the water surface as a ceiling, ray casts against them (the sonars and the
+//! altimeter), and the vehicle's hull swept against them (contacts: stop and slide).
 //!
 //! Frames: colliders live directly in NED (x north, y east, z down). A grid heightfield, which
 //! parry builds with y up over an x–z grid, is rotated so that its x is north, its z east and
@@ -11,6 +10,8 @@ use crate::grid::ElevationGrid;
 use crate::pool::POOL_DEEP_M;
 use crate::terrain::Terrain;
 use dynasim_sim::mission::{POOL_LENGTH_M, POOL_SHALLOW_M, POOL_WIDTH_M};
+use dynasim_sim::obstacle::ObstacleSpec;
+use dynasim_sim::sensors::{Echo, RayCaster};
 use glam::{DQuat, DVec3};
 use rapier3d_f64::parry::query::Ray;
 use rapier3d_f64::parry::utils::Array2;
@@ -27,6 +28,20 @@ pub enum Surface {
     Terrain,
     /// The water surface, seen from below.
     WaterSurface,
+    /// A user obstacle: its index in the scenario's `[[obstacles]]`.
+    Obstacle(usize),
+}
+
+impl std::fmt::Display for Surface {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Surface::Wall => f.write_str("wall"),
+            Surface::Floor => f.write_str("floor"),
+            Surface::Terrain => f.write_str("terrain"),
+            Surface::WaterSurface => f.write_str("water-surface"),
+            Surface::Obstacle(i) => write!(f, "obstacle-{i}"),
+        }
+    }
 }
 
 /// Where a ray struck.
@@ -63,15 +78,46 @@ impl CollisionWorld {
     /// The colliders of a terrain: for the pool its four walls and two floor surfaces (the
     /// thesis's six polygons), for a grid its heightfield; and the water surface.
     pub fn for_terrain(terrain: &Terrain) -> CollisionWorld {
-        let mut w = CollisionWorld {
-            colliders: ColliderSet::new(),
-            surfaces: Vec::new(),
-        };
+        let mut w = CollisionWorld::open_water();
         match terrain {
             Terrain::Pool(_) => w.add_pool(),
             Terrain::Grid(g) => w.add_grid(g),
         }
         w
+    }
+
+    /// No terrain at all (open water, no surface ceiling): obstacles only.
+    pub fn open_water() -> CollisionWorld {
+        CollisionWorld {
+            colliders: ColliderSet::new(),
+            surfaces: Vec::new(),
+        }
+    }
+
+    /// Adds the scenario's obstacles; obstacle `i` reports as [`Surface::Obstacle`]`(i)`.
+    pub fn add_obstacles(&mut self, obstacles: &[ObstacleSpec]) {
+        for (i, o) in obstacles.iter().enumerate() {
+            let c = DVec3::from_array(o.centre_ned_m());
+            let pose = |q: DQuat| rapier3d_f64::math::Pose::from_parts(c, q);
+            let builder = match *o {
+                ObstacleSpec::Box {
+                    size_m, yaw_deg, ..
+                } => {
+                    let h = 0.5 * DVec3::from_array(size_m);
+                    ColliderBuilder::cuboid(h.x, h.y, h.z)
+                        .position(pose(DQuat::from_rotation_z(yaw_deg.to_radians())))
+                }
+                // parry's cylinder stands along its y axis; turn it onto NED z.
+                ObstacleSpec::Cylinder {
+                    radius_m, height_m, ..
+                } => ColliderBuilder::cylinder(0.5 * height_m, radius_m)
+                    .position(pose(DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2))),
+                ObstacleSpec::Sphere { radius_m, .. } => {
+                    ColliderBuilder::ball(radius_m).position(pose(DQuat::IDENTITY))
+                }
+            };
+            self.add(builder, Surface::Obstacle(i));
+        }
     }
 
     fn add(&mut self, builder: ColliderBuilder, surface: Surface) {
@@ -215,6 +261,15 @@ impl CollisionWorld {
     }
 }
 
+impl RayCaster for CollisionWorld {
+    fn cast(&self, origin_ned_m: DVec3, dir_ned: DVec3, max_m: f64) -> Option<Echo> {
+        self.cast_ray(origin_ned_m, dir_ned, max_m).map(|h| Echo {
+            range_m: h.distance_m,
+            normal_ned: h.normal_ned,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -353,7 +408,15 @@ impl CollisionWorld {
             let Some(c) = self.colliders.get(h) else {
                 continue;
             };
-            let options = ShapeCastOptions::with_max_time_of_impact(1.0);
+            // A hull already touching a surface and moving away from it is free (a turning hull
+            // that swung in is pushed out by `depenetrate`); normals are wanted even at
+            // time 0.
+            let options = ShapeCastOptions {
+                max_time_of_impact: 1.0,
+                stop_at_penetration: false,
+                compute_impact_geometry_on_penetration: true,
+                ..ShapeCastOptions::default()
+            };
             if let Ok(Some(hit)) = cast_shapes(
                 c.position(),
                 DVec3::ZERO,
@@ -386,7 +449,25 @@ impl CollisionWorld {
     ) -> (DVec3, DVec3, Option<Contact>) {
         let Some((toi, n, surface)) = self.sweep(half_extents_m, before, after, world_from_body)
         else {
-            return (after, velocity_ned_mps, None);
+            // The translation is free, but a turning hull may still have swung into a surface.
+            let p = self.depenetrate(half_extents_m, after, world_from_body);
+            if p == after {
+                return (after, velocity_ned_mps, None);
+            }
+            let n = (p - after).normalize_or_zero();
+            let into = velocity_ned_mps.dot(n);
+            let v = velocity_ned_mps - n * into.min(0.0);
+            let surface = self.nearest_surface(half_extents_m, after, world_from_body);
+            return (
+                p,
+                v,
+                surface.map(|surface| Contact {
+                    position_ned_m: p,
+                    surface,
+                    normal_ned: n,
+                    normal_speed_mps: (-into).max(0.0),
+                }),
+            );
         };
         let into = velocity_ned_mps.dot(n);
         // Stop at the contact, then slide: what is left of the move, without its part into the
@@ -400,7 +481,7 @@ impl CollisionWorld {
         };
         let v = velocity_ned_mps - n * into.min(0.0);
         (
-            slid,
+            self.depenetrate(half_extents_m, slid, world_from_body),
             v,
             Some(Contact {
                 position_ned_m: contact,
@@ -409,5 +490,133 @@ impl CollisionWorld {
                 normal_speed_mps: (-into).max(0.0),
             }),
         )
+    }
+}
+
+impl CollisionWorld {
+    /// Penetrations of the hull (attitude `world_from_body` at `p`): depth (m) and the unit
+    /// normal pushing the hull out, for each collider it overlaps.
+    fn penetrations(
+        &self,
+        half_extents_m: DVec3,
+        p: DVec3,
+        world_from_body: DQuat,
+    ) -> Vec<(f64, DVec3, Surface)> {
+        use rapier3d_f64::parry::query::contact;
+        use rapier3d_f64::parry::shape::Cuboid;
+        let hull = Cuboid::new(half_extents_m);
+        let pose = rapier3d_f64::math::Pose::from_parts(p, world_from_body);
+        let mut out = Vec::new();
+        for &(h, surface) in &self.surfaces {
+            let Some(c) = self.colliders.get(h) else {
+                continue;
+            };
+            if let Ok(Some(k)) = contact(c.position(), c.shape(), &pose, &hull, 0.0) {
+                if k.dist < 0.0 {
+                    // normal1 points out of the collider, towards the hull.
+                    out.push((-k.dist, k.normal1, surface));
+                }
+            }
+        }
+        out
+    }
+
+    /// The surface the hull overlaps most deeply, if any.
+    fn nearest_surface(&self, half: DVec3, p: DVec3, q: DQuat) -> Option<Surface> {
+        self.penetrations(half, p, q)
+            .into_iter()
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|x| x.2)
+    }
+
+    /// `p` moved just far enough that the hull, turned by `world_from_body`, overlaps nothing
+    /// (a few passes, for a hull wedged between two surfaces).
+    pub fn depenetrate(&self, half_extents_m: DVec3, p: DVec3, world_from_body: DQuat) -> DVec3 {
+        let mut p = p;
+        for _ in 0..4 {
+            let pens = self.penetrations(half_extents_m, p, world_from_body);
+            if pens.is_empty() {
+                break;
+            }
+            for (depth, n, _) in pens {
+                p += n * (depth + 1e-6);
+            }
+        }
+        p
+    }
+}
+
+#[cfg(test)]
+mod obstacle_tests {
+    use super::*;
+
+    #[test]
+    fn rays_meet_each_obstacle_shape_at_its_surface() {
+        let mut w = CollisionWorld::open_water();
+        w.add_obstacles(&[
+            ObstacleSpec::Box {
+                centre_ned_m: [10.0, 0.0, 0.0],
+                size_m: [2.0, 4.0, 2.0],
+                yaw_deg: 0.0,
+            },
+            ObstacleSpec::Cylinder {
+                centre_ned_m: [0.0, 10.0, 0.0],
+                radius_m: 1.0,
+                height_m: 4.0,
+            },
+            ObstacleSpec::Sphere {
+                centre_ned_m: [0.0, -10.0, 0.0],
+                radius_m: 2.0,
+            },
+            // A box turned 45°: its corner points at the origin.
+            ObstacleSpec::Box {
+                centre_ned_m: [-10.0, 0.0, 0.0],
+                size_m: [2.0, 2.0, 2.0],
+                yaw_deg: 45.0,
+            },
+        ]);
+        let o = DVec3::ZERO;
+        let hit = |d: DVec3| w.cast_ray(o, d, 50.0).expect("a hit");
+        let b = hit(DVec3::X);
+        assert!((b.distance_m - 9.0).abs() < 1e-9 && b.surface == Surface::Obstacle(0));
+        let c = hit(DVec3::Y);
+        assert!((c.distance_m - 9.0).abs() < 1e-9 && c.surface == Surface::Obstacle(1));
+        // The cylinder is vertical: 2 m tall either side of z = 0, so a ray at z = 1.9 hits it
+        // and one at z = 2.1 passes over.
+        assert!(w
+            .cast_ray(DVec3::new(0.0, 0.0, 1.9), DVec3::Y, 50.0)
+            .is_some());
+        assert!(w
+            .cast_ray(DVec3::new(0.0, 0.0, 2.1), DVec3::Y, 50.0)
+            .is_none());
+        let s = hit(-DVec3::Y);
+        assert!((s.distance_m - 8.0).abs() < 1e-9 && s.surface == Surface::Obstacle(2));
+        let t = hit(-DVec3::X);
+        assert!(
+            (t.distance_m - (10.0 - 2f64.sqrt())).abs() < 1e-9,
+            "corner at {}",
+            t.distance_m
+        );
+        assert!(w.cast_ray(o, DVec3::Z, 50.0).is_none(), "open water below");
+    }
+
+    #[test]
+    fn a_hull_turned_into_the_floor_is_pushed_out() {
+        let w = CollisionWorld::for_terrain(&Terrain::Pool(crate::pool::Pool));
+        let half = DVec3::new(1.0, 0.2, 0.13);
+        // Level, 5 cm above the deep floor at 2.29 m.
+        let p = DVec3::new(9.0, 8.0, POOL_DEEP_M - 0.13 - 0.05);
+        assert_eq!(w.depenetrate(half, p, DQuat::IDENTITY), p);
+        // Pitched 20° nose down, the nose would be 0.34 m below the floor: pushed up.
+        let q = DQuat::from_rotation_y(-20f64.to_radians());
+        let out = w.depenetrate(half, p, q);
+        assert!(out.z < p.z - 0.2, "pushed up: {out}");
+        assert!(w.penetrations(half, out, q).is_empty());
+        // And resolve reports it as a floor contact though the translation was nil.
+        let (pos, _, contact) = w.resolve(half, p, p, q, DVec3::new(0.0, 0.0, 0.1));
+        assert_eq!(pos, out);
+        let c = contact.expect("a contact");
+        assert_eq!(c.surface, Surface::Floor);
+        assert!(c.normal_ned.z < -0.99, "normal up: {}", c.normal_ned);
     }
 }

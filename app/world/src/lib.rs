@@ -1,6 +1,7 @@
 //! dynasim's world: the terrains the vehicle swims in. Elevation grids (read from and written to
 //! ESRI ASCII grids), the analytic NPS pool, and the built-in synthetic Monterey Harbor and Bay.
-//! The collision world (rapier3d) and sonar ray casts build on these (issue 4, still to come).
+//! The collision world (rapier3d) holds their surfaces and the user's obstacles; [`WorldRun`]
+//! steps a scenario in it: contacts, sonar ray casts, the obstacle avoider.
 //!
 //! Frames: a grid is in its own local frame, x east and y north from its lower-left corner,
 //! elevation positive up with the water surface at 0. The simulation works in NED; a point
@@ -11,7 +12,9 @@ pub mod esri;
 pub mod geotiff;
 pub mod grid;
 pub mod pool;
+pub mod run;
 pub mod terrain;
 
 pub use grid::ElevationGrid;
+pub use run::{prepare, WorldRun};
 pub use terrain::Terrain;

@@ -1,0 +1,1 @@
+//! dynasim's renderer (work in progress).

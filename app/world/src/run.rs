@@ -1,0 +1,298 @@
+//! A scenario run in its world: [`WorldRun`] wraps the simulation's [`ScenarioRun`] and, each
+//! tick after the hydrodynamic step, resolves the hull's contacts with the terrain and the
+//! obstacles, takes the sensor readings and lets the obstacle avoider look at them (the data
+//! flow of DESIGN.md: … → hydrodynamic step → collision → sensors → recorder).
+
+use crate::collision::{CollisionWorld, Contact, Surface};
+use crate::esri::GridError;
+use crate::terrain::Terrain;
+use dynasim_sim::avoider::{Avoider, AvoiderEvent};
+use dynasim_sim::sensors::Sensors;
+use dynasim_sim::{Scenario, ScenarioRun};
+use glam::DVec3;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A collision: when, where, with what, how hard.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactEvent {
+    /// Simulated time (s).
+    pub t_s: f64,
+    /// The contact.
+    pub contact: Contact,
+}
+
+impl std::fmt::Display for ContactEvent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let c = &self.contact;
+        let p = c.position_ned_m;
+        write!(
+            f,
+            "t = {:.2} s: contact with {} at ({:.2}, {:.2}, {:.2}) m NED, {:.3} m/s into it",
+            self.t_s, c.surface, p.x, p.y, p.z, c.normal_speed_mps
+        )
+    }
+}
+
+/// Something that happened in the world, for the log.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WorldEvent {
+    /// The hull struck a surface (the first step of a contact with it after a second
+    /// without).
+    Contact(ContactEvent),
+    /// The avoider acted.
+    Avoider {
+        /// Simulated time (s).
+        t_s: f64,
+        /// What it did.
+        event: AvoiderEvent,
+    },
+}
+
+impl std::fmt::Display for WorldEvent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WorldEvent::Contact(c) => c.fmt(f),
+            WorldEvent::Avoider { t_s, event } => match event {
+                AvoiderEvent::Started { echo_ned_m: e, side } => write!(
+                    f,
+                    "t = {t_s:.2} s: obstacle on the path, echo at ({:.2}, {:.2}, {:.2}) m NED; passing it to {}",
+                    e.x,
+                    e.y,
+                    e.z,
+                    if *side > 0.0 { "starboard" } else { "port" }
+                ),
+                AvoiderEvent::Replanned => write!(
+                    f,
+                    "t = {t_s:.2} s: the obstacle is bigger than first seen; emergency waypoints moved"
+                ),
+                AvoiderEvent::Rejoined { at_ned_m: p } => write!(
+                    f,
+                    "t = {t_s:.2} s: past the obstacle, back on the path at ({:.2}, {:.2}, {:.2}) m NED",
+                    p.x, p.y, p.z
+                ),
+            },
+        }
+    }
+}
+
+/// Why a scenario's world could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    /// The terrain file is bad.
+    #[error("{0}")]
+    Terrain(#[from] GridError),
+}
+
+/// Resolves the scenario's terrain (a name, or a file relative to the scenario) and, when the
+/// scenario gives no start position, puts the vehicle at the terrain's default start pose.
+pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
+    let Some(name) = scenario.spec.terrain.clone() else {
+        return Ok(None);
+    };
+    let terrain = match name.as_str() {
+        "pool" | "harbor" | "bay" => Terrain::load(&name)?,
+        path => {
+            let p = Path::new(path);
+            let full: PathBuf = if p.is_relative() {
+                scenario
+                    .path
+                    .parent()
+                    .map_or_else(|| p.to_path_buf(), |d| d.join(p))
+            } else {
+                p.to_path_buf()
+            };
+            Terrain::load(&full.to_string_lossy())?
+        }
+    };
+    if !scenario.position_given() {
+        let start = terrain.default_start();
+        scenario.start_at(start.position_ned_m, start.yaw_deg);
+    }
+    Ok(Some(terrain))
+}
+
+/// A scenario stepped in its world.
+#[derive(Debug)]
+pub struct WorldRun {
+    /// The simulation and its schedule.
+    pub run: ScenarioRun,
+    /// The terrain, if the scenario names one.
+    pub terrain: Option<Terrain>,
+    /// Terrain and obstacle colliders.
+    pub collision: CollisionWorld,
+    /// Sonars, altimeter, depth sensor.
+    pub sensors: Sensors,
+    /// The obstacle avoider, if the scenario has one.
+    pub avoider: Option<Avoider>,
+    /// Every event so far, in time order.
+    pub events: Vec<WorldEvent>,
+    /// Steps that ended in contact with something.
+    pub contact_steps: u64,
+    /// The hull's half extents along the body axes (m).
+    pub hull_half_m: DVec3,
+    /// When each surface was last in contact (s).
+    last_contact_s: Vec<(Surface, f64)>,
+    unlogged_contact: Option<ContactEvent>,
+}
+
+/// A contact with a surface touched less than this long ago continues the same collision (s).
+const SAME_COLLISION_S: f64 = 1.0;
+
+impl WorldRun {
+    /// Sets up `scenario` (prepared by [`prepare`]) in `terrain`; the first sensor readings
+    /// are taken at time 0.
+    pub fn new(scenario: &Scenario, terrain: Option<Terrain>) -> WorldRun {
+        let run = ScenarioRun::new(scenario);
+        let mut collision = match &terrain {
+            Some(t) => CollisionWorld::for_terrain(t),
+            None => CollisionWorld::open_water(),
+        };
+        collision.add_obstacles(&scenario.spec.obstacles);
+        let spec = scenario.spec.sensors.clone().unwrap_or_default();
+        let v = &scenario.model.spec;
+        let avoider = scenario
+            .spec
+            .avoider
+            .clone()
+            .filter(|_| run.mission.is_some())
+            .map(|a| Avoider::new(a, &spec.sonar, v.beam_m));
+        let mut w = WorldRun {
+            sensors: Sensors::new(spec, scenario.spec.seed),
+            hull_half_m: 0.5 * DVec3::new(v.length_m, v.beam_m, v.height_m),
+            run,
+            terrain,
+            collision,
+            avoider,
+            events: Vec::new(),
+            contact_steps: 0,
+            last_contact_s: Vec::new(),
+            unlogged_contact: None,
+        };
+        w.sense();
+        w
+    }
+
+    /// Whether the run is over.
+    pub fn finished(&self) -> bool {
+        self.run.finished()
+    }
+
+    fn sense(&mut self) {
+        let sim = &self.run.sim;
+        self.sensors
+            .update(sim.time_s(), sim.dt_s, &sim.state, &self.collision);
+        if let (Some(a), Some(m)) = (self.avoider.as_mut(), self.run.mission.as_mut()) {
+            let p = self.run.sim.state.position_ned_m;
+            if let Some(event) = a.update(p, &self.sensors.readings, m) {
+                self.events.push(WorldEvent::Avoider {
+                    t_s: self.run.sim.time_s(),
+                    event,
+                });
+            }
+        }
+    }
+
+    /// One tick: guidance, autopilots and the hydrodynamic step (the scenario run), then
+    /// contacts, then sensors and the avoider.
+    pub fn step(&mut self) {
+        let before = self.run.sim.state.position_ned_m;
+        self.run.step();
+        let s = &mut self.run.sim.state;
+        let q = s.world_from_body;
+        let v_body = DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
+        let (p, v, contact) =
+            self.collision
+                .resolve(self.hull_half_m, before, s.position_ned_m, q, q * v_body);
+        s.position_ned_m = p;
+        if let Some(c) = contact {
+            let v_new = q.conjugate() * v;
+            s.nu[0] = v_new.x;
+            s.nu[1] = v_new.y;
+            s.nu[2] = v_new.z;
+            self.note_contact(c);
+        }
+        self.sense();
+    }
+
+    /// Counts a step in contact; logs it when it starts a collision with that surface.
+    fn note_contact(&mut self, c: Contact) {
+        self.contact_steps += 1;
+        let t_s = self.run.sim.time_s();
+        let last = self
+            .last_contact_s
+            .iter_mut()
+            .find(|(s, _)| *s == c.surface);
+        let new = last
+            .as_ref()
+            .is_none_or(|(_, t)| t_s - *t > SAME_COLLISION_S);
+        match last {
+            Some(l) => l.1 = t_s,
+            None => self.last_contact_s.push((c.surface, t_s)),
+        }
+        if !new {
+            return;
+        }
+        let e = ContactEvent { t_s, contact: c };
+        self.events.push(WorldEvent::Contact(e));
+        if self
+            .unlogged_contact
+            .is_none_or(|u| u.contact.normal_speed_mps < c.normal_speed_mps)
+        {
+            self.unlogged_contact = Some(e);
+        }
+    }
+
+    /// The contacts so far.
+    pub fn contacts(&self) -> impl Iterator<Item = &ContactEvent> {
+        self.events.iter().filter_map(|e| match e {
+            WorldEvent::Contact(c) => Some(c),
+            WorldEvent::Avoider { .. } => None,
+        })
+    }
+
+    /// The world's CSV columns, after the simulation's: the strongest contact since the last
+    /// row (surface and speed into it), each sonar's range, altitude, measured depth, floor
+    /// depth, and whether the avoider is flying emergency waypoints.
+    pub fn csv_columns(&self) -> Vec<String> {
+        let mut cols = vec![
+            "contact_surface".to_string(),
+            "contact_normal_speed_mps".to_string(),
+        ];
+        for s in &self.sensors.spec.sonar {
+            cols.push(format!("sonar_{}_m", s.name));
+        }
+        cols.extend(
+            ["altitude_m", "depth_sensor_m", "floor_depth_m", "avoiding"].map(str::to_string),
+        );
+        cols
+    }
+
+    /// This row's world cells (comma-separated, starting with a comma); consumes the contact
+    /// latched since the last row.
+    pub fn csv_cells(&mut self) -> String {
+        let mut out = String::new();
+        let opt = |out: &mut String, v: Option<f64>| {
+            out.push(',');
+            if let Some(v) = v {
+                let _ = write!(out, "{v}");
+            }
+        };
+        match self.unlogged_contact.take() {
+            Some(c) => {
+                let _ = write!(out, ",{},{}", c.contact.surface, c.contact.normal_speed_mps);
+            }
+            None => out.push_str(",,"),
+        }
+        let r = &self.sensors.readings;
+        for s in &r.sonars {
+            opt(&mut out, s.range_m);
+        }
+        opt(&mut out, r.altitude_m);
+        opt(&mut out, Some(r.depth_m));
+        opt(&mut out, r.floor_depth_m);
+        let avoiding = self.avoider.as_ref().is_some_and(Avoider::avoiding);
+        let _ = write!(out, ",{}", u8::from(avoiding));
+        out
+    }
+}

@@ -1,0 +1,237 @@
+//! Scenarios run in their world: terrain by name with its default start, obstacles, contacts
+//! in the log and the CSV, sensors, and the obstacle avoider taking the box round a pillar.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use dynasim_sim::avoider::AvoiderEvent;
+use dynasim_sim::recorder::CsvRecorder;
+use dynasim_sim::Scenario;
+use dynasim_world::collision::Surface;
+use dynasim_world::run::WorldEvent;
+use dynasim_world::{prepare, WorldRun};
+use glam::DVec3;
+use std::path::Path;
+
+fn load(text: &str) -> (Scenario, Option<dynasim_world::Terrain>) {
+    let mut s = Scenario::from_toml(Path::new("test.toml"), text).unwrap();
+    let t = prepare(&mut s).unwrap();
+    (s, t)
+}
+
+fn obstacle_scenario(avoider: bool) -> String {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/pool-obstacle.toml"),
+    )
+    .unwrap();
+    if avoider {
+        text
+    } else {
+        text.replace("[avoider]", "")
+    }
+}
+
+/// Distance from the hull's centre line to the pillar's axis, less the pillar's radius (m).
+fn pillar_gap_m(p: DVec3) -> f64 {
+    ((p.x - 4.0).powi(2) + (p.y - 18.0).powi(2)).sqrt() - 0.4
+}
+
+#[test]
+fn the_avoider_takes_the_box_round_a_pillar_and_rejoins_the_leg() {
+    let (s, t) = load(&obstacle_scenario(true));
+    let mut w = WorldRun::new(&s, t);
+    let segments = w
+        .run
+        .mission
+        .as_ref()
+        .unwrap()
+        .mission
+        .follower
+        .segments
+        .clone();
+    let mut min_gap = f64::INFINITY;
+    let mut rejoined_at = None;
+    let mut back_on_leg = None;
+    while w.run.sim.time_s() < 60.0 {
+        w.step();
+        let p = w.run.sim.state.position_ned_m;
+        min_gap = min_gap.min(pillar_gap_m(p));
+        if rejoined_at.is_none() {
+            rejoined_at = w.events.iter().find_map(|e| match e {
+                WorldEvent::Avoider {
+                    event: AvoiderEvent::Rejoined { at_ned_m },
+                    ..
+                } => Some(*at_ned_m),
+                _ => None,
+            });
+        } else if back_on_leg.is_none() && (p.x - 4.0).abs() < 0.25 {
+            back_on_leg = Some(p);
+        }
+    }
+    assert_eq!(w.contacts().count(), 0, "no collision: {:?}", w.events);
+    let started = w.events.iter().find_map(|e| match e {
+        WorldEvent::Avoider {
+            t_s,
+            event: AvoiderEvent::Started { echo_ned_m, side },
+        } => Some((*t_s, *echo_ned_m, *side)),
+        _ => None,
+    });
+    let (t0, echo, side) = started.expect("the avoider saw the pillar");
+    // The echo is the pillar's near face (y = 17.6) on the leg (x = 4).
+    assert!(
+        (echo.y - 17.6).abs() < 0.1 && (echo.x - 4.0).abs() < 0.3,
+        "{echo}"
+    );
+    assert!(t0 < 10.0, "seen in time: {t0}");
+    assert_eq!(side, -1.0, "to port, into the pool, away from the wall");
+    // The hull (half beam 0.2 m) kept more than a metre of water from the pillar.
+    assert!(min_gap > 1.2, "closest approach {min_gap} m");
+    let r = rejoined_at.expect("rejoined");
+    assert!(
+        r.y > 19.0 && r.y < 31.84,
+        "rejoined past the pillar on the leg: {r}"
+    );
+    let b = back_on_leg.expect("back within 0.25 m of the leg");
+    assert!(b.y < 31.84, "before the leg's end: {b}");
+    // The reference path is the box again.
+    let m = w.run.mission.as_ref().unwrap();
+    assert_eq!(m.mission.follower.segments, segments);
+    assert!(!w.avoider.as_ref().unwrap().avoiding());
+}
+
+#[test]
+fn without_the_avoider_the_box_runs_into_the_pillar() {
+    let (s, t) = load(&obstacle_scenario(false));
+    let mut w = WorldRun::new(&s, t);
+    while w.run.sim.time_s() < 40.0 {
+        w.step();
+        // The hull never passes into the pillar.
+        assert!(pillar_gap_m(w.run.sim.state.position_ned_m) > -0.05);
+    }
+    let c = w.contacts().next().expect("a collision");
+    assert_eq!(c.contact.surface, Surface::Obstacle(0));
+    assert!(c.contact.normal_speed_mps > 0.3, "{c}");
+    // Nose on: the contact normal points back along the leg.
+    assert!(c.contact.normal_ned.y < -0.9, "{c}");
+}
+
+#[test]
+fn a_collision_is_in_the_csv_row_after_it() {
+    let (s, t) = load(&obstacle_scenario(false));
+    let mut w = WorldRun::new(&s, t);
+    let mut rec = CsvRecorder::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap();
+    while w.run.sim.time_s() < 40.0 {
+        if w.run.sim.step_index() % 10 == 0 {
+            let cells = w.csv_cells();
+            rec.record_with(&w.run, &cells).unwrap();
+        }
+        w.step();
+    }
+    let text = String::from_utf8(rec.into_inner()).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (surface, speed, sonar1) = (
+        col("contact_surface"),
+        col("contact_normal_speed_mps"),
+        col("sonar_1_m"),
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    let hits: Vec<&Vec<&str>> = rows.iter().filter(|r| !r[surface].is_empty()).collect();
+    assert_eq!(hits.len(), w.contacts().count(), "one row per collision");
+    assert_eq!(hits[0][surface], "obstacle-0");
+    let v: f64 = hits[0][speed].parse().unwrap();
+    assert!(v > 0.3);
+    // The forward sonar saw the pillar close in.
+    let first: f64 = rows[0][sonar1].parse().unwrap();
+    assert!(
+        (first - 13.6).abs() < 0.2,
+        "pillar 13.6 m ahead at the start: {first}"
+    );
+}
+
+#[test]
+fn a_terrain_without_a_position_gives_its_default_start() {
+    let (s, t) = load(
+        "vehicle = \"nps-auv-iii\"\nduration_s = 1.0\nterrain = \"pool\"\n[initial]\nu_mps = 0.5\n",
+    );
+    let p = s.initial_state.position_ned_m;
+    assert_eq!((p.x, p.y), (9.2, 17.92));
+    assert!((p.z - 1.145).abs() < 1e-9, "mid-depth: {p}");
+    let (_, _, yaw) = dynasim_sim::math::euler_zyx_from_quat(s.initial_state.world_from_body);
+    assert!((yaw.to_degrees() - 90.0).abs() < 1e-9, "along the length");
+    let w = WorldRun::new(&s, t);
+    // The altimeter reads the floor below (σ 2 cm), the depth sensor the depth (σ 1 cm).
+    let r = &w.sensors.readings;
+    assert!((r.altitude_m.unwrap() - 1.145).abs() < 0.1);
+    assert!((r.floor_depth_m.unwrap() - 2.29).abs() < 0.1);
+    assert!((r.depth_m - 1.145).abs() < 0.05);
+
+    // A given heading is kept; a given position wins over the default.
+    let (s, _) = load("vehicle = \"nps-auv-iii\"\nduration_s = 1.0\nterrain = \"harbor\"\n[initial]\nyaw_deg = 10.0\n");
+    let (_, _, yaw) = dynasim_sim::math::euler_zyx_from_quat(s.initial_state.world_from_body);
+    assert!((yaw.to_degrees() - 10.0).abs() < 1e-9);
+    assert!(
+        s.initial_state.position_ned_m.z > 1.0,
+        "in the harbor's water"
+    );
+    let (s, _) = load(
+        "vehicle = \"nps-auv-iii\"\nduration_s = 1.0\nterrain = \"bay\"\n[initial]\nx_m = 5.0\n",
+    );
+    assert_eq!(s.initial_state.position_ned_m, DVec3::new(5.0, 0.0, 0.0));
+}
+
+#[test]
+fn bad_world_input_names_file_and_field() {
+    let err = |text: &str| -> String {
+        let mut s = match Scenario::from_toml(Path::new("bad.toml"), text) {
+            Ok(s) => s,
+            Err(e) => return e.to_string(),
+        };
+        prepare(&mut s).unwrap_err().to_string()
+    };
+    let base = "vehicle = \"nps-auv-iii\"\nduration_s = 1.0\n";
+    let e = err(&format!("{base}terrain = \"no-such-grid.asc\"\n"));
+    assert!(
+        e.contains("no-such-grid.asc") && e.contains("cannot read"),
+        "{e}"
+    );
+    let e = err(&format!(
+        "{base}[[obstacles]]\nshape = \"sphere\"\ncentre_ned_m = [0.0, 0.0, 1.0]\nradius_m = -1.0\n"
+    ));
+    assert!(
+        e.contains("bad.toml") && e.contains("obstacles[0].radius_m"),
+        "{e}"
+    );
+    let e = err(&format!(
+        "{base}[[obstacles]]\nshape = \"cone\"\ncentre_ned_m = [0.0, 0.0, 1.0]\n"
+    ));
+    assert!(e.contains("bad.toml:4") && e.contains("cone"), "{e}");
+    let e = err(&format!(
+        "{base}[[obstacles]]\nshape = \"box\"\ncentre_ned_m = [0.0, 0.0, 1.0]\nsize_m = [1.0, 1.0, 1.0]\nradius_m = 2.0\n"
+    ));
+    assert!(e.contains("radius_m"), "unknown field named: {e}");
+    let e = err(&format!("{base}[avoider]\n"));
+    assert!(e.contains("avoider") && e.contains("mission"), "{e}");
+    let e = err(&format!(
+        "{base}[[sensors.sonar]]\nname = \"a\"\nelevation_deg = 100.0\n"
+    ));
+    assert!(e.contains("sensors.sonar[0].elevation_deg"), "{e}");
+}
+
+#[test]
+fn world_runs_are_deterministic() {
+    let run = || {
+        let (s, t) = load(&obstacle_scenario(true));
+        let mut w = WorldRun::new(&s, t);
+        while w.run.sim.time_s() < 20.0 {
+            w.step();
+        }
+        (
+            w.run.sim.state,
+            w.sensors.readings.clone(),
+            w.events.clone(),
+        )
+    };
+    assert_eq!(run(), run());
+}
