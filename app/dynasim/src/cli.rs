@@ -1,8 +1,12 @@
-//! The command line: `dynasim run`, `dynasim check`, `dynasim vehicles`.
+//! The command line: `dynasim run`, `render`, `check`, `vehicles`, `path-report`, `figures`.
 
-use crate::headless::{run, RunOptions};
+use crate::headless::{run, run_with, RunOptions};
+use crate::render_cmd::{
+    parse_camera, parse_size, parse_time_s, picture, render_at, save, scene_renderer, Shot,
+};
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use dynasim_render::Tracker;
 use dynasim_sim::catalog;
 use dynasim_sim::environment::Water;
 use dynasim_sim::{Scenario, VehicleModel};
@@ -34,6 +38,42 @@ pub enum Command {
         /// Pace the run to the wall clock.
         #[arg(long)]
         realtime: bool,
+        /// Write a PNG sequence into this directory (frame_00000.png, ...).
+        #[arg(long)]
+        frames: Option<PathBuf>,
+        /// Simulated time between frames (30s, 0.5s, 1m).
+        #[arg(long, default_value = "1s")]
+        every: String,
+        /// Camera of the frames: external, cockpit or follow.
+        #[arg(long, default_value = "external")]
+        camera: String,
+        /// Dials of the external or follow camera: "incl=17.2,az=-51.6,dist=40,twist=0".
+        #[arg(long)]
+        view: Option<String>,
+        /// Frame size.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+    },
+    /// Run a scenario to a moment and render that moment offscreen to a PNG.
+    Render {
+        /// Scenario file; the embedded default scenario when omitted.
+        scenario: Option<PathBuf>,
+        /// The moment (30s, 1.5s, 2m); the end of the run if later.
+        #[arg(long, default_value = "0s")]
+        at: String,
+        /// The PNG to write.
+        #[arg(long, default_value = "frame.png")]
+        out: PathBuf,
+        /// Picture size.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// external (still, the whole terrain), cockpit (from the nose) or follow (centred on
+        /// the vehicle).
+        #[arg(long, default_value = "external")]
+        camera: String,
+        /// Dials of the external or follow camera: "incl=17.2,az=-51.6,dist=40,twist=0".
+        #[arg(long)]
+        view: Option<String>,
     },
     /// Validate scenario or vehicle files without running them.
     Check {
@@ -61,36 +101,100 @@ pub enum Command {
     },
 }
 
+/// The scenario at `path`, or the embedded default.
+fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
+    Ok(match path {
+        Some(p) => Scenario::load(p)?,
+        None => Scenario::from_toml(
+            Path::new("<embedded default scenario>"),
+            crate::DEFAULT_SCENARIO,
+        )?,
+    })
+}
+
 /// Runs a parsed command line.
 pub fn execute(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Render {
+            scenario,
+            at,
+            out,
+            size,
+            camera,
+            view,
+        } => {
+            let mut scenario = load_scenario(scenario.as_deref())?;
+            let shot = Shot {
+                camera: parse_camera(&camera)?,
+                view,
+                size: parse_size(&size)?,
+            };
+            let at_s = parse_time_s(&at)?;
+            let terrain = dynasim_world::prepare(&mut scenario)?;
+            let picture = render_at(&scenario, terrain, at_s, &shot)?;
+            save(&picture, &out)?;
+            println!(
+                "{}: {}x{} at {} s",
+                out.display(),
+                shot.size.0,
+                shot.size.1,
+                at_s.min(scenario.spec.duration_s)
+            );
+            Ok(())
+        }
         Command::Run {
             scenario,
             csv,
             log_hz,
             realtime,
+            frames,
+            every,
+            camera,
+            view,
+            size,
         } => {
-            let mut scenario = match &scenario {
-                Some(p) => Scenario::load(p)?,
-                None => Scenario::from_toml(
-                    Path::new("<embedded default scenario>"),
-                    crate::DEFAULT_SCENARIO,
-                )?,
-            };
+            let mut scenario = load_scenario(scenario.as_deref())?;
             let hz = log_hz.or(scenario.spec.log_hz).unwrap_or(10.0);
             if !(hz.is_finite() && hz > 0.0) {
                 bail!("--log-hz: expected a rate > 0, got {hz}");
             }
             let terrain = dynasim_world::prepare(&mut scenario)?;
-            let summary = run(
-                &scenario,
-                terrain,
-                &RunOptions {
-                    csv: csv.clone(),
-                    log_hz: hz,
-                    realtime,
-                },
-            )?;
+            let opts = RunOptions {
+                csv: csv.clone(),
+                log_hz: hz,
+                realtime,
+            };
+            let summary = match &frames {
+                None => run(&scenario, terrain, &opts)?,
+                Some(dir) => {
+                    let shot = Shot {
+                        camera: parse_camera(&camera)?,
+                        view,
+                        size: parse_size(&size)?,
+                    };
+                    let every_s = parse_time_s(&every)?;
+                    if every_s <= 0.0 {
+                        bail!("--every: expected a time above 0, got {every}");
+                    }
+                    std::fs::create_dir_all(dir)
+                        .with_context(|| format!("{}: cannot create", dir.display()))?;
+                    let r = scene_renderer(&scenario, terrain.as_ref())?;
+                    let mut tracker = Tracker::new(0.2);
+                    let (mut next_s, mut k) = (0.0, 0u32);
+                    let summary = run_with(&scenario, terrain, &opts, &mut |w| {
+                        tracker.observe(w);
+                        if w.run.sim.time_s() + 0.5 * w.run.sim.dt_s >= next_s {
+                            let p = picture(&r, w, &tracker, &shot)?;
+                            save(&p, &dir.join(format!("frame_{k:05}.png")))?;
+                            k += 1;
+                            next_s += every_s;
+                        }
+                        Ok(())
+                    })?;
+                    println!("frames    {} PNGs in {}", k, dir.display());
+                    summary
+                }
+            };
             print!("{}", summary.report(&scenario, csv.as_deref()));
             Ok(())
         }

@@ -50,6 +50,17 @@ pub struct RunSummary {
 /// Runs a scenario (prepared by [`dynasim_world::prepare`]) in its terrain to its end,
 /// logging each world event to stderr as it happens.
 pub fn run(scenario: &Scenario, terrain: Option<Terrain>, opts: &RunOptions) -> Result<RunSummary> {
+    run_with(scenario, terrain, opts, &mut |_| Ok(()))
+}
+
+/// As [`run`], calling `observe` once before the first step and after every step (the
+/// renderer's frame writer hooks in here).
+pub fn run_with(
+    scenario: &Scenario,
+    terrain: Option<Terrain>,
+    opts: &RunOptions,
+    observe: &mut dyn FnMut(&WorldRun) -> Result<()>,
+) -> Result<RunSummary> {
     let mut world = WorldRun::new(scenario, terrain);
     let dt = scenario.spec.dt_s;
     let every = ((1.0 / (opts.log_hz * dt)).round() as u64).max(1);
@@ -74,6 +85,7 @@ pub fn run(scenario: &Scenario, terrain: Option<Terrain>, opts: &RunOptions) -> 
             eprintln!("{e}");
         }
         logged = world.events.len();
+        observe(&world)?;
         if let Some(rec) = recorder.as_mut() {
             if world.run.sim.step_index() % every == 0 {
                 let cells = world.csv_cells();

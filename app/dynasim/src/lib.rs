@@ -7,6 +7,7 @@ pub mod figures;
 pub mod headless;
 pub mod path_report;
 pub mod plot;
+pub mod render_cmd;
 
 /// The embedded default scenario, run by `dynasim run` without a file.
 pub const DEFAULT_SCENARIO: &str = include_str!("../../../assets/scenarios/default.toml");

@@ -206,6 +206,11 @@ impl Avoider {
         }
     }
 
+    /// The reference path's segments while emergency waypoints fly (for display).
+    pub fn reference_segments(&self) -> Option<&[Segment]> {
+        self.reference.as_ref().map(|r| r.segments.as_slice())
+    }
+
     /// Whether emergency waypoints are in force.
     pub fn avoiding(&self) -> bool {
         self.reference.is_some()

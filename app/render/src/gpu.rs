@@ -1,0 +1,450 @@
+//! The wgpu side: an adapter (Mesa's lavapipe or llvmpipe on a machine without a GPU), the
+//! pipelines of `shaders/scene.wgsl`, and offscreen frames read back as RGBA images,
+//! anti-aliased with 4× multisampling.
+
+use crate::camera::Camera;
+use crate::mesh::{Mesh, Vertex};
+use crate::scene::Style;
+use wgpu::util::DeviceExt;
+
+/// Why nothing could be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter at all.
+    #[error(
+        "no graphics adapter: wgpu found no GPU and no software rasterizer ({0}). On Debian or \
+         Ubuntu install Mesa's: `apt-get install mesa-vulkan-drivers` (lavapipe, Vulkan) or \
+         `apt-get install libegl-mesa0 libgl1-mesa-dri` (llvmpipe, GL/EGL)"
+    )]
+    NoAdapter(String),
+    /// The adapter would not give a device.
+    #[error("the adapter `{adapter}` gave no device: {message}")]
+    NoDevice {
+        /// Which adapter.
+        adapter: String,
+        /// Why.
+        message: String,
+    },
+    /// Reading the frame back failed.
+    #[error("reading the frame back from the GPU failed: {0}")]
+    Readback(String),
+    /// A picture size out of range.
+    #[error("picture size {0}×{1}: expected 16..=8192 pixels on each side")]
+    Size(u32, u32),
+}
+
+/// Per-frame constants, as `Frame` in the shader.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct FrameUniform {
+    view_proj: [[f32; 4]; 4],
+    inv_view_proj: [[f32; 4]; 4],
+    eye: [f32; 4],
+    sun: [f32; 4],
+    water: [f32; 4],
+    params: [f32; 4],
+}
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+const SAMPLES: u32 = 4;
+
+/// A mesh on the GPU.
+struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+}
+
+/// The renderer: device, pipelines, and the static terrain once uploaded.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// What wgpu drew with, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
+    pub adapter_name: String,
+    uniform: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    opaque: wgpu::RenderPipeline,
+    water: wgpu::RenderPipeline,
+    sky: wgpu::RenderPipeline,
+    terrain: Option<GpuMesh>,
+}
+
+impl std::fmt::Debug for Renderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Renderer")
+            .field("adapter", &self.adapter_name)
+            .finish()
+    }
+}
+
+/// An RGBA8 picture (sRGB), rows top to bottom.
+pub type Picture = image::RgbaImage;
+
+impl Renderer {
+    /// A renderer on the first adapter wgpu offers: Vulkan first (lavapipe), then GL (llvmpipe
+    /// through EGL). `WGPU_BACKEND` (vulkan, gl) overrides the choice.
+    pub fn new() -> Result<Renderer, RenderError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<Renderer, RenderError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::GL;
+        }
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let adapter_name = format!("{} ({:?})", info.name, info.backend);
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("dynasim"),
+                required_limits: wgpu::Limits::downlevel_defaults()
+                    .using_resolution(adapter.limits()),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| RenderError::NoDevice {
+                adapter: adapter_name.clone(),
+                message: e.to_string(),
+            })?;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/scene.wgsl").into()),
+        });
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame"),
+            size: std::mem::size_of::<FrameUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let attributes = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x2
+        ];
+        let vertex_layout = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        })];
+        let make = |label: &str,
+                    vs: &str,
+                    fs: &str,
+                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                    blend: Option<wgpu::BlendState>,
+                    depth_write: bool,
+                    depth_compare: wgpu::CompareFunction| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some(vs),
+                    buffers,
+                    compilation_options: Default::default(),
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(depth_compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: SAMPLES,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(fs),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                    compilation_options: Default::default(),
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let less = wgpu::CompareFunction::Less;
+        let opaque = make(
+            "opaque",
+            "vs_main",
+            "fs_main",
+            &vertex_layout,
+            None,
+            true,
+            less,
+        );
+        let water = make(
+            "water",
+            "vs_main",
+            "fs_water",
+            &vertex_layout,
+            Some(wgpu::BlendState::ALPHA_BLENDING),
+            false,
+            less,
+        );
+        let sky = make(
+            "sky",
+            "vs_sky",
+            "fs_sky",
+            &[],
+            None,
+            false,
+            wgpu::CompareFunction::LessEqual,
+        );
+        Ok(Renderer {
+            device,
+            queue,
+            adapter_name,
+            uniform,
+            bind_group,
+            opaque,
+            water,
+            sky,
+            terrain: None,
+        })
+    }
+
+    fn upload(&self, mesh: &Mesh) -> Option<GpuMesh> {
+        if mesh.indices.is_empty() {
+            return None;
+        }
+        let vertices = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("vertices"),
+                contents: bytemuck::cast_slice(&mesh.vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+        let indices = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("indices"),
+                contents: bytemuck::cast_slice(&mesh.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            });
+        Some(GpuMesh {
+            vertices,
+            indices,
+            count: mesh.indices.len() as u32,
+        })
+    }
+
+    /// Uploads the static terrain mesh, drawn in every later frame.
+    pub fn set_terrain(&mut self, mesh: &Mesh) {
+        self.terrain = self.upload(mesh);
+    }
+
+    /// Draws the terrain, `overlay` (opaque) and `water` (translucent) seen by `camera` into a
+    /// `width` × `height` picture.
+    pub fn render(
+        &self,
+        camera: &Camera,
+        style: &Style,
+        overlay: &Mesh,
+        water: &Mesh,
+        width: u32,
+        height: u32,
+    ) -> Result<Picture, RenderError> {
+        if !(16..=8192).contains(&width) || !(16..=8192).contains(&height) {
+            return Err(RenderError::Size(width, height));
+        }
+        let vp = camera.view_proj(f64::from(width) / f64::from(height));
+        let sun = glam::DVec3::new(-0.3, 0.4, -1.0).normalize();
+        let water_rgb = crate::mesh::srgb(20, 90, 110);
+        let u = FrameUniform {
+            view_proj: vp.as_mat4().to_cols_array_2d(),
+            inv_view_proj: vp.inverse().as_mat4().to_cols_array_2d(),
+            eye: camera.eye.extend(1.0).as_vec4().to_array(),
+            sun: sun.extend(0.0).as_vec4().to_array(),
+            water: [
+                water_rgb[0],
+                water_rgb[1],
+                water_rgb[2],
+                style.attenuation_per_m as f32,
+            ],
+            params: [style.contour_m as f32, 1.0, 0.0, 0.0],
+        };
+        self.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label: &str, format, samples, usage| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let msaa = texture(
+            "msaa",
+            COLOR_FORMAT,
+            SAMPLES,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let resolved = texture(
+            "frame",
+            COLOR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = texture(
+            "depth",
+            DEPTH_FORMAT,
+            SAMPLES,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        let (msaa_view, resolved_view, depth_view) = (view(&msaa), view(&resolved), view(&depth));
+        let overlay = self.upload(overlay);
+        let water = self.upload(water);
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &msaa_view,
+                    depth_slice: None,
+                    resolve_target: Some(&resolved_view),
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Discard,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_pipeline(&self.opaque);
+            for m in [self.terrain.as_ref(), overlay.as_ref()]
+                .into_iter()
+                .flatten()
+            {
+                pass.set_vertex_buffer(0, m.vertices.slice(..));
+                pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..m.count, 0, 0..1);
+            }
+            pass.set_pipeline(&self.sky);
+            pass.draw(0..3, 0..1);
+            if let Some(m) = water.as_ref() {
+                pass.set_pipeline(&self.water);
+                pass.set_vertex_buffer(0, m.vertices.slice(..));
+                pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..m.count, 0, 0..1);
+            }
+        }
+        // Rows padded to 256 bytes for the copy.
+        let row = 4 * width;
+        let padded =
+            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &resolved,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(height),
+                },
+            },
+            size,
+        );
+        self.queue.submit([encoder.finish()]);
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut pixels = Vec::with_capacity((row * height) as usize);
+        for r in 0..height as usize {
+            let start = r * padded as usize;
+            pixels.extend_from_slice(&data[start..start + row as usize]);
+        }
+        drop(data);
+        buffer.unmap();
+        Picture::from_raw(width, height, pixels)
+            .ok_or_else(|| RenderError::Readback("short frame buffer".into()))
+    }
+}
