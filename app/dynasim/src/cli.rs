@@ -53,6 +53,27 @@ pub enum Command {
         /// Frame size.
         #[arg(long, default_value = "1280x720")]
         size: String,
+        /// Stream to rerun: `save FILE.rrd`, `serve` (rerun's web viewer, from this process),
+        /// `connect [ADDR]` (a running viewer; default rerun+http://127.0.0.1:9876/proxy) or
+        /// `spawn` (start the native viewer).
+        #[arg(long, num_args = 1..=2, value_names = ["MODE", "TARGET"])]
+        rerun: Vec<String>,
+        /// Frames per simulated second sent to rerun.
+        #[arg(long, default_value_t = 30.0)]
+        rerun_hz: f64,
+        /// Address `--rerun serve` binds to.
+        #[arg(long, default_value = "127.0.0.1")]
+        rerun_bind: String,
+        /// HTTP port of `--rerun serve`'s web viewer.
+        #[arg(long, default_value_t = 9090)]
+        rerun_web_port: u16,
+        /// gRPC port of `--rerun serve`'s data.
+        #[arg(long, default_value_t = 9876)]
+        rerun_grpc_port: u16,
+        /// With `--rerun serve`: stop serving this many seconds after the run (default: serve
+        /// until stopped with Ctrl-C).
+        #[arg(long)]
+        rerun_linger_s: Option<f64>,
     },
     /// Run a scenario to a moment and render that moment offscreen to a PNG.
     Render {
@@ -99,6 +120,35 @@ pub enum Command {
         #[arg(long, default_value = "figures")]
         out: PathBuf,
     },
+}
+
+/// The rerun sink `--rerun MODE [TARGET]` asks for.
+fn rerun_sink(
+    args: &[String],
+    bind: &str,
+    web_port: u16,
+    grpc_port: u16,
+) -> Result<Option<dynasim_stream::Sink>> {
+    use dynasim_stream::Sink;
+    let target = args.get(1).cloned();
+    Ok(Some(match args.first().map(String::as_str) {
+        None => return Ok(None),
+        Some("save") => Sink::Save(
+            target
+                .context("--rerun save: give the file, e.g. --rerun save run.rrd")?
+                .into(),
+        ),
+        Some("serve") => Sink::Serve {
+            bind: bind.to_string(),
+            web_port,
+            grpc_port,
+        },
+        Some("connect") => Sink::Connect(target),
+        Some("spawn") => Sink::Spawn,
+        Some(other) => {
+            bail!("--rerun `{other}`: expected save FILE.rrd, serve, connect [ADDR] or spawn")
+        }
+    }))
 }
 
 /// The scenario at `path`, or the embedded default.
@@ -152,8 +202,18 @@ pub fn execute(cli: Cli) -> Result<()> {
             camera,
             view,
             size,
+            rerun,
+            rerun_hz,
+            rerun_bind,
+            rerun_web_port,
+            rerun_grpc_port,
+            rerun_linger_s,
         } => {
             let mut scenario = load_scenario(scenario.as_deref())?;
+            let sink = rerun_sink(&rerun, &rerun_bind, rerun_web_port, rerun_grpc_port)?;
+            if !(rerun_hz.is_finite() && rerun_hz > 0.0) {
+                bail!("--rerun-hz: expected a rate > 0, got {rerun_hz}");
+            }
             let hz = log_hz.or(scenario.spec.log_hz).unwrap_or(10.0);
             if !(hz.is_finite() && hz > 0.0) {
                 bail!("--log-hz: expected a rate > 0, got {hz}");
@@ -164,7 +224,31 @@ pub fn execute(cli: Cli) -> Result<()> {
                 log_hz: hz,
                 realtime,
             };
+            let mut stream = match &sink {
+                None => None,
+                Some(sink) => {
+                    let w = dynasim_world::WorldRun::new(&scenario, terrain.clone());
+                    let st = dynasim_stream::RerunStream::new(
+                        sink,
+                        &w,
+                        terrain.as_ref(),
+                        &scenario.spec.obstacles,
+                        rerun_hz,
+                    )?;
+                    if let Some(url) = &st.url {
+                        println!("rerun     open {url}");
+                    }
+                    Some(st)
+                }
+            };
+            let mut observe_stream = |w: &dynasim_world::WorldRun| -> Result<()> {
+                if let Some(st) = stream.as_mut() {
+                    st.observe(w)?;
+                }
+                Ok(())
+            };
             let summary = match &frames {
+                None if sink.is_some() => run_with(&scenario, terrain, &opts, &mut observe_stream)?,
                 None => run(&scenario, terrain, &opts)?,
                 Some(dir) => {
                     let shot = Shot {
@@ -182,6 +266,7 @@ pub fn execute(cli: Cli) -> Result<()> {
                     let mut tracker = Tracker::new(0.2);
                     let (mut next_s, mut k) = (0.0, 0u32);
                     let summary = run_with(&scenario, terrain, &opts, &mut |w| {
+                        observe_stream(w)?;
                         tracker.observe(w);
                         if w.run.sim.time_s() + 0.5 * w.run.sim.dt_s >= next_s {
                             let p = picture(&r, w, &tracker, &shot)?;
@@ -196,6 +281,26 @@ pub fn execute(cli: Cli) -> Result<()> {
                 }
             };
             print!("{}", summary.report(&scenario, csv.as_deref()));
+            if let Some(st) = stream {
+                println!("rerun     {} frames at {rerun_hz} Hz", st.frames);
+                let serving = st.url.clone();
+                let web = st.finish()?;
+                if let Some(url) = serving {
+                    match rerun_linger_s {
+                        Some(s) => {
+                            println!("rerun     serving {url} for {s} s");
+                            std::thread::sleep(std::time::Duration::from_secs_f64(s.max(0.0)));
+                        }
+                        None => {
+                            println!("rerun     serving {url} until stopped (Ctrl-C)");
+                            loop {
+                                std::thread::sleep(std::time::Duration::from_secs(3600));
+                            }
+                        }
+                    }
+                }
+                drop(web);
+            }
             Ok(())
         }
         Command::PathReport { scenario, all } => crate::path_report::print(&scenario, all),

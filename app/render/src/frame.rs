@@ -148,7 +148,7 @@ impl SceneRenderer {
     /// A renderer for `terrain` (open water round `start` when `None`).
     pub fn new(terrain: Option<&Terrain>, start: DVec3) -> Result<SceneRenderer, RenderError> {
         let mut renderer = Renderer::new()?;
-        let t = terrain_mesh(terrain, start, 200.0);
+        let t = terrain_mesh(terrain, start, 200.0, true);
         renderer.set_terrain(&t.mesh);
         let (n0, n1, e0, e1) = t.water;
         let mut water = Mesh::default();

@@ -111,10 +111,17 @@ pub struct TerrainMesh {
     pub centre: DVec3,
 }
 
-/// The mesh of a terrain, or of open water (a surface of `open_size_m` round `around`).
-pub fn terrain_mesh(terrain: Option<&Terrain>, around: DVec3, open_size_m: f64) -> TerrainMesh {
+/// The mesh of a terrain, or of open water (a surface of `open_size_m` round `around`);
+/// `surroundings` adds the land round the pool out to the horizon (for pictures; a viewer that
+/// frames the whole scene wants the pool alone).
+pub fn terrain_mesh(
+    terrain: Option<&Terrain>,
+    around: DVec3,
+    open_size_m: f64,
+    surroundings: bool,
+) -> TerrainMesh {
     match terrain {
-        Some(Terrain::Pool(_)) => pool_mesh(),
+        Some(Terrain::Pool(_)) => pool_mesh(surroundings),
         Some(Terrain::Grid(g)) => grid_mesh(g),
         None => {
             let h = 0.5 * open_size_m;
@@ -130,7 +137,7 @@ pub fn terrain_mesh(terrain: Option<&Terrain>, around: DVec3, open_size_m: f64) 
     }
 }
 
-fn pool_mesh() -> TerrainMesh {
+fn pool_mesh(surroundings: bool) -> TerrainMesh {
     let mut m = Mesh::default();
     let tiles = srgb(235, 240, 242);
     let t = Material::Tiles;
@@ -229,7 +236,7 @@ fn pool_mesh() -> TerrainMesh {
         m.quad(q, deck, lit);
     }
     // Grass beyond the deck, out to the horizon.
-    let (g, far) = (srgb(95, 135, 70), 400.0);
+    let (g, far) = (srgb(95, 135, 70), if surroundings { 400.0 } else { d });
     for q in [
         [
             p(-far, -far, top),
@@ -256,7 +263,9 @@ fn pool_mesh() -> TerrainMesh {
             p(POOL_W + d, POOL_L + d, top),
         ],
     ] {
-        m.quad(q, g, lit);
+        if surroundings {
+            m.quad(q, g, lit);
+        }
     }
     TerrainMesh {
         mesh: m,
@@ -463,6 +472,43 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
     m
 }
 
+/// Fin `i` of `s` as a plate at deflection `delta` (rad), placed by `q` at `p`: chord along
+/// body x, span along its axis from the hull's skin (where its root is) out to its tip, turned
+/// about the span axis through its position. Nothing for a fin without a span axis.
+pub fn fin_plate(m: &mut Mesh, s: &VehicleSpec, i: usize, delta: f64, p: DVec3, q: DQuat) {
+    let Some(f) = s.fins.get(i) else { return };
+    let span = DVec3::from_array(f.span_axis).normalize_or_zero();
+    if span == DVec3::ZERO {
+        return;
+    }
+    let turn = DQuat::from_axis_angle(span, delta);
+    let chord_dir = turn * DVec3::X;
+    let thick_dir = chord_dir.cross(span).normalize_or_zero();
+    let rot = DQuat::from_mat3(&glam::DMat3::from_cols(chord_dir, span, thick_dir));
+    let at = DVec3::from_array(f.position_m);
+    let out = at.dot(span);
+    let tip = out + 0.5 * f.span_m;
+    let (a, b) = (0.5 * s.beam_m, 0.5 * s.height_m);
+    let skin = crate::mesh::hull_profile(0.5 - at.x / s.length_m)
+        / ((span.y / a).powi(2) + (span.z / b).powi(2))
+            .sqrt()
+            .max(1e-9);
+    let root = (out - 0.5 * f.span_m).min(0.9 * skin).max(0.0);
+    let centre = at - span * out + span * (0.5 * (root + tip));
+    let half = DVec3::new(
+        0.5 * f.chord_m,
+        0.5 * (tip - root),
+        (0.06 * f.chord_m).max(0.004),
+    );
+    m.cuboid(
+        p + q * centre,
+        half,
+        q * rot,
+        srgb(40, 60, 90),
+        Material::Lit,
+    );
+}
+
 /// The vehicle: hull, fins at their deflections, screws at their shaft angles, ducts.
 pub fn vehicle_mesh(m: &mut Mesh, v: &VehicleView) {
     let s = &v.spec;
@@ -476,35 +522,9 @@ pub fn vehicle_mesh(m: &mut Mesh, v: &VehicleView) {
         q,
         srgb(250, 200, 20),
     );
-    let fin_color = srgb(40, 60, 90);
-    for (i, f) in s.fins.iter().enumerate() {
-        let span = DVec3::from_array(f.span_axis).normalize_or_zero();
-        if span == DVec3::ZERO {
-            continue;
-        }
+    for i in 0..s.fins.len() {
         let delta = v.fin_rad.get(i).copied().unwrap_or(0.0);
-        // The plate: chord along body x, span along its axis, turned about the span axis.
-        let turn = DQuat::from_axis_angle(span, delta);
-        let chord_dir = turn * DVec3::X;
-        let thick_dir = chord_dir.cross(span).normalize_or_zero();
-        let rot = DQuat::from_mat3(&glam::DMat3::from_cols(chord_dir, span, thick_dir));
-        // From the hull's skin (where the fin's root is) out to its tip.
-        let at = DVec3::from_array(f.position_m);
-        let out = at.dot(span);
-        let tip = out + 0.5 * f.span_m;
-        let (a, b) = (0.5 * s.beam_m, 0.5 * s.height_m);
-        let skin = crate::mesh::hull_profile(0.5 - at.x / s.length_m)
-            / ((span.y / a).powi(2) + (span.z / b).powi(2))
-                .sqrt()
-                .max(1e-9);
-        let root = (out - 0.5 * f.span_m).min(0.9 * skin).max(0.0);
-        let centre = at - span * out + span * (0.5 * (root + tip));
-        let half = DVec3::new(
-            0.5 * f.chord_m,
-            0.5 * (tip - root),
-            (0.06 * f.chord_m).max(0.004),
-        );
-        m.cuboid(p + q * centre, half, q * rot, fin_color, Material::Lit);
+        fin_plate(m, s, i, delta, p, q);
     }
     let brass = srgb(200, 150, 60);
     for (i, pr) in s.propellers.iter().enumerate() {
@@ -580,7 +600,7 @@ mod tests {
 
     #[test]
     fn the_pool_mesh_spans_the_pool() {
-        let t = pool_mesh();
+        let t = pool_mesh(true);
         let (lo, hi) = t.mesh.bounds().unwrap();
         assert!(
             (hi.z - POOL_DEEP_M as f32).abs() < 1e-5,

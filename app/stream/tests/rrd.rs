@@ -1,0 +1,136 @@
+//! A short run saved to `.rrd` and read back with rerun's own decoder (its chunk store): the
+//! entity paths are there, the pose has one row a frame, and a fin's series holds the fin's
+//! actual and commanded angles at each frame.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use dynasim_sim::Scenario;
+use dynasim_stream::{RerunStream, Sink};
+use dynasim_world::{prepare, WorldRun};
+use rerun::dataframe::external::re_chunk_store::{ChunkStore, ChunkStoreConfig};
+use rerun::dataframe::StoreKind;
+use std::path::Path;
+
+fn pool_box() -> Scenario {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/pool-box.toml"),
+    )
+    .unwrap()
+    .replace("duration_s = 300.0", "duration_s = 10.0");
+    Scenario::from_toml(Path::new("pool-box.toml"), &text).unwrap()
+}
+
+#[test]
+fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
+    let mut s = pool_box();
+    let terrain = prepare(&mut s).unwrap();
+    let file = std::env::temp_dir().join(format!("dynasim-test-{}.rrd", std::process::id()));
+    let mut w = WorldRun::new(&s, terrain.clone());
+    let mut st = RerunStream::new(
+        &Sink::Save(file.clone()),
+        &w,
+        terrain.as_ref(),
+        &s.spec.obstacles,
+        30.0,
+    )
+    .unwrap();
+    // What the stream should hold: the stern top rudder at each frame, from the run itself.
+    let fin = "rudder_stern_top";
+    let k = w
+        .run
+        .sim
+        .model
+        .actuators
+        .iter()
+        .position(|a| a.name == fin)
+        .unwrap();
+    let mut expected = Vec::new();
+    let mut next = 0.0;
+    loop {
+        st.observe(&w).unwrap();
+        if w.run.sim.time_s() + 0.005 >= next {
+            let a = &w.run.sim.actuators.actuators[k];
+            let cmd = a.command.clamp(-a.spec.limit, a.spec.limit);
+            expected.push((
+                w.run.sim.step_index() as i64,
+                a.actual.to_degrees(),
+                cmd.to_degrees(),
+            ));
+            next += 1.0 / 30.0;
+        }
+        if w.finished() {
+            break;
+        }
+        w.step();
+    }
+    assert_eq!(st.frames, 301, "10 s at 30 Hz, both ends");
+    st.finish().unwrap();
+
+    let mut reader = std::fs::File::open(&file).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut reader).unwrap();
+    let _ = std::fs::remove_file(&file);
+    let store = stores
+        .into_iter()
+        .find(|(id, _)| id.kind() == StoreKind::Recording)
+        .map(|(_, s)| s)
+        .expect("a recording");
+    let entities: Vec<String> = store
+        .all_entities_sorted()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    for e in [
+        "/world/vehicle",
+        "/world/vehicle/fins/rudder_stern_top",
+        "/world/terrain",
+        "/world/path",
+        "/world/waypoints",
+        "/world/trail",
+        "/world/sonar/1",
+        "/world/guidance/image_point",
+        "/plots/fins/rudder_stern_top",
+        "/plots/rpm/screw_port",
+        "/plots/velocity/linear",
+        "/plots/velocity/angular",
+        "/plots/acceleration/linear",
+        "/plots/errors",
+    ] {
+        assert!(
+            entities.iter().any(|x| x == e),
+            "{e} missing from {entities:?}"
+        );
+    }
+
+    // One pose row per frame.
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    let pose_rows: usize = store
+        .iter_physical_chunks()
+        .filter(|c| c.entity_path().to_string() == "/world/vehicle" && !c.is_static())
+        .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
+        .sum();
+    assert_eq!(pose_rows, 301);
+
+    // The fin series: [actual, command] in degrees at each frame's tick.
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let mut got: Vec<(i64, f64, f64)> = Vec::new();
+    for c in store
+        .iter_physical_chunks()
+        .filter(|c| c.entity_path().to_string() == "/plots/fins/rudder_stern_top" && !c.is_static())
+    {
+        let ticks = c
+            .timelines()
+            .get(&"tick".into())
+            .unwrap()
+            .times_raw()
+            .to_vec();
+        for (tick, v) in ticks.into_iter().zip(c.iter_slices::<f64>(scalars)) {
+            got.push((tick, v[0], v[1]));
+        }
+    }
+    got.sort_by_key(|g| g.0);
+    assert_eq!(got.len(), expected.len());
+    for (g, e) in got.iter().zip(&expected) {
+        assert_eq!(g, e);
+    }
+    // The box turns: the rudder moves.
+    assert!(got.iter().any(|g| g.1.abs() > 1.0), "the rudder deflects");
+}
