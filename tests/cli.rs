@@ -253,3 +253,117 @@ fn path_report_judges_the_mission_path_and_compares_generators() {
     assert!(!out.status.success());
     assert!(text(&out.stderr).contains("mission: the scenario has no mission"));
 }
+
+/// Whether an adapter exists; on CI (`CI=true`) its absence is a failure, elsewhere a skip.
+fn adapter_or_skip(stderr: &str) -> bool {
+    if stderr.contains("no graphics adapter") {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "CI=true and no adapter: {stderr}"
+        );
+        eprintln!("skipped: {stderr}");
+        return false;
+    }
+    true
+}
+
+#[test]
+fn render_writes_a_png_of_the_size_asked_and_names_the_adapter() {
+    let png = tmp("render.png");
+    let out = dynasim(&[
+        "render",
+        "assets/scenarios/pool-box.toml",
+        "--at",
+        "5s",
+        "--size",
+        "320x180",
+        "--camera",
+        "follow",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    let err = text(&out.stderr);
+    if !adapter_or_skip(&err) {
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("adapter "), "the adapter is printed: {err}");
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (320, 180));
+    // Bad camera and view strings are one-line errors.
+    let out = dynasim(&[
+        "render",
+        "--camera",
+        "drone",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("expected external, cockpit or follow"));
+    let out = dynasim(&["render", "--view", "zoom=3", "--out", png.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("unknown key `zoom`"));
+}
+
+#[test]
+fn run_frames_writes_a_png_every_interval() {
+    let dir = tmp("frames");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scenario = tmp("short-box.toml");
+    std::fs::write(
+        &scenario,
+        std::fs::read_to_string("assets/scenarios/pool-box.toml")
+            .unwrap()
+            .replace("duration_s = 300.0", "duration_s = 2.0"),
+    )
+    .unwrap();
+    let out = dynasim(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--frames",
+        dir.to_str().unwrap(),
+        "--every",
+        "0.5s",
+        "--size",
+        "160x90",
+    ]);
+    if !adapter_or_skip(&text(&out.stderr)) {
+        return;
+    }
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    // t = 0, 0.5, 1, 1.5, 2.
+    assert_eq!(names.len(), 5, "{names:?}");
+    assert_eq!(names[0], "frame_00000.png");
+}
+
+#[test]
+fn rerun_save_writes_a_recording_and_bad_rerun_modes_say_why() {
+    let rrd = tmp("run.rrd");
+    let out = dynasim(&["run", "--rerun", "save", rrd.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("frames at 30 Hz"));
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 10_000);
+    let out = dynasim(&["run", "--rerun", "stream"]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("expected save FILE.rrd, serve, connect [ADDR] or spawn"));
+    let out = dynasim(&["run", "--rerun", "save"]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("give the file"));
+    // No native viewer on the PATH: a clear error naming how to get one.
+    let out = Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .args(["run", "--rerun", "spawn"])
+        .env("PATH", tmp("empty-path"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let e = text(&out.stderr);
+    assert!(
+        e.contains("--rerun spawn") && e.contains("rerun-cli"),
+        "{e}"
+    );
+}

@@ -21,11 +21,12 @@
 //! | `plots/acceleration/linear`, `angular` | their rates |
 //! | `plots/errors` | along-track, cross-track, vertical-track error (m) |
 //! | `plots/sonar/<name>` | each sonar's range (m) |
-//! | `log` | collisions, avoider actions, segment changes (TextLog) |
+//! | `log` | collisions, avoider actions, the mission's leg changes (TextLog) |
 //!
 //! Timelines: `sim_time` (simulated seconds) and `tick` (physics steps). Frames are decimated
-//! to `hz` per simulated second and sent as columns in batches, so a run much faster than real
-//! time costs little and does not flood the viewer.
+//! to `hz` per simulated second and sent as columns in batches (4096 frames, or half a second
+//! of wall time, whichever comes first), so a run much faster than real time does not flood
+//! the viewer.
 
 use dynasim_render::mesh::Mesh;
 use dynasim_render::scene::{
@@ -208,7 +209,7 @@ fn mesh3d(m: &Mesh) -> rerun::Mesh3D {
 }
 
 /// Frames buffered before they are sent.
-const BATCH_ROWS: usize = 512;
+const BATCH_ROWS: usize = 4096;
 /// Trail spacing in the stream (s of simulated time) and its most points.
 const TRAIL_EVERY_S: f64 = 5.0;
 const TRAIL_MAX_POINTS: usize = 1000;
@@ -239,6 +240,8 @@ pub struct RerunStream {
     logged_events: usize,
     path_shown: Vec<Segment>,
     emergency_shown: Vec<DVec3>,
+    last_leg: Option<usize>,
+    last_flush: std::time::Instant,
     /// Frames logged so far.
     pub frames: u64,
 }
@@ -403,6 +406,8 @@ impl RerunStream {
             logged_events: 0,
             path_shown: Vec::new(),
             emergency_shown: Vec::new(),
+            last_leg: None,
+            last_flush: std::time::Instant::now(),
             frames: 0,
         };
         stream.log_static(w, terrain, obstacles)?;
@@ -533,7 +538,11 @@ impl RerunStream {
         }
         self.next_s += self.every_s;
         self.frame(w)?;
-        if self.tracks[self.pose].rows() >= BATCH_ROWS {
+        // In batches (cheap for a run far faster than real time), but at least twice a second
+        // of wall time (a live viewer keeps up with a paced run).
+        if self.tracks[self.pose].rows() >= BATCH_ROWS
+            || self.last_flush.elapsed() >= std::time::Duration::from_millis(500)
+        {
             self.flush()?;
         }
         Ok(())
@@ -644,6 +653,27 @@ impl RerunStream {
         rec.set_duration_secs("sim_time", t);
         rec.set_time_sequence("tick", tick);
         if let Some(m) = &w.run.mission {
+            let avoiding = w.avoider.as_ref().is_some_and(|a| a.avoiding());
+            let leg = m.mission.follower.active();
+            if !avoiding && self.last_leg != Some(leg) {
+                let end = m
+                    .mission
+                    .follower
+                    .active_segment()
+                    .point_at(m.mission.follower.active_segment().length_m().min(1e9));
+                rec.log(
+                    "log",
+                    &rerun::TextLog::new(format!(
+                        "t = {t:.2} s: leg {leg} of {}, towards ({:.2}, {:.2}, {:.2}) m NED",
+                        m.mission.follower.segments.len(),
+                        end.x,
+                        end.y,
+                        end.z
+                    ))
+                    .with_level(rerun::TextLogLevel::INFO),
+                )?;
+                self.last_leg = Some(leg);
+            }
             let reference = w
                 .avoider
                 .as_ref()
@@ -740,6 +770,7 @@ impl RerunStream {
 
     /// Sends what is buffered.
     pub fn flush(&mut self) -> Result<(), StreamError> {
+        self.last_flush = std::time::Instant::now();
         for t in &mut self.tracks {
             t.flush(&self.rec)?;
         }
