@@ -224,27 +224,26 @@ pub fn execute(cli: Cli) -> Result<()> {
                 log_hz: hz,
                 realtime,
             };
-            let mut stream = match &sink {
-                None => None,
-                Some(sink) => {
-                    let w = dynasim_world::WorldRun::new(&scenario, terrain.clone());
-                    let st = dynasim_stream::RerunStream::new(
-                        sink,
-                        &w,
-                        terrain.as_ref(),
-                        &scenario.spec.obstacles,
-                        rerun_hz,
-                    )?;
-                    if let Some(url) = &st.url {
-                        println!("rerun     open {url}");
-                    }
-                    Some(st)
-                }
-            };
+            // Opened on the first look at the run (time 0), from the run itself.
+            let mut stream: Option<dynasim_stream::RerunStream> = None;
             let mut observe_stream = |w: &dynasim_world::WorldRun| -> Result<()> {
-                if let Some(st) = stream.as_mut() {
-                    st.observe(w)?;
-                }
+                let Some(sink) = &sink else { return Ok(()) };
+                let st = match stream.as_mut() {
+                    Some(st) => st,
+                    None => {
+                        let st = dynasim_stream::RerunStream::new(
+                            sink,
+                            w,
+                            &scenario.spec.obstacles,
+                            rerun_hz,
+                        )?;
+                        if let Some(url) = &st.url {
+                            println!("rerun     open {url}");
+                        }
+                        stream.insert(st)
+                    }
+                };
+                st.observe(w)?;
                 Ok(())
             };
             let summary = match &frames {

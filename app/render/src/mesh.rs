@@ -3,6 +3,7 @@
 //! Positions are in the world frame (NED, metres) as f32; each vertex carries a normal, a
 //! linear RGBA colour and a material the shader reads ([`Material`]).
 
+use dynasim_sim::math::across;
 use glam::{DQuat, DVec3, Vec3};
 
 /// How the fragment shader treats a vertex's surface.
@@ -171,17 +172,6 @@ impl Mesh {
         }
     }
 
-    /// Two unit vectors perpendicular to `axis` and to each other.
-    fn across(axis: DVec3) -> (DVec3, DVec3) {
-        let helper = if axis.z.abs() < 0.9 {
-            DVec3::Z
-        } else {
-            DVec3::X
-        };
-        let a = axis.cross(helper).normalize();
-        (a, axis.cross(a))
-    }
-
     /// A closed cylinder from `a` to `b` of `radius`, `sides` around.
     pub fn cylinder(
         &mut self,
@@ -196,7 +186,7 @@ impl Mesh {
         if axis == DVec3::ZERO {
             return;
         }
-        let (u, w) = Self::across(axis);
+        let (u, w) = across(axis);
         let ring = |k: u32| {
             let t = std::f64::consts::TAU * f64::from(k) / f64::from(sides);
             u * t.cos() + w * t.sin()
@@ -231,7 +221,7 @@ impl Mesh {
         if axis == DVec3::ZERO {
             return;
         }
-        let (u, w) = Self::across(axis);
+        let (u, w) = across(axis);
         let sides = 16;
         for (r, sign) in [(radius, 1.0), (radius - wall, -1.0)] {
             let base = self.vertices.len() as u32;
@@ -303,12 +293,12 @@ impl Mesh {
                 Some(pu) => {
                     let u = (pu - t * pu.dot(t)).normalize_or_zero();
                     if u == DVec3::ZERO {
-                        Self::across(t)
+                        across(t)
                     } else {
                         (u, t.cross(u))
                     }
                 }
-                None => Self::across(t),
+                None => across(t),
             };
             prev_u = Some(u);
             for k in 0..sides {

@@ -555,15 +555,7 @@ pub fn vehicle_mesh(m: &mut Mesh, v: &VehicleView) {
                 srgb(30, 30, 30),
             );
         }
-        let (u, w) = {
-            let helper = if axis.z.abs() < 0.9 {
-                DVec3::Z
-            } else {
-                DVec3::X
-            };
-            let u = axis.cross(helper).normalize();
-            (u, axis.cross(u))
-        };
+        let (u, w) = dynasim_sim::math::across(axis);
         for k in 0..3 {
             let a = theta + std::f64::consts::TAU * f64::from(k) / 3.0;
             let radial = u * a.cos() + w * a.sin();

@@ -238,7 +238,14 @@ impl Avoider {
         readings: &SensorReadings,
         mission: &mut MissionRun,
     ) -> Option<AvoiderEvent> {
-        let spec = self.spec.clone();
+        let AvoiderSpec {
+            trigger_range_m,
+            corridor_m,
+            vertical_corridor_m,
+            clearance_m,
+            assumed_length_m,
+            ..
+        } = self.spec;
         let reference = self.reference(mission);
         let seg_index = reference.active();
         let seg = *reference.active_segment();
@@ -253,13 +260,13 @@ impl Avoider {
                 // Echoes on the path ahead.
                 let on_path: Vec<(f64, f64, DVec3)> = self
                     .echoes(readings)
-                    .filter(|&(range, _)| range <= spec.trigger_range_m)
+                    .filter(|&(range, _)| range <= trigger_range_m)
                     .filter_map(|(_, hit)| {
                         let (s, l, dz) = path_coords(&seg, hit);
                         (s > s_vehicle
                             && s < length
-                            && l.abs() <= spec.corridor_m
-                            && dz.abs() <= spec.vertical_corridor_m)
+                            && l.abs() <= corridor_m
+                            && dz.abs() <= vertical_corridor_m)
                             .then_some((s, l, hit))
                     })
                     .collect();
@@ -292,10 +299,10 @@ impl Avoider {
                 for (_, hit) in self.echoes(readings).collect::<Vec<_>>() {
                     let (s, l, dz) = path_coords(&seg, hit);
                     let near_along = s >= ob.along_m.0 - 0.5
-                        && s <= ob.along_m.1 + spec.assumed_length_m + spec.clearance_m;
-                    let near_side = l >= ob.lateral_m.0 - spec.corridor_m
-                        && l <= ob.lateral_m.1 + spec.corridor_m;
-                    if !(near_along && near_side && dz.abs() <= spec.vertical_corridor_m) {
+                        && s <= ob.along_m.1 + assumed_length_m + clearance_m;
+                    let near_side =
+                        l >= ob.lateral_m.0 - corridor_m && l <= ob.lateral_m.1 + corridor_m;
+                    if !(near_along && near_side && dz.abs() <= vertical_corridor_m) {
                         continue;
                     }
                     let before = ob;

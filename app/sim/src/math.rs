@@ -114,6 +114,18 @@ pub fn quat_from_euler_zyx(roll: f64, pitch: f64, yaw: f64) -> DQuat {
     DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch) * DQuat::from_rotation_x(roll)
 }
 
+/// Two unit vectors perpendicular to the unit vector `axis` and to each other (the second is
+/// `axis × first`): the basis across a beam, a tube or a shaft.
+pub fn across(axis: DVec3) -> (DVec3, DVec3) {
+    let helper = if axis.z.abs() < 0.9 {
+        DVec3::Z
+    } else {
+        DVec3::X
+    };
+    let a = axis.cross(helper).normalize();
+    (a, axis.cross(a))
+}
+
 /// Wraps an angle to `(-π, π]`.
 pub fn wrap_pi(angle_rad: f64) -> f64 {
     use std::f64::consts::{PI, TAU};

@@ -311,6 +311,8 @@ pub struct Sensors {
     pub readings: SensorReadings,
     rng: ChaCha8Rng,
     next_sonar_s: Vec<f64>,
+    /// Each sonar's rays in the body frame, the axis first (fixed: computed once).
+    rays_body: Vec<Vec<DVec3>>,
     next_altimeter_s: f64,
     next_depth_s: f64,
 }
@@ -332,14 +334,7 @@ pub fn beam_rays_body(axis: DVec3, half_rad: f64, rays: u32) -> Vec<DVec3> {
     if rays <= 1 || half_rad <= 0.0 {
         return out;
     }
-    // Two unit vectors across the axis.
-    let helper = if axis.z.abs() < 0.9 {
-        DVec3::Z
-    } else {
-        DVec3::X
-    };
-    let a = axis.cross(helper).normalize();
-    let b = axis.cross(a);
+    let (a, b) = crate::math::across(axis);
     let (s, c) = half_rad.sin_cos();
     for k in 0..rays - 1 {
         let phi = std::f64::consts::TAU * f64::from(k) / f64::from(rays - 1);
@@ -354,6 +349,14 @@ impl Sensors {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(SENSOR_STREAM);
         let n = spec.sonar.len();
+        let rays_body = spec
+            .sonar
+            .iter()
+            .map(|s| {
+                let axis = beam_axis_body(s.bearing_deg.to_radians(), s.elevation_deg.to_radians());
+                beam_rays_body(axis, 0.5 * s.beam_width_deg.to_radians(), s.rays)
+            })
+            .collect();
         Sensors {
             readings: SensorReadings {
                 sonars: vec![
@@ -368,6 +371,7 @@ impl Sensors {
             spec,
             rng,
             next_sonar_s: vec![0.0; n],
+            rays_body,
             next_altimeter_s: 0.0,
             next_depth_s: 0.0,
         }
@@ -400,10 +404,9 @@ impl Sensors {
                 continue;
             }
             let origin = p + q * s.position_body_m.map_or(DVec3::ZERO, DVec3::from_array);
-            let axis = beam_axis_body(s.bearing_deg.to_radians(), s.elevation_deg.to_radians());
-            let rays = beam_rays_body(axis, 0.5 * s.beam_width_deg.to_radians(), s.rays);
+            let rays = &self.rays_body[i];
             let max = s.max_range_m;
-            let (sigma, axis_ned) = (s.noise_sigma_m, q * axis);
+            let (sigma, axis_ned) = (s.noise_sigma_m, q * rays[0]);
             let nearest = rays
                 .iter()
                 .filter_map(|&r| {

@@ -12,17 +12,9 @@ use std::time::Instant;
 
 fn run(s: &Scenario, terrain: Option<dynasim_world::Terrain>, rrd: Option<&Path>) -> (f64, u64) {
     let t0 = Instant::now();
-    let mut w = WorldRun::new(s, terrain.clone());
-    let mut st = rrd.map(|p| {
-        RerunStream::new(
-            &Sink::Save(p.to_path_buf()),
-            &w,
-            terrain.as_ref(),
-            &[],
-            30.0,
-        )
-        .unwrap()
-    });
+    let mut w = WorldRun::new(s, terrain);
+    let mut st =
+        rrd.map(|p| RerunStream::new(&Sink::Save(p.to_path_buf()), &w, &[], 30.0).unwrap());
     loop {
         if let Some(st) = st.as_mut() {
             st.observe(&w).unwrap();

@@ -36,7 +36,6 @@ use dynasim_render::scene::{
 use dynasim_sim::guidance::path::Segment;
 use dynasim_sim::vehicle::ActuatorKind;
 use dynasim_world::run::{WorldEvent, WorldRun};
-use dynasim_world::Terrain;
 use glam::{DQuat, DVec3};
 use rerun::{RecordingStream, TimeColumn};
 
@@ -256,12 +255,11 @@ impl std::fmt::Debug for RerunStream {
 }
 
 impl RerunStream {
-    /// Opens `sink` and logs what never changes: the terrain, the obstacles, the vehicle's
-    /// meshes, the path, the default layout. `hz`: frames per simulated second.
+    /// Opens `sink` and logs what never changes: `w`'s terrain, the obstacles, the vehicle's
+    /// meshes, the default layout. `hz`: frames per simulated second.
     pub fn new(
         sink: &Sink,
         w: &WorldRun,
-        terrain: Option<&Terrain>,
         obstacles: &[dynasim_sim::obstacle::ObstacleSpec],
         hz: f64,
     ) -> Result<RerunStream, StreamError> {
@@ -410,20 +408,19 @@ impl RerunStream {
             last_flush: std::time::Instant::now(),
             frames: 0,
         };
-        stream.log_static(w, terrain, obstacles)?;
+        stream.log_static(w, obstacles)?;
         Ok(stream)
     }
 
     fn log_static(
         &mut self,
         w: &WorldRun,
-        terrain: Option<&Terrain>,
         obstacles: &[dynasim_sim::obstacle::ObstacleSpec],
     ) -> Result<(), StreamError> {
         let rec = &self.rec;
         rec.log_static("world", &rerun::ViewCoordinates::FRD())?;
         let start = w.run.sim.state.position_ned_m;
-        let t = terrain_mesh(terrain, start, 200.0, false);
+        let t = terrain_mesh(w.terrain.as_ref(), start, 200.0, false);
         if !t.mesh.indices.is_empty() {
             rec.log_static("world/terrain", &mesh3d(&t.mesh))?;
         }

@@ -25,14 +25,7 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
     let terrain = prepare(&mut s).unwrap();
     let file = std::env::temp_dir().join(format!("dynasim-test-{}.rrd", std::process::id()));
     let mut w = WorldRun::new(&s, terrain.clone());
-    let mut st = RerunStream::new(
-        &Sink::Save(file.clone()),
-        &w,
-        terrain.as_ref(),
-        &s.spec.obstacles,
-        30.0,
-    )
-    .unwrap();
+    let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &s.spec.obstacles, 30.0).unwrap();
     // What the stream should hold: the stern top rudder at each frame, from the run itself.
     let fin = "rudder_stern_top";
     let k = w
