@@ -30,6 +30,7 @@ pub struct Simulation {
     pub dt_s: f64,
     step_index: u64,
     last_values: ActuatorValues,
+    step_acceleration: Vec6,
 }
 
 impl Simulation {
@@ -52,6 +53,7 @@ impl Simulation {
             dt_s,
             step_index: 0,
             last_values,
+            step_acceleration: [0.0; 6],
         }
     }
 
@@ -71,15 +73,31 @@ impl Simulation {
         self.actuators.advance(dt);
         let values = self.actuators.values();
         let current = self.current.velocity_ned_mps();
+        let nu_before = self.state.nu;
         self.state = match self.mode {
             Mode::Dynamic => self.model.rk4_step(&self.state, current, &values, dt),
             Mode::Kinematic => {
                 kinematic_step(&self.state, &self.kinematic_velocity(&values), current, dt)
             }
         };
+        for (a, (after, before)) in self
+            .step_acceleration
+            .iter_mut()
+            .zip(self.state.nu.iter().zip(&nu_before))
+        {
+            *a = (after - before) / dt;
+        }
         self.current.advance(dt);
         self.last_values = values;
         self.step_index += 1;
+    }
+
+    /// Body accelerations over the last step (m/s², rad/s²): the change of the body
+    /// velocities divided by dt, which for the RK4 step is its weighted mean of the rates
+    /// (free, unlike [`Simulation::acceleration`], which evaluates the forces again); zero
+    /// before the first step.
+    pub fn step_acceleration(&self) -> Vec6 {
+        self.step_acceleration
     }
 
     /// Body accelerations now (m/s², rad/s²), as DYNASIM's Velocities panel shows them; zero in

@@ -219,3 +219,38 @@ fn kinematic_mode_flies_the_commanded_circle_without_dynamics() {
     );
     assert_eq!(sim.acceleration(), [0.0; 6]);
 }
+
+/// The acceleration over a step (what the rerun stream plots) is the velocity change over dt,
+/// and lies between the instantaneous accelerations at the step's two ends.
+#[test]
+fn step_acceleration_is_the_velocity_change_over_the_step() {
+    let m = vehicle("nps-auv");
+    let mut sim = Simulation::new(
+        m.clone(),
+        Default::default(),
+        Current::none(),
+        Mode::Dynamic,
+        0.01,
+    );
+    assert_eq!(sim.step_acceleration(), [0.0; 6], "nothing before a step");
+    sim.start_group_at("main", 1500.0);
+    let rudder = m.group("rudder").unwrap()[0];
+    sim.actuators.command(rudder, m.actuators[rudder].limit);
+    for _ in 0..200 {
+        sim.step();
+    }
+    let (before, a0) = (sim.state.nu, sim.acceleration());
+    sim.step();
+    let (after, a1, mean) = (sim.state.nu, sim.acceleration(), sim.step_acceleration());
+    for i in 0..6 {
+        assert_eq!(mean[i], (after[i] - before[i]) / 0.01, "dof {i}");
+        let (lo, hi) = (a0[i].min(a1[i]), a0[i].max(a1[i]));
+        let slack = 1e-6 + 0.05 * (hi - lo).abs().max(a0[i].abs());
+        assert!(
+            mean[i] >= lo - slack && mean[i] <= hi + slack,
+            "dof {i}: {} not between {lo} and {hi}",
+            mean[i]
+        );
+    }
+    assert!(mean[0].abs() > 1e-4, "the vehicle speeds up: {mean:?}");
+}

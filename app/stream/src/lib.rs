@@ -11,14 +11,14 @@
 //! | `world/vehicle/fins/<name>` | each fin's plate, turned by its deflection every frame |
 //! | `world/path`, `world/waypoints` | the reference path and its waypoints, once (again when the avoider changes it) |
 //! | `world/emergency` | the avoider's emergency waypoints while it flies them |
-//! | `world/trail` | the travelled trail, every 5 s of simulated time |
+//! | `world/trail/<k>` | the travelled trail, a point every simulated second, sent with each batch, in pieces of 100 points |
 //! | `world/guidance/image_point`, `los_point`, `forerunner` | the law's internal points |
-//! | `world/sonar/<name>` | each sonar's beam, to its echo or its range |
+//! | `world/vehicle/sonar` | the beams of the sonars switched on (body frame), labelled, each to the echo of its last ping or to its range |
 //! | `world/contacts` | where collisions happened |
 //! | `plots/fins/<name>` | actual and commanded deflection (deg) |
 //! | `plots/rpm/<name>` | actual and commanded rpm |
-//! | `plots/velocity/linear`, `angular` | u, v, w (m/s); p, q, r (rad/s): DYNASIM's Velocities panel |
-//! | `plots/acceleration/linear`, `angular` | their rates |
+//! | `plots/velocity` | u, v, w (m/s), p, q, r (rad/s): DYNASIM's Velocities panel |
+//! | `plots/acceleration` | their rates over the last physics step |
 //! | `plots/errors` | along-track, cross-track, vertical-track error (m) |
 //! | `plots/sonar/<name>` | each sonar's range (m) |
 //! | `log` | collisions, avoider actions, the mission's leg changes (TextLog) |
@@ -26,18 +26,27 @@
 //! Timelines: `sim_time` (simulated seconds) and `tick` (physics steps). Frames are decimated
 //! to `hz` per simulated second and sent as columns in batches (4096 frames, or half a second
 //! of wall time, whichever comes first), so a run much faster than real time does not flood
-//! the viewer.
+//! the viewer. A row equal to the entity's previous one is not repeated (a settled fin, a
+//! constant rpm, a sonar between pings): plots still get the last frame of each hold, so the
+//! lines drawn are those of every frame, and the viewer's latest-at lookup gives every other
+//! entity its value at any time.
 
+use columns::{Feed, Frames, Kind, Track};
 use dynasim_render::mesh::Mesh;
 use dynasim_render::scene::{
     fin_plate, overlay_mesh, sample_segment, terrain_mesh, vehicle_mesh, Overlay, Style,
     VehicleView,
 };
 use dynasim_sim::guidance::path::Segment;
+use dynasim_sim::sensors::beam_axis_body;
 use dynasim_sim::vehicle::ActuatorKind;
 use dynasim_world::run::{WorldEvent, WorldRun};
 use glam::{DQuat, DVec3};
-use rerun::{RecordingStream, TimeColumn};
+use rerun::RecordingStream;
+use worker::{Batch, Strip, Worker};
+
+mod columns;
+mod worker;
 
 /// Where the stream goes.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,105 +86,9 @@ pub enum StreamError {
     /// A batch could not be serialised.
     #[error("rerun serialisation: {0}")]
     Serialize(#[from] rerun::SerializationError),
-}
-
-/// One entity's rows, buffered until the next flush.
-struct Track {
-    path: String,
-    times_s: Vec<f64>,
-    ticks: Vec<i64>,
-    payload: Payload,
-}
-
-enum Payload {
-    /// `width` scalars a row.
-    Scalars { width: usize, values: Vec<f64> },
-    /// A pose a row.
-    Pose {
-        translations: Vec<[f32; 3]>,
-        quaternions: Vec<[f32; 4]>,
-    },
-    /// A rotation about a fixed axis a row.
-    Turn {
-        axis: [f32; 3],
-        angles_rad: Vec<f32>,
-    },
-    /// A two-point line a row.
-    Beam { strips: Vec<[[f32; 3]; 2]> },
-    /// A point a row.
-    Point { points: Vec<[f32; 3]> },
-}
-
-impl Track {
-    fn new(path: impl Into<String>, payload: Payload) -> Track {
-        Track {
-            path: path.into(),
-            times_s: Vec::new(),
-            ticks: Vec::new(),
-            payload,
-        }
-    }
-
-    fn stamp(&mut self, t_s: f64, tick: i64) {
-        self.times_s.push(t_s);
-        self.ticks.push(tick);
-    }
-
-    fn rows(&self) -> usize {
-        self.times_s.len()
-    }
-
-    fn flush(&mut self, rec: &RecordingStream) -> Result<(), StreamError> {
-        let n = self.rows();
-        if n == 0 {
-            return Ok(());
-        }
-        let times = [
-            TimeColumn::new_duration_secs("sim_time", self.times_s.drain(..)),
-            TimeColumn::new_sequence("tick", self.ticks.drain(..)),
-        ];
-        let ones = || std::iter::repeat_n(1, n);
-        match &mut self.payload {
-            Payload::Scalars { width, values } => {
-                let cols = rerun::Scalars::new(values.drain(..))
-                    .columns(std::iter::repeat_n(*width, n))?;
-                rec.send_columns(self.path.as_str(), times, cols)?;
-            }
-            Payload::Pose {
-                translations,
-                quaternions,
-            } => {
-                let cols = rerun::Transform3D::update_fields()
-                    .with_many_translation(translations.drain(..))
-                    .with_many_quaternion(quaternions.drain(..).map(rerun::Quaternion::from_xyzw))
-                    .columns(ones())?;
-                rec.send_columns(self.path.as_str(), times, cols)?;
-            }
-            Payload::Turn { axis, angles_rad } => {
-                let a = *axis;
-                let cols =
-                    rerun::Transform3D::update_fields()
-                        .with_many_rotation_axis_angle(angles_rad.drain(..).map(|r| {
-                            rerun::RotationAxisAngle::new(a, rerun::Angle::from_radians(r))
-                        }))
-                        .columns(ones())?;
-                rec.send_columns(self.path.as_str(), times, cols)?;
-            }
-            Payload::Beam { strips } => {
-                let cols = rerun::LineStrips3D::update_fields()
-                    .with_strips(strips.drain(..).map(|s| s.to_vec()))
-                    .columns(ones())?;
-                rec.send_columns(self.path.as_str(), times, cols)?;
-            }
-            Payload::Point { points } => {
-                let cols = rerun::Points3D::update_fields()
-                    .with_positions(points.drain(..))
-                    .columns(ones())?;
-                rec.send_columns(self.path.as_str(), times, cols)?;
-            }
-        }
-        Ok(())
-    }
+    /// The thread sending the columns failed.
+    #[error("rerun stream worker: {0}")]
+    Worker(String),
 }
 
 fn f3(v: DVec3) -> [f32; 3] {
@@ -209,38 +122,46 @@ fn mesh3d(m: &Mesh) -> rerun::Mesh3D {
 
 /// Frames buffered before they are sent.
 const BATCH_ROWS: usize = 4096;
-/// Trail spacing in the stream (s of simulated time) and its most points.
-const TRAIL_EVERY_S: f64 = 5.0;
-const TRAIL_MAX_POINTS: usize = 1000;
+/// Trail spacing in the stream (s of simulated time) and the points of a piece of it.
+const TRAIL_POINT_EVERY_S: f64 = 1.0;
+const TRAIL_PIECE_POINTS: usize = 100;
 
 /// A run being streamed.
 pub struct RerunStream {
     rec: RecordingStream,
+    worker: Worker,
     /// The web viewer's URL, for `Sink::Serve`.
     pub url: Option<String>,
     _web: Option<re_web_viewer_server::WebViewerServer>,
     every_s: f64,
     next_s: f64,
     next_trail_s: f64,
+    /// When the trail last grew, if it has not been sent since.
+    trail_at: Option<(f64, i64)>,
+    /// Whole lines for the next batch.
+    strips: Vec<Strip>,
+    /// The trail's latest piece.
     trail: Vec<DVec3>,
-    tracks: Vec<Track>,
+    trail_piece: usize,
+    /// Frames since the last flush, as the worker's feed reads them.
+    pending: Frames,
+    /// Values a frame.
+    width: usize,
     fins: Vec<usize>,
     props: Vec<usize>,
-    pose: usize,
-    fin_turns: usize,
-    fin_plots: usize,
-    rpm_plots: usize,
-    velocity: usize,
-    acceleration: usize,
-    errors: Option<usize>,
-    guidance: Option<usize>,
-    sonar_beams: usize,
-    sonar_plots: usize,
+    /// Whether there are guidance errors and points (a mission).
+    guided: bool,
+    /// The sonars switched on (their beams go in one entity).
+    sonars_on: Vec<usize>,
+    /// Their mounts and axes in the body frame.
+    beams_body: Vec<(DVec3, DVec3)>,
     logged_events: usize,
     path_shown: Vec<Segment>,
     emergency_shown: Vec<DVec3>,
     last_leg: Option<usize>,
     last_flush: std::time::Instant,
+    /// `frames` at the last flush.
+    flushed_frames: u64,
     /// Frames logged so far.
     pub frames: u64,
 }
@@ -312,100 +233,84 @@ impl RerunStream {
         let props: Vec<usize> = (0..model.actuators.len())
             .filter(|&i| model.actuators[i].kind == ActuatorKind::Propeller)
             .collect();
-        let pose = 0;
-        let mut tracks = vec![Track::new(
-            "world/vehicle",
-            Payload::Pose {
-                translations: Vec::new(),
-                quaternions: Vec::new(),
-            },
-        )];
-        let fin_turns = tracks.len();
+        // The entities fed every frame, in the order `frame` writes their values.
+        let mut tracks = vec![Track::new("world/vehicle", Kind::Pose, 7)];
         for f in &model.spec.fins {
             let axis = DVec3::from_array(f.span_axis).normalize_or_zero();
             tracks.push(Track::new(
                 format!("world/vehicle/fins/{}", f.name),
-                Payload::Turn {
-                    axis: f3(axis),
-                    angles_rad: Vec::new(),
-                },
+                Kind::Turn { axis: f3(axis) },
+                1,
             ));
         }
-        let scalars = |width| Payload::Scalars {
-            width,
-            values: Vec::new(),
-        };
-        let fin_plots = tracks.len();
         for &i in &fins {
-            tracks.push(Track::new(
-                format!("plots/fins/{}", model.actuators[i].name),
-                scalars(2),
-            ));
+            let path = format!("plots/fins/{}", model.actuators[i].name);
+            tracks.push(Track::scalars(path, 2));
         }
-        let rpm_plots = tracks.len();
         for &i in &props {
-            tracks.push(Track::new(
-                format!("plots/rpm/{}", model.actuators[i].name),
-                scalars(2),
-            ));
+            let path = format!("plots/rpm/{}", model.actuators[i].name);
+            tracks.push(Track::scalars(path, 2));
         }
-        let velocity = tracks.len();
-        tracks.push(Track::new("plots/velocity/linear", scalars(3)));
-        tracks.push(Track::new("plots/velocity/angular", scalars(3)));
-        let acceleration = tracks.len();
-        tracks.push(Track::new("plots/acceleration/linear", scalars(3)));
-        tracks.push(Track::new("plots/acceleration/angular", scalars(3)));
-        let (errors, guidance) = if w.run.mission.is_some() {
-            let e = tracks.len();
-            tracks.push(Track::new("plots/errors", scalars(3)));
-            let g = tracks.len();
+        tracks.push(Track::scalars("plots/velocity", 6));
+        tracks.push(Track::scalars("plots/acceleration", 6));
+        let guided = w.run.mission.is_some();
+        if guided {
+            tracks.push(Track::scalars("plots/errors", 3));
             for name in ["image_point", "los_point", "forerunner"] {
-                tracks.push(Track::new(
-                    format!("world/guidance/{name}"),
-                    Payload::Point { points: Vec::new() },
-                ));
+                tracks.push(Track::new(format!("world/guidance/{name}"), Kind::Point, 3));
             }
-            (Some(e), Some(g))
-        } else {
-            (None, None)
-        };
-        let sonar_beams = tracks.len();
-        for s in &w.sensors.spec.sonar {
+        }
+        let sonars_on: Vec<usize> = (0..w.sensors.spec.sonar.len())
+            .filter(|&k| w.sensors.spec.sonar[k].enabled)
+            .collect();
+        if !sonars_on.is_empty() {
             tracks.push(Track::new(
-                format!("world/sonar/{}", s.name),
-                Payload::Beam { strips: Vec::new() },
+                "world/vehicle/sonar",
+                Kind::Beams,
+                6 * sonars_on.len(),
             ));
         }
-        let sonar_plots = tracks.len();
         for s in &w.sensors.spec.sonar {
-            tracks.push(Track::new(format!("plots/sonar/{}", s.name), scalars(1)));
+            tracks.push(Track::scalars(format!("plots/sonar/{}", s.name), 1));
         }
+        let feed = Feed { tracks };
+        let width = feed.width();
         let mut stream = RerunStream {
+            worker: Worker::start(rec.clone(), feed)?,
             rec,
             url,
             _web: web,
             every_s: 1.0 / hz,
             next_s: 0.0,
             next_trail_s: 0.0,
+            trail_at: None,
+            strips: Vec::new(),
             trail: Vec::new(),
-            tracks,
+            trail_piece: 0,
+            pending: Frames::default(),
+            width,
             fins,
             props,
-            pose,
-            fin_turns,
-            fin_plots,
-            rpm_plots,
-            velocity,
-            acceleration,
-            errors,
-            guidance,
-            sonar_beams,
-            sonar_plots,
+            guided,
+            beams_body: sonars_on
+                .iter()
+                .map(|&k| {
+                    let s = &w.sensors.spec.sonar[k];
+                    let axis =
+                        beam_axis_body(s.bearing_deg.to_radians(), s.elevation_deg.to_radians());
+                    (
+                        s.position_body_m.map_or(DVec3::ZERO, DVec3::from_array),
+                        axis,
+                    )
+                })
+                .collect(),
+            sonars_on,
             logged_events: 0,
             path_shown: Vec::new(),
             emergency_shown: Vec::new(),
             last_leg: None,
             last_flush: std::time::Instant::now(),
+            flushed_frames: 0,
             frames: 0,
         };
         stream.log_static(w, obstacles)?;
@@ -472,22 +377,40 @@ impl RerunStream {
         }
         let triple = |a: &str, b: &str, c: &str| rerun::SeriesLines::new().with_names([a, b, c]);
         rec.log_static(
-            "plots/velocity/linear",
-            &triple("u (m/s)", "v (m/s)", "w (m/s)"),
+            "plots/velocity",
+            &rerun::SeriesLines::new().with_names([
+                "u (m/s)",
+                "v (m/s)",
+                "w (m/s)",
+                "p (rad/s)",
+                "q (rad/s)",
+                "r (rad/s)",
+            ]),
         )?;
         rec.log_static(
-            "plots/velocity/angular",
-            &triple("p (rad/s)", "q (rad/s)", "r (rad/s)"),
+            "plots/acceleration",
+            &rerun::SeriesLines::new().with_names([
+                "du/dt (m/s²)",
+                "dv/dt (m/s²)",
+                "dw/dt (m/s²)",
+                "dp/dt (rad/s²)",
+                "dq/dt (rad/s²)",
+                "dr/dt (rad/s²)",
+            ]),
         )?;
-        rec.log_static(
-            "plots/acceleration/linear",
-            &triple("du/dt (m/s²)", "dv/dt (m/s²)", "dw/dt (m/s²)"),
-        )?;
-        rec.log_static(
-            "plots/acceleration/angular",
-            &triple("dp/dt (rad/s²)", "dq/dt (rad/s²)", "dr/dt (rad/s²)"),
-        )?;
-        if self.errors.is_some() {
+        if !self.sonars_on.is_empty() {
+            let names = self
+                .sonars_on
+                .iter()
+                .map(|&k| rerun::Text::from(format!("sonar {}", w.sensors.spec.sonar[k].name)));
+            rec.log_static(
+                "world/vehicle/sonar",
+                &rerun::LineStrips3D::update_fields()
+                    .with_labels(names)
+                    .with_colors([rerun::Color::from_rgb(80, 220, 255)]),
+            )?;
+        }
+        if self.guided {
             rec.log_static(
                 "plots/errors",
                 &triple("along-track (m)", "cross-track (m)", "vertical (m)"),
@@ -537,109 +460,86 @@ impl RerunStream {
         self.frame(w)?;
         // In batches (cheap for a run far faster than real time), but at least twice a second
         // of wall time (a live viewer keeps up with a paced run).
-        if self.tracks[self.pose].rows() >= BATCH_ROWS
-            || self.last_flush.elapsed() >= std::time::Duration::from_millis(500)
+        let pending = self.frames - self.flushed_frames;
+        if pending >= BATCH_ROWS as u64
+            || (pending % 8 == 0
+                && self.last_flush.elapsed() >= std::time::Duration::from_millis(500))
         {
             self.flush()?;
         }
         Ok(())
     }
 
+    /// Copies a frame's numbers for the worker, in the feed's order (see `new`).
     fn frame(&mut self, w: &WorldRun) -> Result<(), StreamError> {
         let sim = &w.run.sim;
         let (t, tick) = (sim.time_s(), sim.step_index() as i64);
         let s = &sim.state;
         self.frames += 1;
-        let stamp = |tr: &mut Track| tr.stamp(t, tick);
-        {
-            let tr = &mut self.tracks[self.pose];
-            stamp(tr);
-            if let Payload::Pose {
-                translations,
-                quaternions,
-            } = &mut tr.payload
-            {
-                translations.push(f3(s.position_ned_m));
-                quaternions.push(s.world_from_body.as_quat().to_array());
-            }
+        let f = &mut self.pending;
+        f.times_s.push(t);
+        f.ticks.push(tick);
+        let v = &mut f.values;
+        let start = v.len();
+        let (p, q) = (s.position_ned_m, s.world_from_body);
+        v.extend_from_slice(&[p.x, p.y, p.z, q.x, q.y, q.z, q.w]);
+        let acts = &sim.actuators.actuators;
+        v.extend(self.fins.iter().map(|&i| acts[i].actual));
+        let limited = |i: usize| {
+            let a = &acts[i];
+            (a.actual, a.command.clamp(-a.spec.limit, a.spec.limit))
+        };
+        for &i in &self.fins {
+            let (actual, cmd) = limited(i);
+            v.extend_from_slice(&[actual.to_degrees(), cmd.to_degrees()]);
         }
-        for (k, &i) in self.fins.iter().enumerate() {
-            let a = &sim.actuators.actuators[i];
-            let tr = &mut self.tracks[self.fin_turns + k];
-            stamp(tr);
-            if let Payload::Turn { angles_rad, .. } = &mut tr.payload {
-                angles_rad.push(a.actual as f32);
-            }
-            let cmd = a.command.clamp(-a.spec.limit, a.spec.limit);
-            push(
-                &mut self.tracks[self.fin_plots + k],
-                t,
-                tick,
-                &[a.actual.to_degrees(), cmd.to_degrees()],
-            );
+        for &i in &self.props {
+            let (actual, cmd) = limited(i);
+            v.extend_from_slice(&[actual, cmd]);
         }
-        for (k, &i) in self.props.iter().enumerate() {
-            let a = &sim.actuators.actuators[i];
-            let cmd = a.command.clamp(-a.spec.limit, a.spec.limit);
-            push(
-                &mut self.tracks[self.rpm_plots + k],
-                t,
-                tick,
-                &[a.actual, cmd],
-            );
+        v.extend_from_slice(&s.nu);
+        v.extend_from_slice(&sim.step_acceleration());
+        if self.guided {
+            // Errors, then the image point, LOS point and forerunner; NaN where absent.
+            let out = w.run.mission.as_ref().and_then(|m| m.last);
+            let nan3 = [f64::NAN; 3];
+            let pt = |p: Option<DVec3>| p.map_or(nan3, |p| p.to_array());
+            let e = out.map(|o| o.errors);
+            v.extend_from_slice(&e.map_or(nan3, |e| [e.along_m, e.cross_m, e.vertical_m]));
+            v.extend_from_slice(&pt(e.map(|e| e.closest_ned_m)));
+            v.extend_from_slice(&pt(out.and_then(|o| o.los_point_ned_m)));
+            v.extend_from_slice(&pt(out.and_then(|o| o.forerunner_ned_m)));
         }
-        push(&mut self.tracks[self.velocity], t, tick, &s.nu[..3]);
-        push(&mut self.tracks[self.velocity + 1], t, tick, &s.nu[3..]);
-        let acc = sim.acceleration();
-        push(&mut self.tracks[self.acceleration], t, tick, &acc[..3]);
-        push(&mut self.tracks[self.acceleration + 1], t, tick, &acc[3..]);
-        if let (Some(e), Some(g), Some(m)) = (self.errors, self.guidance, &w.run.mission) {
-            if let Some(out) = m.last {
-                let er = out.errors;
-                push(
-                    &mut self.tracks[e],
-                    t,
-                    tick,
-                    &[er.along_m, er.cross_m, er.vertical_m],
-                );
-                let pts = [
-                    Some(er.closest_ned_m),
-                    out.los_point_ned_m,
-                    out.forerunner_ned_m,
-                ];
-                for (k, p) in pts.into_iter().enumerate() {
-                    if let Some(p) = p {
-                        let tr = &mut self.tracks[g + k];
-                        stamp(tr);
-                        if let Payload::Point { points } = &mut tr.payload {
-                            points.push(f3(p));
-                        }
-                    }
+        // Each beam in the body frame, from its mount along its axis to the echo of its last
+        // ping or to its range (so that it changes only when an echo does), once every sonar
+        // switched on has pinged.
+        let sonar = &w.sensors;
+        if !self.sonars_on.is_empty() {
+            let pinged = self
+                .sonars_on
+                .iter()
+                .all(|&k| sonar.readings.sonars[k].at_s >= 0.0);
+            for (&k, &(o, axis)) in self.sonars_on.iter().zip(&self.beams_body) {
+                let (spec, r) = (&sonar.spec.sonar[k], &sonar.readings.sonars[k]);
+                let reach = r
+                    .hit_ned_m
+                    .map_or(spec.max_range_m, |h| h.distance(r.axis_ned.0));
+                let end = o + axis * reach;
+                if pinged {
+                    v.extend_from_slice(&[o.x, o.y, o.z, end.x, end.y, end.z]);
+                } else {
+                    v.extend_from_slice(&[f64::NAN; 6]);
                 }
             }
         }
-        for (k, (spec, r)) in w
-            .sensors
-            .spec
-            .sonar
-            .iter()
-            .zip(&w.sensors.readings.sonars)
-            .enumerate()
-        {
-            if !spec.enabled || r.at_s < 0.0 {
-                continue;
-            }
-            let (o, d) = r.axis_ned;
-            let end = r.hit_ned_m.unwrap_or(o + d * spec.max_range_m);
-            let tr = &mut self.tracks[self.sonar_beams + k];
-            stamp(tr);
-            if let Payload::Beam { strips } = &mut tr.payload {
-                strips.push([f3(o), f3(end)]);
-            }
-            if let Some(range) = r.range_m {
-                push(&mut self.tracks[self.sonar_plots + k], t, tick, &[range]);
-            }
-        }
+        v.extend(
+            sonar
+                .readings
+                .sonars
+                .iter()
+                .map(|r| r.range_m.unwrap_or(f64::NAN)),
+        );
+        debug_assert_eq!(v.len() - start, self.width, "a frame's values");
         self.paths(w, t, tick)?;
         Ok(())
     }
@@ -647,8 +547,15 @@ impl RerunStream {
     /// The path (when it changes), the emergency waypoints, the trail.
     fn paths(&mut self, w: &WorldRun, t: f64, tick: i64) -> Result<(), StreamError> {
         let rec = &self.rec;
-        rec.set_duration_secs("sim_time", t);
-        rec.set_time_sequence("tick", tick);
+        // Logged at the frame's time (set only when something is logged: it costs).
+        let mut timed = false;
+        let mut at_frame = || {
+            if !timed {
+                rec.set_duration_secs("sim_time", t);
+                rec.set_time_sequence("tick", tick);
+                timed = true;
+            }
+        };
         if let Some(m) = &w.run.mission {
             let avoiding = w.avoider.as_ref().is_some_and(|a| a.avoiding());
             let leg = m.mission.follower.active();
@@ -658,6 +565,7 @@ impl RerunStream {
                     .follower
                     .active_segment()
                     .point_at(m.mission.follower.active_segment().length_m().min(1e9));
+                at_frame();
                 rec.log(
                     "log",
                     &rerun::TextLog::new(format!(
@@ -681,6 +589,7 @@ impl RerunStream {
                     .iter()
                     .map(|s| sample_segment(s, 0.25).into_iter().map(f3).collect())
                     .collect();
+                at_frame();
                 rec.log(
                     "world/path",
                     &rerun::LineStrips3D::new(strips)
@@ -699,12 +608,12 @@ impl RerunStream {
                 )?;
                 self.path_shown = reference.to_vec();
             }
-            let emergency = w
+            let emergency: &[DVec3] = w
                 .avoider
                 .as_ref()
-                .map(|a| a.waypoints_ned_m.clone())
-                .unwrap_or_default();
-            if emergency != self.emergency_shown {
+                .map_or(&[], |a| a.waypoints_ned_m.as_slice());
+            if emergency != self.emergency_shown.as_slice() {
+                at_frame();
                 if emergency.is_empty() {
                     rec.log("world/emergency", &rerun::Clear::recursive())?;
                 } else {
@@ -714,24 +623,26 @@ impl RerunStream {
                             .with_colors([rerun::Color::from_rgb(60, 230, 90)]),
                     )?;
                 }
-                self.emergency_shown = emergency;
+                self.emergency_shown = emergency.to_vec();
             }
         }
-        let p = w.run.sim.state.position_ned_m;
         if t + 1e-9 >= self.next_trail_s {
-            self.next_trail_s += TRAIL_EVERY_S;
-            self.trail.push(p);
-            if self.trail.len() > TRAIL_MAX_POINTS {
-                // Keep every other point: the trail stays bounded over any run.
-                self.trail = self.trail.iter().copied().step_by(2).collect();
+            while self.next_trail_s <= t + 1e-9 {
+                self.next_trail_s += TRAIL_POINT_EVERY_S;
             }
-            let mut pts: Vec<[f32; 3]> = self.trail.iter().copied().map(f3).collect();
-            pts.push(f3(p));
-            rec.log(
-                "world/trail",
-                &rerun::LineStrips3D::new([pts])
-                    .with_colors([rerun::Color::from_rgb(255, 200, 30)]),
-            )?;
+            self.trail.push(w.run.sim.state.position_ned_m);
+            self.trail_at = Some((t, tick));
+            if self.trail.len() > TRAIL_PIECE_POINTS {
+                // In pieces, so that what is sent at each flush stays short: a full piece is
+                // sent once more and never again, and the next starts where it ended.
+                if let Some(piece) = self.trail_strip() {
+                    self.strips.push(piece);
+                }
+                let end = self.trail[self.trail.len() - 1];
+                self.trail.clear();
+                self.trail.push(end);
+                self.trail_piece += 1;
+            }
         }
         Ok(())
     }
@@ -765,19 +676,40 @@ impl RerunStream {
         Ok(())
     }
 
-    /// Sends what is buffered.
+    /// The trail's latest piece, if it grew since it was last sent.
+    fn trail_strip(&mut self) -> Option<Strip> {
+        let (t_s, tick) = self.trail_at.take()?;
+        Some(Strip {
+            path: format!("world/trail/{:04}", self.trail_piece),
+            t_s,
+            tick,
+            points: self.trail.iter().copied().map(f3).collect(),
+            color: rerun::Color::from_rgb(255, 200, 30),
+        })
+    }
+
+    /// Hands what is buffered to the worker, which sends it.
     pub fn flush(&mut self) -> Result<(), StreamError> {
         self.last_flush = std::time::Instant::now();
-        for t in &mut self.tracks {
-            t.flush(&self.rec)?;
+        self.flushed_frames = self.frames;
+        let mut strips = std::mem::take(&mut self.strips);
+        strips.extend(self.trail_strip());
+        if self.pending.len() == 0 && strips.is_empty() {
+            return Ok(());
         }
-        Ok(())
+        let next = self
+            .worker
+            .spare()
+            .unwrap_or_else(|| self.pending.empty_like());
+        let frames = std::mem::replace(&mut self.pending, next);
+        self.worker.hand_over(Batch { frames, strips })
     }
 
     /// Sends the rest and waits until the sink has it (the file is complete). For
     /// `Sink::Serve` the servers stay up as long as the returned value lives.
     pub fn finish(mut self) -> Result<Option<Served>, StreamError> {
         self.flush()?;
+        self.worker.finish()?;
         let _ = self.rec.flush_blocking();
         match self._web.take() {
             Some(web) => Ok(Some(Served {
@@ -792,15 +724,18 @@ impl RerunStream {
     }
 }
 
+impl Drop for RerunStream {
+    /// A stream dropped without `finish` (a run that stopped on an error) still sends what it
+    /// has buffered: the recording keeps everything up to the last frame.
+    fn drop(&mut self) {
+        if self.flush().is_ok() {
+            let _ = self.worker.finish();
+        }
+    }
+}
+
 /// The web viewer and gRPC servers of a finished `Sink::Serve` stream, up while this lives.
 pub struct Served {
     _rec: RecordingStream,
     _web: re_web_viewer_server::WebViewerServer,
-}
-
-fn push(tr: &mut Track, t: f64, tick: i64, v: &[f64]) {
-    tr.stamp(t, tick);
-    if let Payload::Scalars { values, .. } = &mut tr.payload {
-        values.extend_from_slice(v);
-    }
 }

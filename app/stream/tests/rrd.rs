@@ -1,6 +1,6 @@
 //! A short run saved to `.rrd` and read back with rerun's own decoder (its chunk store): the
-//! entity paths are there, the pose has one row a frame, and a fin's series holds the fin's
-//! actual and commanded angles at each frame.
+//! entity paths are there, the pose has one row a frame, a fin's series draws the fin's actual
+//! and commanded angles at each frame, and a held rpm is not repeated.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use dynasim_sim::Scenario;
@@ -77,14 +77,13 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
         "/world/terrain",
         "/world/path",
         "/world/waypoints",
-        "/world/trail",
-        "/world/sonar/1",
+        "/world/trail/0000",
+        "/world/vehicle/sonar",
         "/world/guidance/image_point",
         "/plots/fins/rudder_stern_top",
         "/plots/rpm/screw_port",
-        "/plots/velocity/linear",
-        "/plots/velocity/angular",
-        "/plots/acceleration/linear",
+        "/plots/velocity",
+        "/plots/acceleration",
         "/plots/errors",
     ] {
         assert!(
@@ -102,12 +101,32 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
         .sum();
     assert_eq!(pose_rows, 301);
 
-    // The fin series: [actual, command] in degrees at each frame's tick.
+    // The fin series: [actual, command] in degrees; every frame's value is on the line the
+    // plot draws through the rows sent (a held value is sent at the first and last frame it
+    // holds).
+    let got = series(&store, "/plots/fins/rudder_stern_top");
+    assert_draws_every_frame(&got, &expected);
+    // The box mission leaves the tunnel thrusters off: a few rows (the first frame, the last
+    // of each batch), not one a frame, and the same line.
+    let rpm = series(&store, "/plots/rpm/thruster_lateral_fwd");
+    assert!(
+        rpm.len() < 20,
+        "a held rpm is not repeated at every frame: {} rows",
+        rpm.len()
+    );
+    let held: Vec<(i64, f64, f64)> = expected.iter().map(|e| (e.0, 0.0, 0.0)).collect();
+    assert_draws_every_frame(&rpm, &held);
+    // The box turns: the rudder moves.
+    assert!(got.iter().any(|g| g.1.abs() > 1.0), "the rudder deflects");
+}
+
+/// An entity's scalar rows `(tick, first, second)`, in tick order.
+fn series(store: &ChunkStore, entity: &str) -> Vec<(i64, f64, f64)> {
     let scalars = rerun::Scalars::descriptor_scalars().component;
-    let mut got: Vec<(i64, f64, f64)> = Vec::new();
+    let mut got = Vec::new();
     for c in store
         .iter_physical_chunks()
-        .filter(|c| c.entity_path().to_string() == "/plots/fins/rudder_stern_top" && !c.is_static())
+        .filter(|c| c.entity_path().to_string() == entity && !c.is_static())
     {
         let ticks = c
             .timelines()
@@ -120,10 +139,62 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
         }
     }
     got.sort_by_key(|g| g.0);
-    assert_eq!(got.len(), expected.len());
-    for (g, e) in got.iter().zip(&expected) {
-        assert_eq!(g, e);
+    got
+}
+
+/// Every expected frame is either a row sent, or lies inside a hold: between two rows sent
+/// with its own value (so straight lines through the rows draw every frame).
+fn assert_draws_every_frame(got: &[(i64, f64, f64)], expected: &[(i64, f64, f64)]) {
+    assert_eq!(got.first().map(|g| g.0), expected.first().map(|e| e.0));
+    assert_eq!(got.last().map(|g| g.0), expected.last().map(|e| e.0));
+    for e in expected {
+        let after = got.partition_point(|g| g.0 < e.0);
+        let g = got[after];
+        if g.0 == e.0 {
+            assert_eq!(g, *e, "the row sent at tick {} is the frame's", e.0);
+        } else {
+            let before = got[after - 1];
+            assert!(
+                (before.1, before.2) == (e.1, e.2) && (g.1, g.2) == (e.1, e.2),
+                "frame {e:?} lies between rows {before:?} and {g:?}"
+            );
+        }
     }
-    // The box turns: the rudder moves.
-    assert!(got.iter().any(|g| g.1.abs() > 1.0), "the rudder deflects");
+    for g in got {
+        assert!(expected.contains(g), "{g:?} is not a frame of the run");
+    }
+}
+
+/// A run that stops on an error drops its stream without `finish`: the recording still holds
+/// every frame up to then.
+#[test]
+fn a_stream_dropped_without_finish_keeps_its_frames() {
+    let mut s = pool_box();
+    let terrain = prepare(&mut s).unwrap();
+    let file = std::env::temp_dir().join(format!("dynasim-test-drop-{}.rrd", std::process::id()));
+    let mut w = WorldRun::new(&s, terrain);
+    let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &s.spec.obstacles, 30.0).unwrap();
+    for _ in 0..200 {
+        st.observe(&w).unwrap();
+        w.step();
+    }
+    let frames = st.frames;
+    assert_eq!(frames, 60, "2 s at 30 Hz");
+    drop(st);
+
+    let mut reader = std::fs::File::open(&file).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut reader).unwrap();
+    let _ = std::fs::remove_file(&file);
+    let store = stores
+        .into_iter()
+        .find(|(id, _)| id.kind() == StoreKind::Recording)
+        .map(|(_, s)| s)
+        .expect("a recording");
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    let pose_rows: usize = store
+        .iter_physical_chunks()
+        .filter(|c| c.entity_path().to_string() == "/world/vehicle" && !c.is_static())
+        .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
+        .sum();
+    assert_eq!(pose_rows as u64, frames);
 }
