@@ -5,13 +5,15 @@ use crate::actuators::ActuatorBank;
 use crate::autopilot::{Autopilot, AutopilotOutput, Measured, Setpoints};
 use crate::dynamics::{kinematic_step, ActuatorValues, VehicleState};
 use crate::environment::Current;
+use crate::error::InputError;
 use crate::guidance::{GuidanceOutput, NavState};
 use crate::holds::{rpm_for_thrust, HoldChanges, Holds, Hover};
 use crate::math::{euler_zyx_from_quat, Vec6};
-use crate::mission::Mission;
+use crate::mission::{Mission, MissionSpec};
 use crate::scenario::{Mode, Scenario, TimedCasualty, TimedCommand};
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
+use std::path::Path;
 
 /// A vehicle, its actuators and its water, stepped at a fixed dt.
 #[derive(Debug, Clone)]
@@ -203,6 +205,47 @@ pub struct MissionRun {
     every_steps: u64,
 }
 
+impl MissionRun {
+    /// `spec` built for `model`, starting at `start` (the first leg runs from it) with the
+    /// screws at `rpm`; guidance every `spec.rate_hz`, autopilots every step of `dt_s`.
+    /// `path` names the file the spec came from, for errors.
+    pub fn new(
+        spec: &MissionSpec,
+        path: &Path,
+        model: &VehicleModel,
+        start: DVec3,
+        rpm: f64,
+        dt_s: f64,
+    ) -> Result<MissionRun, InputError> {
+        let inv = |msg: &str| InputError::invalid(path, "mission", msg.to_string());
+        let curvature = model
+            .kinematic
+            .ok_or_else(|| inv("the vehicle has no turning radius for guidance"))?
+            .curvature_per_m_at_full_rudder;
+        let mission = spec.build(path, start, curvature)?;
+        let gains = mission
+            .gains
+            .or(model.spec.autopilot)
+            .ok_or_else(|| inv("no autopilot gains: give [mission.gains] or the vehicle's"))?;
+        let mut autopilot = make_autopilot(model, gains)
+            .ok_or_else(|| inv("the vehicle lacks the rudder, planes or screws to steer"))?;
+        autopilot.sliding_mode = spec.sliding_mode_for(path, model)?;
+        let every_steps = ((mission.period_s / dt_s).round() as u64).max(1);
+        Ok(MissionRun {
+            mission,
+            autopilot,
+            last: None,
+            output: AutopilotOutput {
+                rudder_rad: 0.0,
+                stern_plane_rad: 0.0,
+                rpm,
+                pitch_cmd_rad: None,
+            },
+            every_steps,
+        })
+    }
+}
+
 /// A scenario being run: the simulation plus what is still to happen.
 #[derive(Debug)]
 pub struct ScenarioRun {
@@ -236,32 +279,15 @@ impl ScenarioRun {
         let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
         let mission = spec.mission.as_ref().and_then(|m| {
             // Validated when the scenario was loaded.
-            let curvature = scenario.model.kinematic?.curvature_per_m_at_full_rudder;
-            let mission = m
-                .build(
-                    &scenario.path,
-                    scenario.initial_state.position_ned_m,
-                    curvature,
-                )
-                .ok()?;
-            let mut autopilot = make_autopilot(
+            MissionRun::new(
+                m,
+                &scenario.path,
                 &scenario.model,
-                mission.gains.or(scenario.model.spec.autopilot)?,
-            )?;
-            autopilot.sliding_mode = m.sliding_mode_for(&scenario.path, &scenario.model).ok()?;
-            let every_steps = ((mission.period_s / spec.dt_s).round() as u64).max(1);
-            Some(MissionRun {
-                mission,
-                autopilot,
-                last: None,
-                output: AutopilotOutput {
-                    rudder_rad: 0.0,
-                    stern_plane_rad: 0.0,
-                    rpm: scenario.initial_rpm,
-                    pitch_cmd_rad: None,
-                },
-                every_steps,
-            })
+                scenario.initial_state.position_ned_m,
+                scenario.initial_rpm,
+                spec.dt_s,
+            )
+            .ok()
         });
         let hold_autopilot = scenario
             .model
@@ -279,6 +305,51 @@ impl ScenarioRun {
             next_command: 0,
             next_casualty: 0,
         }
+    }
+
+    /// Runs on without end (an interactive session): `finished` stays false.
+    pub fn run_endlessly(&mut self) {
+        self.total_steps = u64::MAX;
+    }
+
+    /// Starts flying `spec` from where the vehicle is now (DYNASIM's mission buttons): holds
+    /// and any mission before it end. `path` names where the spec came from, for errors.
+    pub fn start_mission(&mut self, spec: &MissionSpec, path: &Path) -> Result<(), InputError> {
+        let rpm = self.group_command("main");
+        let run = MissionRun::new(
+            spec,
+            path,
+            &self.sim.model,
+            self.sim.state.position_ned_m,
+            rpm,
+            self.sim.dt_s,
+        )?;
+        self.holds = Holds::default();
+        self.mission = Some(run);
+        Ok(())
+    }
+
+    /// Stops the mission: the actuators keep their last commands until told otherwise.
+    pub fn stop_mission(&mut self) {
+        self.mission = None;
+    }
+
+    /// Commands every actuator of `group` (`"rudder"`, `"stern_planes"`, `"main"`, ...) to
+    /// `value` (rad for fins, rpm for screws and thrusters), as DYNASIM's manual controls do;
+    /// `None` when the vehicle has no such group. A mission in flight overrides fins and
+    /// screws at its next update.
+    pub fn command_group(&mut self, group: &str, value: f64) -> Option<()> {
+        let members = self.sim.model.group(group)?.to_vec();
+        for i in members {
+            self.sim.actuators.command(i, value);
+        }
+        Some(())
+    }
+
+    /// What `group` is commanded (its first member's command), if the vehicle has it.
+    pub fn commanded(&self, group: &str) -> Option<f64> {
+        let &i = self.sim.model.group(group)?.first()?;
+        Some(self.sim.actuators.actuators[i].command)
     }
 
     /// Whether every step has been taken.

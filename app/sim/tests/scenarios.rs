@@ -253,3 +253,70 @@ fn every_recorded_row_is_on_disk_before_the_next_step() {
     drop(rec);
     let _ = std::fs::remove_file(&path);
 }
+
+/// DYNASIM's manual controls and mission buttons on a run that goes on without end: a rudder
+/// command turns the vehicle, the Box button flies the box from where the vehicle is, Stop
+/// leaves the last commands in force, and a bad mission is refused with its field named.
+#[test]
+fn live_controls_steer_start_and_stop_a_mission() {
+    let s = load(
+        "vehicle = \"nps-auv-iii\"\nduration_s = 1.0\n[initial]\nx_m = 9.2\ny_m = 4.0\nz_m = 0.8\n\
+         yaw_deg = 90.0\nu_mps = 0.6\nrpm = 600.0\n",
+    );
+    let mut r = ScenarioRun::new(&s);
+    r.run_endlessly();
+    let steps = |r: &mut ScenarioRun, n: usize| {
+        for _ in 0..n {
+            assert!(!r.finished(), "an endless run never finishes");
+            r.step();
+        }
+    };
+    // Manual: full starboard rudder (positive turns to port in this convention: seed 000).
+    let limit = r.sim.model.actuators[r.sim.model.group("rudder").unwrap()[0]].limit;
+    assert_eq!(r.command_group("rudder", limit), Some(()));
+    assert_eq!(r.commanded("rudder"), Some(limit));
+    assert_eq!(r.command_group("no-such-group", 1.0), None);
+    let yaw0 = r.sim.euler_rad().2;
+    steps(&mut r, 500);
+    let turned = r.sim.euler_rad().2 - yaw0;
+    assert!(
+        turned.abs() > 0.3,
+        "the rudder turns the vehicle: {turned} rad in 5 s"
+    );
+    // The Box button: the mission takes over the fins from here.
+    let spec: dynasim_sim::mission::MissionSpec = toml::from_str(
+        "kind = \"box\"\nlaw = \"spatial-tracking\"\nspeed_mps = 0.6\ndepth_m = 0.8\ns0_m = 4.0",
+    )
+    .unwrap();
+    r.start_mission(&spec, Path::new("panel")).unwrap();
+    let mut cross_m = Vec::new();
+    for _ in 0..24 {
+        steps(&mut r, 500);
+        let m = r.mission.as_ref().expect("flying the box");
+        cross_m.push(m.last.expect("guidance ran").errors.cross_m.abs());
+    }
+    // It starts off the box, heading wrong after the turn, and settles on it.
+    let (early, late) = cross_m.split_at(16);
+    let worst = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    assert!(
+        worst(early) > 3.0,
+        "the box starts away from the vehicle: {early:?}"
+    );
+    assert!(worst(late) < 1.5, "on the box after 80 s: {late:?}");
+    // Stop: the mission ends and its last commands stay.
+    let rudder = r.commanded("rudder").unwrap();
+    r.stop_mission();
+    steps(&mut r, 10);
+    assert!(r.mission.is_none());
+    assert_eq!(r.commanded("rudder"), Some(rudder));
+    // A mission that cannot be flown says which field is wrong.
+    let bad = dynasim_sim::mission::MissionSpec {
+        speed_mps: f64::NAN,
+        ..spec
+    };
+    let e = r
+        .start_mission(&bad, Path::new("panel"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("mission.speed_mps"), "{e}");
+}
