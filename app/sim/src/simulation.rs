@@ -334,19 +334,9 @@ impl ScenarioRun {
         self.mission = None;
     }
 
-    /// Commands every actuator of `group` (`"rudder"`, `"stern_planes"`, `"main"`, ...) to
-    /// `value` (rad for fins, rpm for screws and thrusters), as DYNASIM's manual controls do;
-    /// `None` when the vehicle has no such group. A mission in flight overrides fins and
-    /// screws at its next update.
-    pub fn command_group(&mut self, group: &str, value: f64) -> Option<()> {
-        let members = self.sim.model.group(group)?.to_vec();
-        for i in members {
-            self.sim.actuators.command(i, value);
-        }
-        Some(())
-    }
-
-    /// What `group` is commanded (its first member's command), if the vehicle has it.
+    /// What `group` is commanded (its first member's command), if the vehicle has it. The
+    /// manual controls command through [`Simulation::command_group`]; a mission in flight
+    /// overrides fins and screws at its next update.
     pub fn commanded(&self, group: &str) -> Option<f64> {
         let &i = self.sim.model.group(group)?.first()?;
         Some(self.sim.actuators.actuators[i].command)
@@ -401,11 +391,7 @@ impl ScenarioRun {
     }
 
     fn group_command(&self, group: &str) -> f64 {
-        self.sim
-            .model
-            .group(group)
-            .and_then(|g| g.first())
-            .map_or(0.0, |&i| self.sim.actuators.actuators[i].command)
+        self.commanded(group).unwrap_or(0.0)
     }
 
     /// Commands actuator `i` (a propeller) to give `force_n`.

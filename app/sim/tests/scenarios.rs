@@ -273,9 +273,10 @@ fn live_controls_steer_start_and_stop_a_mission() {
     };
     // Manual: full starboard rudder (positive turns to port in this convention: seed 000).
     let limit = r.sim.model.actuators[r.sim.model.group("rudder").unwrap()[0]].limit;
-    assert_eq!(r.command_group("rudder", limit), Some(()));
+    assert!(r.sim.command_group("rudder", limit));
     assert_eq!(r.commanded("rudder"), Some(limit));
-    assert_eq!(r.command_group("no-such-group", 1.0), None);
+    assert!(!r.sim.command_group("no-such-group", 1.0));
+    assert_eq!(r.commanded("no-such-group"), None);
     let yaw0 = r.sim.euler_rad().2;
     steps(&mut r, 500);
     let turned = r.sim.euler_rad().2 - yaw0;
