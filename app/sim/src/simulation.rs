@@ -436,7 +436,9 @@ impl ScenarioRun {
         }
     }
 
-    fn switch_holds(&mut self, c: &HoldChanges) {
+    /// Switches DYNASIM's holds (Auto Depth, Course, Speed, hover) as `c` says; a hold switched
+    /// on to `Current` keeps what the vehicle has now.
+    pub fn switch_holds(&mut self, c: &HoldChanges) {
         let nav = self.nav_state();
         self.holds.apply(
             c,

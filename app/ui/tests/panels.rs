@@ -1,0 +1,236 @@
+//! DYNASIM's panels driven as an operator would, through egui_kittest: clicks and bar
+//! settings go through the console's actions to the run.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use dynasim_sim::Scenario;
+use dynasim_ui::{apply, Action, Console};
+use dynasim_world::{prepare, WorldRun};
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use std::path::Path;
+
+struct Bench {
+    console: Console,
+    world: WorldRun,
+    /// Actions the run did not take (for the host).
+    host: Vec<Action>,
+}
+
+fn bench() -> Bench {
+    let text = "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 60.0\n\
+                [initial]\nx_m = 9.2\ny_m = 4.0\nz_m = 0.8\nyaw_deg = 90.0\nu_mps = 0.6\nrpm = 600.0\n";
+    let mut s = Scenario::from_toml(Path::new("console.toml"), text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut world = WorldRun::new(&s, terrain);
+    world.run.run_endlessly();
+    let console = Console::new(&world, "pool", 40.0);
+    Bench {
+        console,
+        world,
+        host: Vec::new(),
+    }
+}
+
+fn harness(b: Bench) -> Harness<'static, Bench> {
+    let mut h = Harness::new_ui_state(
+        |ui, b: &mut Bench| {
+            b.console.observe(&b.world);
+            for a in b.console.show(ui.ctx(), &b.world) {
+                if !apply(&a, &mut b.world).unwrap() {
+                    b.host.push(a);
+                }
+            }
+        },
+        b,
+    );
+    h.set_size(egui::Vec2::new(1400.0, 1000.0));
+    h.run();
+    h
+}
+
+/// Opens or closes a panel with its main-menu box.
+fn open(h: &mut Harness<'_, Bench>, panel: &str) {
+    h.get_by_role_and_label(Role::CheckBox, panel).click();
+    h.run();
+}
+
+/// Sets a bar as a drag to `value` would.
+fn set_bar(h: &mut Harness<'_, Bench>, bar: &str, value: f64) {
+    h.get_by_role_and_label(Role::Slider, bar)
+        .set_value_accesskit(value);
+    h.run();
+}
+
+fn commanded(b: &Bench, group: &str) -> Vec<f64> {
+    let m = &b.world.run.sim.model;
+    m.group(group)
+        .unwrap()
+        .iter()
+        .map(|&i| b.world.run.sim.actuators.actuators[i].command)
+        .collect()
+}
+
+#[test]
+fn rudder_bars_move_both_rudders_unless_sep_ruds() {
+    let mut h = harness(bench());
+    open(&mut h, "Control Panel");
+    set_bar(&mut h, "Stern rudders", 10.0);
+    let ten = 10f64.to_radians();
+    assert_eq!(commanded(h.state(), "stern_rudder"), vec![ten, ten]);
+    assert_eq!(commanded(h.state(), "bow_rudder"), vec![ten, ten], "paired");
+    h.get_by_label("Sep Ruds").click();
+    h.run();
+    set_bar(&mut h, "Stern rudders", -5.0);
+    let five = (-5f64).to_radians();
+    assert_eq!(commanded(h.state(), "stern_rudder"), vec![five, five]);
+    assert_eq!(
+        commanded(h.state(), "bow_rudder"),
+        vec![ten, ten],
+        "separate"
+    );
+}
+
+#[test]
+fn rpm_bars_pair_unless_sep_rpm_and_neutral_zeroes_everything() {
+    let mut h = harness(bench());
+    open(&mut h, "Control Panel");
+    set_bar(&mut h, "F. V. RPM", 300.0);
+    assert_eq!(commanded(h.state(), "vertical"), vec![300.0, 300.0]);
+    h.get_by_label("Sep RPM").click();
+    h.run();
+    set_bar(&mut h, "R. V. RPM", -200.0);
+    assert_eq!(commanded(h.state(), "vertical"), vec![300.0, -200.0]);
+    h.get_by_label("Neutral").click();
+    h.run();
+    let b = h.state();
+    assert!(
+        b.world
+            .run
+            .sim
+            .actuators
+            .actuators
+            .iter()
+            .all(|a| a.command == 0.0),
+        "every fin and screw at zero"
+    );
+    assert!(b.console.control.rpm.iter().all(|r| r.value == 0.0));
+}
+
+#[test]
+fn the_box_button_flies_the_box_and_manual_takes_back_control() {
+    let mut h = harness(bench());
+    open(&mut h, "Control Panel");
+    h.get_by_label("Box").click();
+    h.run();
+    assert!(h.state().world.run.mission.is_some(), "flying the box");
+    for _ in 0..300 {
+        h.state_mut().world.step();
+    }
+    h.run();
+    let b = h.state();
+    assert!(b.console.control.flying);
+    let rudder = b.world.run.commanded("stern_rudder").unwrap().to_degrees();
+    let shown = b.console.control.fins[1].value;
+    assert!(
+        (shown - rudder).abs() < 1e-9,
+        "the bar shows the mission's rudder"
+    );
+    h.get_by_label("Manual").click();
+    h.run();
+    assert!(h.state().world.run.mission.is_none());
+}
+
+#[test]
+fn auto_depth_holds_the_depth_it_finds() {
+    let mut h = harness(bench());
+    open(&mut h, "Control Panel");
+    h.get_by_label("Auto Depth").click();
+    h.run();
+    let held = h.state().world.run.holds.depth_m.expect("holding depth");
+    assert!((held - 0.8).abs() < 0.05, "{held}");
+    h.get_by_label("Auto Depth").click();
+    h.run();
+    assert!(h.state().world.run.holds.depth_m.is_none());
+}
+
+#[test]
+fn sonar_boxes_switch_sonars_and_the_panel_reads_ranges() {
+    let mut h = harness(bench());
+    open(&mut h, "Sonar");
+    for _ in 0..50 {
+        h.state_mut().world.step();
+    }
+    h.run();
+    assert!(h.state().world.sensors.spec.sonar[1].enabled);
+    h.get_by_label("2").click();
+    h.run();
+    assert!(!h.state().world.sensors.spec.sonar[1].enabled);
+    // The pool's far wall is in sonar 1's beam: a range is shown.
+    let b = h.state();
+    assert!(
+        b.console.sonar.ranges_m[0].is_some(),
+        "{:?}",
+        b.console.sonar.ranges_m
+    );
+    h.get_by_label_contains("1: ");
+    assert!(
+        b.console.sonar.depth.samples().count() > 0,
+        "the contour grows"
+    );
+    // Closing the panel clears the contour.
+    open(&mut h, "Sonar");
+    assert_eq!(h.state().console.sonar.depth.samples().count(), 0);
+}
+
+#[test]
+fn velocities_panel_reads_the_run() {
+    let mut h = harness(bench());
+    open(&mut h, "Velocities");
+    for _ in 0..100 {
+        h.state_mut().world.step();
+    }
+    h.run();
+    let u = h.state().world.run.sim.state.nu[0];
+    h.get_by_label(&format!("vel. {u:+.3} m/s"));
+    assert!(h.state().console.velocities.charts[0].samples().count() > 0);
+}
+
+#[test]
+fn terrain_reset_and_exit_go_to_the_host() {
+    let mut h = harness(bench());
+    h.get_by_label("Harbor").click();
+    h.run();
+    h.get_by_label("Reset").click();
+    h.run();
+    assert_eq!(
+        h.state().host,
+        vec![Action::Terrain("harbor"), Action::Reset],
+        "the run cannot change terrain by itself"
+    );
+}
+
+/// The console with the Control Panel, Velocities and Sonar open after ten seconds in the pool,
+/// against `tests/snapshots/console.png` (rendered with wgpu; on a machine without an adapter
+/// this is skipped unless CI=true). `UPDATE_SNAPSHOTS=1` rewrites the snapshot.
+#[test]
+fn console_snapshot() {
+    let mut h = harness(bench());
+    for panel in ["Control Panel", "Velocities", "Sonar"] {
+        open(&mut h, panel);
+    }
+    for _ in 0..1000 {
+        h.state_mut().world.step();
+    }
+    set_bar(&mut h, "Stern rudders", 12.5);
+    h.run();
+    if let Err(e) = h.render() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "no wgpu adapter on CI: {e}"
+        );
+        eprintln!("skipped: no wgpu adapter ({e})");
+        return;
+    }
+    h.snapshot("console");
+}
