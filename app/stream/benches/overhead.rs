@@ -65,13 +65,19 @@ fn run(s: &Scenario, terrain: Option<dynasim_world::Terrain>, rrd: Option<&Path>
 /// Alternated runs without and with the stream.
 const TRIES: usize = 7;
 
-/// The fastest of `TRIES` alternated runs without and with the stream, and the .rrd's bytes.
-fn measure(name: &str) -> (Run, Run, u64) {
+/// `assets/scenarios/NAME.toml` and its terrain.
+fn scenario(name: &str) -> (Scenario, Option<dynasim_world::Terrain>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../assets/scenarios")
         .join(format!("{name}.toml"));
     let mut s = Scenario::load(&path).unwrap();
     let terrain = prepare(&mut s).unwrap();
+    (s, terrain)
+}
+
+/// The fastest of `TRIES` alternated runs without and with the stream, and the .rrd's bytes.
+fn measure(name: &str) -> (Run, Run, u64) {
+    let (s, terrain) = scenario(name);
     let rrd = std::env::temp_dir().join(format!("dynasim-bench-{name}.rrd"));
     // Warm up, then alternate to even out the machine's noise.
     run(&s, terrain.clone(), None);
@@ -87,11 +93,7 @@ fn measure(name: &str) -> (Run, Run, u64) {
 /// Opening a stream, logging the static meshes and layout, and closing it, without a frame
 /// (best of `TRIES`).
 fn fixed_s(name: &str) -> f64 {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets/scenarios")
-        .join(format!("{name}.toml"));
-    let mut s = Scenario::load(&path).unwrap();
-    let terrain = prepare(&mut s).unwrap();
+    let (s, terrain) = scenario(name);
     let rrd = std::env::temp_dir().join(format!("dynasim-bench-{name}-empty.rrd"));
     let w = WorldRun::new(&s, terrain);
     let mut best = f64::INFINITY;

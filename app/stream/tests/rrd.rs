@@ -58,14 +58,7 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
     assert_eq!(st.frames, 301, "10 s at 30 Hz, both ends");
     st.finish().unwrap();
 
-    let mut reader = std::fs::File::open(&file).unwrap();
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut reader).unwrap();
-    let _ = std::fs::remove_file(&file);
-    let store = stores
-        .into_iter()
-        .find(|(id, _)| id.kind() == StoreKind::Recording)
-        .map(|(_, s)| s)
-        .expect("a recording");
+    let store = read_back(&file);
     let entities: Vec<String> = store
         .all_entities_sorted()
         .iter()
@@ -93,12 +86,7 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
     }
 
     // One pose row per frame.
-    let translation = rerun::Transform3D::descriptor_translation().component;
-    let pose_rows: usize = store
-        .iter_physical_chunks()
-        .filter(|c| c.entity_path().to_string() == "/world/vehicle" && !c.is_static())
-        .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
-        .sum();
+    let pose_rows = pose_rows(&store);
     assert_eq!(pose_rows, 301);
 
     // The fin series: [actual, command] in degrees; every frame's value is on the line the
@@ -182,19 +170,29 @@ fn a_stream_dropped_without_finish_keeps_its_frames() {
     assert_eq!(frames, 60, "2 s at 30 Hz");
     drop(st);
 
-    let mut reader = std::fs::File::open(&file).unwrap();
+    let store = read_back(&file);
+    let pose_rows = pose_rows(&store);
+    assert_eq!(pose_rows as u64, frames);
+}
+
+/// The recording saved in `file` (then removed), read with rerun's own decoder.
+fn read_back(file: &Path) -> ChunkStore {
+    let mut reader = std::fs::File::open(file).unwrap();
     let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut reader).unwrap();
-    let _ = std::fs::remove_file(&file);
-    let store = stores
+    let _ = std::fs::remove_file(file);
+    stores
         .into_iter()
         .find(|(id, _)| id.kind() == StoreKind::Recording)
         .map(|(_, s)| s)
-        .expect("a recording");
+        .expect("a recording")
+}
+
+/// Rows of the vehicle's pose.
+fn pose_rows(store: &ChunkStore) -> usize {
     let translation = rerun::Transform3D::descriptor_translation().component;
-    let pose_rows: usize = store
+    store
         .iter_physical_chunks()
         .filter(|c| c.entity_path().to_string() == "/world/vehicle" && !c.is_static())
         .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
-        .sum();
-    assert_eq!(pose_rows as u64, frames);
+        .sum()
 }
