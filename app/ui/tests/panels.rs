@@ -55,6 +55,19 @@ fn open(h: &mut Harness<'_, Bench>, panel: &str) {
     h.run();
 }
 
+/// Steps the run `steps` times without drawing, then lets the console see it.
+fn advance(h: &mut Harness<'_, Bench>, steps: usize) {
+    advance_quietly(h, steps);
+    h.run();
+}
+
+/// Steps the run `steps` times without drawing.
+fn advance_quietly(h: &mut Harness<'_, Bench>, steps: usize) {
+    for _ in 0..steps {
+        h.state_mut().world.step();
+    }
+}
+
 /// Sets a bar as a drag to `value` would.
 fn set_bar(h: &mut Harness<'_, Bench>, bar: &str, value: f64) {
     h.get_by_role_and_label(Role::Slider, bar)
@@ -124,10 +137,7 @@ fn the_box_button_flies_the_box_and_manual_takes_back_control() {
     h.get_by_label("Box").click();
     h.run();
     assert!(h.state().world.run.mission.is_some(), "flying the box");
-    for _ in 0..300 {
-        h.state_mut().world.step();
-    }
-    h.run();
+    advance(&mut h, 300);
     let b = h.state();
     assert!(b.console.control.flying);
     let rudder = b.world.run.commanded("stern_rudder").unwrap().to_degrees();
@@ -158,10 +168,7 @@ fn auto_depth_holds_the_depth_it_finds() {
 fn sonar_boxes_switch_sonars_and_the_panel_reads_ranges() {
     let mut h = harness(bench());
     open(&mut h, "Sonar");
-    for _ in 0..50 {
-        h.state_mut().world.step();
-    }
-    h.run();
+    advance(&mut h, 50);
     assert!(h.state().world.sensors.spec.sonar[1].enabled);
     h.get_by_label("2").click();
     h.run();
@@ -187,10 +194,7 @@ fn sonar_boxes_switch_sonars_and_the_panel_reads_ranges() {
 fn velocities_panel_reads_the_run() {
     let mut h = harness(bench());
     open(&mut h, "Velocities");
-    for _ in 0..100 {
-        h.state_mut().world.step();
-    }
-    h.run();
+    advance(&mut h, 100);
     let u = h.state().world.run.sim.state.nu[0];
     h.get_by_label(&format!("vel. {u:+.3} m/s"));
     assert!(h.state().console.velocities.charts[0].samples().count() > 0);
@@ -219,9 +223,7 @@ fn console_snapshot() {
     for panel in ["Control Panel", "Velocities", "Sonar"] {
         open(&mut h, panel);
     }
-    for _ in 0..1000 {
-        h.state_mut().world.step();
-    }
+    advance_quietly(&mut h, 1000);
     set_bar(&mut h, "Stern rudders", 12.5);
     h.run();
     if let Err(e) = h.render() {
