@@ -86,46 +86,238 @@ fn line_column(text: &str, at: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// Checks that `value` is finite, and with `positive` that it is > 0.
-pub fn check_finite(
-    path: &Path,
-    field: &str,
-    value: f64,
-    positive: bool,
-) -> Result<(), InputError> {
-    if !value.is_finite() {
-        return Err(InputError::invalid(
-            path,
-            field,
-            format!("expected a finite number, got {value}"),
-        ));
-    }
-    if positive && value <= 0.0 {
-        return Err(InputError::invalid(
-            path,
-            field,
-            format!("expected a number > 0, got {value}"),
-        ));
-    }
-    Ok(())
+/// Checks the fields of one table of one file: every error names the file and the field's
+/// dotted path (`mass.mass_kg`, `fins[2].lift.area_m2`) and says what was expected.
+///
+/// ```
+/// # use dynasim_sim::error::Fields;
+/// # use std::path::Path;
+/// let mass = Fields::new(Path::new("boat.toml")).table("mass");
+/// let e = mass.positive("mass_kg", -1.0).unwrap_err().to_string();
+/// assert_eq!(e, "boat.toml: mass.mass_kg: expected a number > 0, got -1");
+/// ```
+#[derive(Debug, Clone)]
+pub struct Fields<'a> {
+    path: &'a Path,
+    prefix: String,
 }
 
-/// Checks that `value` is finite and ≥ 0.
-pub fn check_non_negative(path: &Path, field: &str, value: f64) -> Result<(), InputError> {
-    check_finite(path, field, value, false)?;
-    if value < 0.0 {
-        return Err(InputError::invalid(
+impl<'a> Fields<'a> {
+    /// The top level of the file at `path`.
+    pub fn new(path: &'a Path) -> Fields<'a> {
+        Fields {
             path,
-            field,
-            format!("expected a number >= 0, got {value}"),
-        ));
+            prefix: String::new(),
+        }
     }
-    Ok(())
+
+    /// The file.
+    pub fn path(&self) -> &'a Path {
+        self.path
+    }
+
+    /// A table (or array element) inside this one: `table("mass")`, `table("fins[2]")`.
+    pub fn table(&self, name: impl std::fmt::Display) -> Fields<'a> {
+        Fields {
+            path: self.path,
+            prefix: self.name(&name.to_string()),
+        }
+    }
+
+    /// The dotted path of `field` in this table.
+    pub fn name(&self, field: &str) -> String {
+        if self.prefix.is_empty() {
+            field.to_string()
+        } else {
+            format!("{}.{field}", self.prefix)
+        }
+    }
+
+    /// An [`InputError::Invalid`] for `field` of this table.
+    pub fn invalid(&self, field: &str, message: impl Into<String>) -> InputError {
+        InputError::invalid(self.path, self.name(field), message)
+    }
+
+    /// An [`InputError::Invalid`] for this table as a whole (`commands[2]: ...`).
+    pub fn invalid_table(&self, message: impl Into<String>) -> InputError {
+        InputError::invalid(self.path, self.prefix.clone(), message)
+    }
+
+    /// `value`, if finite.
+    pub fn finite(&self, field: &str, value: f64) -> Result<f64, InputError> {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(self.invalid(field, format!("expected a finite number, got {value}")))
+        }
+    }
+
+    /// `value`, if finite and > 0.
+    pub fn positive(&self, field: &str, value: f64) -> Result<f64, InputError> {
+        self.finite(field, value)?;
+        if value <= 0.0 {
+            return Err(self.invalid(field, format!("expected a number > 0, got {value}")));
+        }
+        Ok(value)
+    }
+
+    /// `value`, if finite and >= 0.
+    pub fn non_negative(&self, field: &str, value: f64) -> Result<f64, InputError> {
+        self.finite(field, value)?;
+        if value < 0.0 {
+            return Err(self.invalid(field, format!("expected a number >= 0, got {value}")));
+        }
+        Ok(value)
+    }
+
+    /// `value`, if a finite number > 0; unlike [`Fields::positive`], one message for every
+    /// other value, NaN and infinity included ("expected a number > 0, got NaN").
+    pub fn above_zero(&self, field: &str, value: f64) -> Result<f64, InputError> {
+        if !value.is_finite() || value <= 0.0 {
+            return Err(self.invalid(field, format!("expected a number > 0, got {value}")));
+        }
+        Ok(value)
+    }
+
+    /// `value` or, when absent, `default`, if a finite number > 0 (as [`Fields::above_zero`]).
+    pub fn above_zero_or(
+        &self,
+        field: &str,
+        value: Option<f64>,
+        default: f64,
+    ) -> Result<f64, InputError> {
+        self.above_zero(field, value.unwrap_or(default))
+    }
+
+    /// `value`, if given, checked by [`Fields::positive`].
+    pub fn optional_positive(
+        &self,
+        field: &str,
+        value: Option<f64>,
+    ) -> Result<Option<f64>, InputError> {
+        value.map(|v| self.positive(field, v)).transpose()
+    }
+
+    /// `value`, if in `lo..=hi` (NaN is not): "expected -90..=90 deg, got 95".
+    pub fn in_range(
+        &self,
+        field: &str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        unit: &str,
+    ) -> Result<f64, InputError> {
+        if (lo..=hi).contains(&value) {
+            return Ok(value);
+        }
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(self.invalid(field, format!("expected {lo}..={hi}{unit}, got {value}")))
+    }
+
+    /// `value`, if not above `max`: "expected at most 90 deg, got 95".
+    pub fn at_most(
+        &self,
+        field: &str,
+        value: f64,
+        max: f64,
+        unit: &str,
+    ) -> Result<f64, InputError> {
+        if value > max {
+            return Err(self.invalid(field, format!("expected at most {max} {unit}, got {value}")));
+        }
+        Ok(value)
+    }
+
+    /// Each of `values` finite; errors name `field[i]`.
+    pub fn finite_each(&self, field: &str, values: &[f64]) -> Result<(), InputError> {
+        for (i, v) in values.iter().enumerate() {
+            self.finite(&format!("{field}[{i}]"), *v)?;
+        }
+        Ok(())
+    }
+
+    /// Each of `values` finite and > 0; errors name `field[i]`.
+    pub fn positive_each(&self, field: &str, values: &[f64]) -> Result<(), InputError> {
+        for (i, v) in values.iter().enumerate() {
+            self.positive(&format!("{field}[{i}]"), *v)?;
+        }
+        Ok(())
+    }
+
+    /// A vector of three finite components.
+    pub fn vec3(&self, field: &str, v: [f64; 3]) -> Result<glam::DVec3, InputError> {
+        self.finite_each(field, &v)?;
+        Ok(glam::DVec3::from_array(v))
+    }
+
+    /// A non-zero direction of three finite components, normalised.
+    pub fn unit_vector(&self, field: &str, v: [f64; 3]) -> Result<glam::DVec3, InputError> {
+        let d = self.vec3(field, v)?;
+        let len = d.length();
+        if len < 1e-9 {
+            return Err(self.invalid(field, "expected a non-zero direction vector"));
+        }
+        Ok(d / len)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fields_name_the_file_the_dotted_field_and_the_expectation() {
+        let top = Fields::new(Path::new("x.toml"));
+        let fin = top.table("fins[2]").table("lift");
+        assert_eq!(fin.name("area_m2"), "fins[2].lift.area_m2");
+        assert_eq!(top.name("dt_s"), "dt_s");
+        let msg = |r: Result<f64, InputError>| r.unwrap_err().to_string();
+        assert_eq!(
+            msg(top.finite("dt_s", f64::NAN)),
+            "x.toml: dt_s: expected a finite number, got NaN"
+        );
+        assert_eq!(
+            msg(top.positive("dt_s", f64::INFINITY)),
+            "x.toml: dt_s: expected a finite number, got inf"
+        );
+        assert_eq!(
+            msg(top.positive("dt_s", 0.0)),
+            "x.toml: dt_s: expected a number > 0, got 0"
+        );
+        assert_eq!(
+            msg(top.above_zero("dt_s", f64::NAN)),
+            "x.toml: dt_s: expected a number > 0, got NaN"
+        );
+        assert_eq!(
+            msg(top.non_negative("dt_s", -1.5)),
+            "x.toml: dt_s: expected a number >= 0, got -1.5"
+        );
+        assert_eq!(
+            msg(top.in_range("pitch_deg", 95.0, -90.0, 90.0, "deg")),
+            "x.toml: pitch_deg: expected -90..=90 deg, got 95"
+        );
+        assert_eq!(
+            msg(top.in_range("e", f64::NAN, 0.0, 1.0, "")),
+            "x.toml: e: expected 0..=1, got NaN"
+        );
+        assert_eq!(
+            msg(fin.at_most("limit_deg", 95.0, 90.0, "deg")),
+            "x.toml: fins[2].lift.limit_deg: expected at most 90 deg, got 95"
+        );
+        assert_eq!(top.positive("dt_s", 0.01).ok(), Some(0.01));
+        assert!(top.in_range("p", 90.0, -90.0, 90.0, "deg").is_ok());
+        let e = top.unit_vector("axis", [0.0; 3]).unwrap_err().to_string();
+        assert_eq!(e, "x.toml: axis: expected a non-zero direction vector");
+        let e = top
+            .vec3("cg_m", [0.0, f64::NAN, 0.0])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "x.toml: cg_m[1]: expected a finite number, got NaN");
+    }
 
     #[test]
     fn line_column_counts_from_one() {

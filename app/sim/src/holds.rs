@@ -1,12 +1,12 @@
-//! DYNASIM's hold modes (seed 000 App. C, control panel 13–15): Auto Depth, Auto Course and
+//! DYNASIM's hold modes (Magrino 1991, App. C, control panel 13–15): Auto Depth, Auto Course and
 //! Auto Speed keep the value they find when switched on (or one given), and the operator's
 //! rudder, plane or RPM inputs on that channel have no effect while they hold. Hover keeps the
 //! NPS AUV III on a point with its tunnel thrusters and screws.
 
 use crate::autopilot::{Autopilot, AutopilotOutput, Measured, Setpoints};
 use crate::math::wrap_pi;
+use crate::vehicle::spec::HoverGains;
 use glam::DVec3;
-use serde::{Deserialize, Serialize};
 
 /// How a command changes one hold.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,29 +30,6 @@ pub struct HoldChanges {
     pub speed: Option<HoldChange>,
     /// Hover on the present point (true) or stop hovering (false).
     pub hover: Option<bool>,
-}
-
-/// Gains of the hover (station-keeping) controller, in the vehicle's `[autopilot.hover]`:
-/// PD loops asking for forces, which each thruster's `T = c n|n|` turns into rpm.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct HoverGains {
-    /// Main screws together: N per m of along-body position error.
-    pub surge_kp: f64,
-    /// Main screws together: N per m/s of surge.
-    pub surge_kd: f64,
-    /// Lateral thrusters together: N per m of sideways error.
-    pub sway_kp: f64,
-    /// Lateral thrusters together: N per m/s of sway.
-    pub sway_kd: f64,
-    /// Vertical thrusters together: N per m of depth error.
-    pub heave_kp: f64,
-    /// Vertical thrusters together: N per m/s of heave.
-    pub heave_kd: f64,
-    /// Lateral thrusters in opposition: N (each) per rad of heading error.
-    pub yaw_kp: f64,
-    /// Lateral thrusters in opposition: N (each) per rad/s of yaw rate.
-    pub yaw_kd: f64,
 }
 
 /// The forces the hover controller asks for (N).

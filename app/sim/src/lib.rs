@@ -5,6 +5,13 @@
 //! This crate knows nothing of windows, GPUs, egui or rerun: it hands out plain data that the
 //! renderer, the panels and the rerun stream consume. Everything is f64 and deterministic: the
 //! same scenario and seed give bit-identical output.
+//!
+//! Sources are cited by author and section: Magrino 1991 (C. Magrino, *Three Dimensional
+//! Guidance for the NPS Autonomous Underwater Vehicle*, MSc thesis, Naval Postgraduate School,
+//! 1991; its Appendix C is the DYNASIM user's manual), Lekkas & Fossen (A. M. Lekkas and
+//! T. I. Fossen, *Line-of-Sight Guidance for Path Following of Marine Vehicles*) and the
+//! REMUS 100 recovery paper (*trajectory planning and control for the underwater recovery of
+//! an AUV (REMUS 100) onto a moving platform*; our copy names no authors).
 
 pub mod actuators;
 pub mod autopilot;

@@ -10,7 +10,7 @@
 //! height_m = 2.4
 //! ```
 
-use crate::error::{check_finite, InputError};
+use crate::error::{Fields, InputError};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -58,27 +58,23 @@ impl ObstacleSpec {
 
     /// Checks the values; errors name `obstacles[index].<field>` of `path`.
     pub fn validate(&self, path: &Path, index: usize) -> Result<(), InputError> {
-        let f = |n: &str| format!("obstacles[{index}].{n}");
-        for (k, v) in self.centre_ned_m().iter().enumerate() {
-            check_finite(path, &format!("{}[{k}]", f("centre_ned_m")), *v, false)?;
-        }
+        let f = Fields::new(path).table(format!("obstacles[{index}]"));
+        f.finite_each("centre_ned_m", &self.centre_ned_m())?;
         match self {
             ObstacleSpec::Box {
                 size_m, yaw_deg, ..
             } => {
-                for (k, v) in size_m.iter().enumerate() {
-                    check_finite(path, &format!("{}[{k}]", f("size_m")), *v, true)?;
-                }
-                check_finite(path, &f("yaw_deg"), *yaw_deg, false)?;
+                f.positive_each("size_m", size_m)?;
+                f.finite("yaw_deg", *yaw_deg)?;
             }
             ObstacleSpec::Cylinder {
                 radius_m, height_m, ..
             } => {
-                check_finite(path, &f("radius_m"), *radius_m, true)?;
-                check_finite(path, &f("height_m"), *height_m, true)?;
+                f.positive("radius_m", *radius_m)?;
+                f.positive("height_m", *height_m)?;
             }
             ObstacleSpec::Sphere { radius_m, .. } => {
-                check_finite(path, &f("radius_m"), *radius_m, true)?;
+                f.positive("radius_m", *radius_m)?;
             }
         }
         Ok(())

@@ -1,4 +1,4 @@
-//! The vehicle's sensors that look at the world: DYNASIM's five sonars (seed 000 App. C.H:
+//! The vehicle's sensors that look at the world: DYNASIM's five sonars (Magrino 1991, App. C.H:
 //! "at present, the vehicle only utilizes four sonars; the fifth box is added for
 //! flexibility"), an altimeter (the Sonar panel's floor reading is depth + altitude) and the
 //! depth sensor. Each sonar is a beam of one or more rays fired at its own rate; the range is
@@ -11,7 +11,7 @@
 //! starboard; its elevation from that plane, positive up (so −90° looks straight down).
 
 use crate::dynamics::VehicleState;
-use crate::error::{check_finite, check_non_negative, InputError};
+use crate::error::{Fields, InputError};
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -203,72 +203,48 @@ pub fn default_sonars() -> Vec<SonarSpec> {
 impl SensorsSpec {
     /// Checks every value; errors name `sensors.<field>` of `path`.
     pub fn validate(&self, path: &Path) -> Result<(), InputError> {
+        let f = Fields::new(path).table("sensors");
         let mut names = std::collections::BTreeSet::new();
         for (i, s) in self.sonar.iter().enumerate() {
-            let f = |n: &str| format!("sensors.sonar[{i}].{n}");
+            let sf = f.table(format!("sonar[{i}]"));
             if !names.insert(s.name.as_str()) {
-                return Err(InputError::invalid(
-                    path,
-                    f("name"),
-                    format!("sonar `{}` is named twice", s.name),
-                ));
+                return Err(sf.invalid("name", format!("sonar `{}` is named twice", s.name)));
             }
-            check_finite(path, &f("bearing_deg"), s.bearing_deg, false)?;
-            check_finite(path, &f("elevation_deg"), s.elevation_deg, false)?;
-            if s.elevation_deg.abs() > 90.0 {
-                return Err(InputError::invalid(
-                    path,
-                    f("elevation_deg"),
-                    format!("expected -90..=90 deg, got {}", s.elevation_deg),
-                ));
-            }
-            check_finite(path, &f("max_range_m"), s.max_range_m, true)?;
-            check_non_negative(path, &f("beam_width_deg"), s.beam_width_deg)?;
-            if s.beam_width_deg >= 180.0 {
-                return Err(InputError::invalid(
-                    path,
-                    f("beam_width_deg"),
-                    format!("expected a cone under 180 deg, got {}", s.beam_width_deg),
-                ));
-            }
-            if s.rays == 0 || s.rays > 64 {
-                return Err(InputError::invalid(
-                    path,
-                    f("rays"),
-                    format!("expected 1..=64 rays, got {}", s.rays),
-                ));
-            }
-            check_finite(path, &f("rate_hz"), s.rate_hz, true)?;
-            check_non_negative(path, &f("noise_sigma_m"), s.noise_sigma_m)?;
-            if let Some(p) = s.position_body_m {
-                for (k, v) in p.iter().enumerate() {
-                    check_finite(path, &format!("{}[{k}]", f("position_body_m")), *v, false)?;
-                }
-            }
+            s.validate(&sf)?;
         }
-        check_finite(
-            path,
-            "sensors.altimeter.max_range_m",
-            self.altimeter.max_range_m,
-            true,
-        )?;
-        check_finite(
-            path,
-            "sensors.altimeter.rate_hz",
-            self.altimeter.rate_hz,
-            true,
-        )?;
-        check_non_negative(
-            path,
-            "sensors.altimeter.noise_sigma_m",
-            self.altimeter.noise_sigma_m,
-        )?;
-        check_finite(path, "sensors.depth.rate_hz", self.depth.rate_hz, true)?;
-        check_non_negative(
-            path,
-            "sensors.depth.noise_sigma_m",
-            self.depth.noise_sigma_m,
-        )?;
+        let a = f.table("altimeter");
+        a.positive("max_range_m", self.altimeter.max_range_m)?;
+        a.positive("rate_hz", self.altimeter.rate_hz)?;
+        a.non_negative("noise_sigma_m", self.altimeter.noise_sigma_m)?;
+        let d = f.table("depth");
+        d.positive("rate_hz", self.depth.rate_hz)?;
+        d.non_negative("noise_sigma_m", self.depth.noise_sigma_m)?;
+        Ok(())
+    }
+}
+
+impl SonarSpec {
+    /// Checks every value but the name; `f` is its `[[sensors.sonar]]` entry.
+    fn validate(&self, f: &Fields) -> Result<(), InputError> {
+        f.finite("bearing_deg", self.bearing_deg)?;
+        f.finite("elevation_deg", self.elevation_deg)?;
+        f.in_range("elevation_deg", self.elevation_deg, -90.0, 90.0, "deg")?;
+        f.positive("max_range_m", self.max_range_m)?;
+        f.non_negative("beam_width_deg", self.beam_width_deg)?;
+        if self.beam_width_deg >= 180.0 {
+            return Err(f.invalid(
+                "beam_width_deg",
+                format!("expected a cone under 180 deg, got {}", self.beam_width_deg),
+            ));
+        }
+        if self.rays == 0 || self.rays > 64 {
+            return Err(f.invalid("rays", format!("expected 1..=64 rays, got {}", self.rays)));
+        }
+        f.positive("rate_hz", self.rate_hz)?;
+        f.non_negative("noise_sigma_m", self.noise_sigma_m)?;
+        if let Some(p) = self.position_body_m {
+            f.finite_each("position_body_m", &p)?;
+        }
         Ok(())
     }
 }
@@ -450,6 +426,16 @@ impl Sensors {
 mod tests {
     use super::*;
     use glam::DQuat;
+
+    #[test]
+    fn defaults_are_what_empty_tables_read() {
+        let sensors: SensorsSpec = toml::from_str("").unwrap();
+        assert_eq!(SensorsSpec::default(), sensors);
+        let altimeter: AltimeterSpec = toml::from_str("").unwrap();
+        assert_eq!(AltimeterSpec::default(), altimeter);
+        let depth: DepthSensorSpec = toml::from_str("").unwrap();
+        assert_eq!(DepthSensorSpec::default(), depth);
+    }
 
     /// A wall across x = 10 and a floor at z = 5.
     struct Box10;

@@ -2,14 +2,14 @@
 //! kinematic) step. [`ScenarioRun`] adds a scenario's command and casualty schedule.
 
 use crate::actuators::ActuatorBank;
-use crate::autopilot::{Autopilot, AutopilotOutput, Measured, Setpoints};
+use crate::autopilot::{Autopilot, AutopilotOutput, Measured};
 use crate::dynamics::{kinematic_step, ActuatorValues, VehicleState};
 use crate::environment::Current;
 use crate::error::InputError;
-use crate::guidance::{GuidanceOutput, NavState};
+use crate::guidance::NavState;
 use crate::holds::{rpm_for_thrust, HoldChanges, Holds, Hover};
 use crate::math::{euler_zyx_from_quat, Vec6};
-use crate::mission::{Mission, MissionSpec};
+use crate::mission::{MissionRun, MissionSpec};
 use crate::scenario::{Mode, Scenario, TimedCasualty, TimedCommand};
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
@@ -191,61 +191,6 @@ impl Simulation {
     }
 }
 
-/// A mission being flown: guidance at its rate, autopilots every step.
-#[derive(Debug)]
-pub struct MissionRun {
-    /// Path, law, rate.
-    pub mission: Mission,
-    /// The loops.
-    pub autopilot: Autopilot,
-    /// The latest guidance output.
-    pub last: Option<GuidanceOutput>,
-    /// The latest autopilot output.
-    pub output: AutopilotOutput,
-    every_steps: u64,
-}
-
-impl MissionRun {
-    /// `spec` built for `model`, starting at `start` (the first leg runs from it) with the
-    /// screws at `rpm`; guidance every `spec.rate_hz`, autopilots every step of `dt_s`.
-    /// `path` names the file the spec came from, for errors.
-    pub fn new(
-        spec: &MissionSpec,
-        path: &Path,
-        model: &VehicleModel,
-        start: DVec3,
-        rpm: f64,
-        dt_s: f64,
-    ) -> Result<MissionRun, InputError> {
-        let inv = |msg: &str| InputError::invalid(path, "mission", msg.to_string());
-        let curvature = model
-            .kinematic
-            .ok_or_else(|| inv("the vehicle has no turning radius for guidance"))?
-            .curvature_per_m_at_full_rudder;
-        let mission = spec.build(path, start, curvature)?;
-        let gains = mission
-            .gains
-            .or(model.spec.autopilot)
-            .ok_or_else(|| inv("no autopilot gains: give [mission.gains] or the vehicle's"))?;
-        let mut autopilot = make_autopilot(model, gains)
-            .ok_or_else(|| inv("the vehicle lacks the rudder, planes or screws to steer"))?;
-        autopilot.sliding_mode = spec.sliding_mode_for(path, model)?;
-        let every_steps = ((mission.period_s / dt_s).round() as u64).max(1);
-        Ok(MissionRun {
-            mission,
-            autopilot,
-            last: None,
-            output: AutopilotOutput {
-                rudder_rad: 0.0,
-                stern_plane_rad: 0.0,
-                rpm,
-                pitch_cmd_rad: None,
-            },
-            every_steps,
-        })
-    }
-}
-
 /// A scenario being run: the simulation plus what is still to happen.
 #[derive(Debug)]
 pub struct ScenarioRun {
@@ -293,7 +238,7 @@ impl ScenarioRun {
             .model
             .spec
             .autopilot
-            .and_then(|g| make_autopilot(&scenario.model, g));
+            .and_then(|g| Autopilot::for_vehicle(&scenario.model, g));
         ScenarioRun {
             sim,
             total_steps,
@@ -504,62 +449,15 @@ impl ScenarioRun {
         let measured = self.measured(&nav);
         let step = self.sim.step_index();
         let dt = self.sim.dt_s;
-        let Some(m) = self.mission.as_mut() else {
+        let Some(out) = self
+            .mission
+            .as_mut()
+            .and_then(|m| m.update(step, &nav, &measured, dt))
+        else {
             return;
         };
-        if step % m.every_steps == 0 {
-            let (errors, changed) = m.mission.follower.update(nav.position_ned_m);
-            if changed {
-                m.mission.law.on_segment_change();
-            }
-            m.last = Some(m.mission.law.update(
-                &nav,
-                &errors,
-                m.mission.follower.active_segment(),
-                m.mission.period_s,
-            ));
-        }
-        let Some(mut g) = m.last else { return };
-        if m.mission.follower.done() {
-            // Past the last waypoint: hold its depth rather than carry on climbing or diving
-            // along the last leg's line.
-            let end = m
-                .mission
-                .follower
-                .active_segment()
-                .point_at(m.mission.follower.active_segment().length_m());
-            g.depth_m = Some(end.z);
-            g.pitch_rad = None;
-        }
-        let setpoints = Setpoints {
-            heading_rad: g.heading_rad,
-            curvature_per_m: g.curvature_per_m,
-            pitch_rad: g.pitch_rad,
-            depth_m: g.depth_m,
-            speed_mps: Some(g.speed_mps.unwrap_or(m.mission.follower.speed_mps())),
-        };
-        m.output = m.autopilot.update(&measured, &setpoints, &m.output, dt);
-        let out = m.output;
         self.sim.command_group("rudder", out.rudder_rad);
         self.sim.command_group("stern_plane", out.stern_plane_rad);
         self.sim.command_group("main", out.rpm);
     }
-}
-
-/// The autopilots for a vehicle, or `None` without rudder, stern-plane and main groups or a
-/// kinematic calibration (its speed per rpm is the speed loop's feedforward).
-fn make_autopilot(
-    model: &VehicleModel,
-    gains: crate::autopilot::AutopilotGains,
-) -> Option<Autopilot> {
-    let limit = |g: &str| model.group(g).map(|m| model.actuators[m[0]].limit);
-    let k = model.kinematic?;
-    Some(Autopilot::new(
-        gains,
-        limit("rudder")?,
-        limit("stern_plane")?,
-        1.0 / k.speed_mps_per_rpm,
-        limit("main")?,
-        k.curvature_per_m_at_full_rudder,
-    ))
 }

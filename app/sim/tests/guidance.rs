@@ -1,8 +1,8 @@
-//! Guidance laws, autopilots and missions flown end to end (seed 002 LOS family; DYNASIM's
-//! pool patterns).
+//! Guidance laws, autopilots and missions flown end to end (the LOS family of Lekkas &
+//! Fossen; DYNASIM's pool patterns).
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use dynasim_sim::mission::{POOL_LENGTH_M, POOL_WIDTH_M};
+use dynasim_sim::mission::{MissionKind, MissionSpec, POOL_LENGTH_M, POOL_WIDTH_M};
 use dynasim_sim::{Scenario, ScenarioRun};
 use std::path::Path;
 
@@ -61,7 +61,7 @@ z_m = 1.0
     )
 }
 
-/// Seed 002 §6: plain LOS under a steady cross current settles at an offset (in steady state
+/// Lekkas & Fossen §6: plain LOS under a steady cross current settles at an offset (in steady state
 /// the crab angle is asin(Vc/u_r), so e = Δ tan(asin(Vc/u_r)) = 1.0607 m for Δ = 3 m,
 /// Vc = 0.2 m/s, u_r = 0.6 m/s); both integral laws and course control remove it.
 #[test]
@@ -170,6 +170,48 @@ fn patterns_repeat_and_waypoint_missions_end() {
     assert_eq!(&legs[..7], &[0, 1, 2, 3, 4, 1, 2], "{legs:?}");
 }
 
+/// DYNASIM's Box button: the console starts `MissionSpec::pattern` where the vehicle is, and
+/// the box is flown with spatial tracking (a bare `kind = "box"` table would fly LOS) once
+/// round and back onto its first leg, inside the NPS pool and close to its legs.
+#[test]
+fn box_button_pattern_flies_spatial_tracking_round_the_box_in_the_pool() {
+    let s = load(
+        "vehicle = \"nps-auv-iii\"\nduration_s = 600.0\n[initial]\nx_m = 9.2\ny_m = 4.0\nz_m = 0.8\nyaw_deg = 90.0\nu_mps = 0.6\nrpm = 600.0\n",
+    );
+    let mut r = ScenarioRun::new(&s);
+    let spec = MissionSpec::pattern(MissionKind::Box, 0.6, 0.8);
+    r.start_mission(&spec, Path::new("box button")).unwrap();
+    let law = |r: &ScenarioRun| r.mission.as_ref().unwrap().mission.law.name();
+    assert_eq!(law(&r), "spatial-tracking");
+    let mut legs = vec![0];
+    let mut late_errors = Vec::new();
+    while !r.finished() && legs.len() < 7 {
+        r.step();
+        let m = r.mission.as_ref().unwrap();
+        let leg = m.mission.follower.active();
+        if legs.last() != Some(&leg) {
+            legs.push(leg);
+        }
+        let g = m.last.unwrap();
+        assert!(
+            g.forerunner_ned_m.is_some(),
+            "spatial tracking's forerunner"
+        );
+        let p = r.sim.state.position_ned_m;
+        let inside =
+            p.x > 1.0 && p.x < POOL_WIDTH_M - 1.0 && p.y > 1.0 && p.y < POOL_LENGTH_M - 1.0;
+        assert!(inside, "within 1 m of a wall at {p}");
+        assert!((p.z - 0.8).abs() < 0.5, "depth {}", p.z);
+        if legs.len() >= 3 && r.sim.step_index() % 10 == 0 {
+            late_errors.push(g.errors.cross_m.abs());
+        }
+    }
+    // Entry leg 0, the box's four legs 1–4, and back to its first.
+    assert_eq!(legs, [0, 1, 2, 3, 4, 1, 2], "{legs:?}");
+    let mean = late_errors.iter().sum::<f64>() / late_errors.len() as f64;
+    assert!(mean < 1.2, "mean |e| {mean} m once on the box");
+}
+
 fn mission_error(mission: &str) -> String {
     let text = format!("vehicle = \"nps-auv-iii\"\nduration_s = 10.0\n{mission}");
     let e = Scenario::from_toml(Path::new("m.toml"), &text)
@@ -222,7 +264,7 @@ fn bad_missions_name_the_field() {
     assert!(e.contains("mission.loiter_radius_m"), "{e}");
 }
 
-/// DYNASIM's Auto Depth, Auto Course and Auto Speed (seed 000 App. C, 13–15): they hold the
+/// DYNASIM's Auto Depth, Auto Course and Auto Speed (Magrino 1991, App. C, 13–15): they hold the
 /// value they find, and rudder, plane and RPM inputs on a held channel have no effect; new
 /// setpoints are reached.
 #[test]
@@ -471,7 +513,7 @@ fn depth_change(vehicle: &str, speed: f64, rpm: f64, depth: f64, control: &str) 
     z
 }
 
-/// Seed 002 §5.3.2: sliding-mode depth control (on a model identified from the vehicle at
+/// Lekkas & Fossen §5.3.2: sliding-mode depth control (on a model identified from the vehicle at
 /// its trim) reaches a new depth without the PID cascade's overshoot.
 #[test]
 fn sliding_mode_depth_control_settles_without_overshoot() {
@@ -498,7 +540,7 @@ fn sliding_mode_depth_control_settles_without_overshoot() {
     assert!(pid.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v)) > 2.1);
 }
 
-/// The thesis's four ray kinds (seed 000 III.A.2) as a mission: a half line into a circle
+/// The thesis's four ray kinds (Magrino 1991 §III.A.2) as a mission: a half line into a circle
 /// with a positive (counter-clockwise, port-turning) radius; a continuous line; a curve of
 /// constant curvature is an arc.
 #[test]

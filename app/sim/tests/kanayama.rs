@@ -1,4 +1,4 @@
-//! Kanayama's laws as the thesis runs them (seed 000 ch. V, VI): point masses, no dynamics.
+//! Kanayama's laws as the thesis runs them (Magrino 1991, ch. V and VI): point masses, no dynamics.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use dynasim_sim::guidance::cross_track::{point_mass_run as cross_track_run, CrossTrackGains};

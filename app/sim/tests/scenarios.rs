@@ -271,7 +271,7 @@ fn live_controls_steer_start_and_stop_a_mission() {
             r.step();
         }
     };
-    // Manual: full starboard rudder (positive turns to port in this convention: seed 000).
+    // Manual: full starboard rudder (positive turns to port in this convention: Magrino 1991).
     let limit = r.sim.model.actuators[r.sim.model.group("rudder").unwrap()[0]].limit;
     assert!(r.sim.command_group("rudder", limit));
     assert_eq!(r.commanded("rudder"), Some(limit));

@@ -24,7 +24,7 @@ fn every_builtin_vehicle_loads_with_its_groups() {
     }
 }
 
-/// The thesis (seed 000 ch. VI.A.1): "at maximum fin deflection, the NPS AUV is capable of
+/// The thesis (Magrino 1991 §VI.A.1): "at maximum fin deflection, the NPS AUV is capable of
 /// turning for 360 degrees with a resulting radius of approximately ten feet".
 #[test]
 fn nps_auv_iii_full_rudder_turns_on_a_ten_foot_radius() {
@@ -41,9 +41,11 @@ fn nps_auv_iii_full_rudder_turns_on_a_ten_foot_radius() {
     assert!(t.yaw_rate_radps < 0.0, "positive rudder turns to port");
 }
 
-/// Seed 001 reports a 6 m minimum turning radius from its REMUS 100 simulation. Ours, made
-/// neutrally buoyant so that the turn stays level, gives 6.0 m with the rudder at Prestero's
-/// 13.6° fin limit and 5.2 m at the ±20° limit of seed 001's controllers.
+/// The REMUS 100 recovery paper (trajectory planning and control for the underwater recovery
+/// of an AUV, REMUS 100, onto a moving platform) reports a 6 m minimum turning radius from its
+/// REMUS 100 simulation. Ours, made neutrally buoyant so that the turn stays level, gives
+/// 6.0 m with the rudder at Prestero's 13.6° fin limit and 5.2 m at the ±20° limit of that
+/// paper's controllers.
 #[test]
 fn remus100_turning_radius_is_six_metres_at_prestero_fin_limit() {
     let mut s = spec("remus100");
@@ -159,7 +161,7 @@ fn every_actuator_respects_its_limit_and_rate() {
     }
 }
 
-/// Seed 000 ch. VI.A.1.b: "the vehicle's control surfaces may complete a full traversal from
+/// Magrino 1991 §VI.A.1.b: "the vehicle's control surfaces may complete a full traversal from
 /// full positive angle to full negative angle in one second".
 #[test]
 fn nps_auv_iii_fins_traverse_full_scale_in_about_a_second() {

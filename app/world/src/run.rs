@@ -184,7 +184,12 @@ impl WorldRun {
             .update(sim.time_s(), sim.dt_s, &sim.state, &self.collision);
         if let (Some(a), Some(m)) = (self.avoider.as_mut(), self.run.mission.as_mut()) {
             let p = self.run.sim.state.position_ned_m;
-            if let Some(event) = a.update(p, &self.sensors.readings, m) {
+            if let Some(event) = a.update(
+                p,
+                &self.sensors.readings,
+                &mut m.mission.follower,
+                m.mission.law.as_mut(),
+            ) {
                 self.events.push(WorldEvent::Avoider {
                     t_s: self.run.sim.time_s(),
                     event,

@@ -7,7 +7,8 @@
 pub mod sliding_mode;
 
 use crate::math::wrap_pi;
-use serde::{Deserialize, Serialize};
+use crate::vehicle::spec::AutopilotGains;
+use crate::vehicle::VehicleModel;
 use sliding_mode::SlidingModeDepth;
 
 /// A PID loop with conditional-integration anti-windup.
@@ -51,42 +52,6 @@ impl Pid {
     pub fn reset(&mut self) {
         self.integral = 0.0;
     }
-}
-
-/// Autopilot gains, as a vehicle file's `[autopilot]` table (scenarios may override).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct AutopilotGains {
-    /// Heading: rudder (rad) per rad of heading error.
-    pub heading_kp: f64,
-    /// Heading: integral gain (1/s).
-    pub heading_ki: f64,
-    /// Heading: rudder per rad/s of yaw rate (s).
-    pub heading_kd: f64,
-    /// Pitch: stern plane (rad) per rad of pitch error.
-    pub pitch_kp: f64,
-    /// Pitch: integral gain (1/s).
-    pub pitch_ki: f64,
-    /// Pitch: plane per rad/s of pitch rate (s).
-    pub pitch_kd: f64,
-    /// Depth: pitch (rad) per m of depth error.
-    pub depth_kp: f64,
-    /// Depth: integral gain (rad/(m·s)).
-    pub depth_ki: f64,
-    /// Depth: pitch (rad) per m/s of depth rate (damping; 0 when omitted).
-    #[serde(default)]
-    pub depth_kd: f64,
-    /// Depth: the largest pitch it asks for (deg).
-    pub max_pitch_deg: f64,
-    /// Speed: rpm per m/s of speed error, on top of the feedforward.
-    pub speed_kp: f64,
-    /// Speed: integral gain (rpm/(m·s)).
-    pub speed_ki: f64,
-    /// Yaw-rate loop for curvature commands: rudder (rad) per rad/s of yaw-rate error.
-    pub yaw_rate_kp: f64,
-    /// Station keeping on the tunnel thrusters, for vehicles that have them.
-    #[serde(default)]
-    pub hover: Option<crate::holds::HoverGains>,
 }
 
 /// The set of loops one vehicle flies with.
@@ -194,6 +159,21 @@ impl Autopilot {
             curvature_at_full_rudder,
             sliding_mode: None,
         }
+    }
+
+    /// The loops for `model` with `gains`, or `None` without rudder, stern-plane and main
+    /// groups or a kinematic calibration (its speed per rpm is the speed loop's feedforward).
+    pub fn for_vehicle(model: &VehicleModel, gains: AutopilotGains) -> Option<Autopilot> {
+        let limit = |g: &str| model.group(g).map(|m| model.actuators[m[0]].limit);
+        let k = model.kinematic?;
+        Some(Autopilot::new(
+            gains,
+            limit("rudder")?,
+            limit("stern_plane")?,
+            1.0 / k.speed_mps_per_rpm,
+            limit("main")?,
+            k.curvature_per_m_at_full_rudder,
+        ))
     }
 
     /// Clears every integrator.

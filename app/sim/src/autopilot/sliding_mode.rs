@@ -1,4 +1,4 @@
-//! Sliding-mode depth control (seed 002 §5.3.2, after Healey & Lienard 1993 and Fossen 2011
+//! Sliding-mode depth control (Lekkas & Fossen §5.3.2, after Healey & Lienard 1993 and Fossen 2011
 //! §12.4): the stern planes drive the sliding surface `σ = hᵀ x̃`, `x̃ = [w, q, θ, z − z_d]`,
 //! to zero, on a linear model of the pitch plane identified from the vehicle model itself.
 //!

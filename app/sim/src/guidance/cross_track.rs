@@ -1,4 +1,4 @@
-//! Kanayama's cross-track (trajectory-tracking) guidance (seed 000 ch. V.A, App. A).
+//! Kanayama's cross-track (trajectory-tracking) guidance (Magrino 1991 §V.A, App. A).
 //!
 //! A reference posture moves along the path at the reference speed `u_r`; each tick the
 //! error posture is the reference seen from the vehicle's body axes (eqs. 5-9…5-14) and the

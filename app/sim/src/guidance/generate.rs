@@ -1,6 +1,6 @@
-//! Paths through waypoints (seed 002 §3): straight legs, Dubins, clothoids, cubic Hermite
+//! Paths through waypoints (Lekkas & Fossen §3): straight legs, Dubins, clothoids, cubic Hermite
 //! (CHSI), monotone CHSI (Fritsch–Carlson), natural cubic spline, B-spline; and the path report
-//! with seed 002 §3.2's criteria.
+//! with the criteria of Lekkas & Fossen §3.2.
 //!
 //! | method | precision | continuity | control |
 //! |---|---|---|---|
@@ -181,7 +181,7 @@ pub enum GenerateError {
     },
 }
 
-/// What moving one waypoint does to the rest of the path (seed 002 §3.2.4).
+/// What moving one waypoint does to the rest of the path (Lekkas & Fossen §3.2.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Control {
     /// Only the nearby pieces change.
@@ -212,7 +212,8 @@ pub struct JointReport {
     pub curvature_jump_per_m: f64,
 }
 
-/// A path judged by seed 002 §3.2's criteria: smoothness, length, precision, tractability.
+/// A path judged by the criteria of Lekkas & Fossen §3.2: smoothness, length, precision,
+/// tractability.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathReport {
     /// The method, in words.
@@ -253,8 +254,8 @@ pub fn generate(
     Ok(out)
 }
 
-/// Judges `path`, which should be `generate(waypoints, method, ..)`, by seed 002 §3.2's
-/// criteria. Joints are checked on the analytic pieces (rebuilt from `waypoints` and
+/// Judges `path`, which should be `generate(waypoints, method, ..)`, by the criteria of
+/// Lekkas & Fossen §3.2. Joints are checked on the analytic pieces (rebuilt from `waypoints` and
 /// `method`); if those are invalid the joint list is empty.
 pub fn report(
     waypoints: &[DVec3],

@@ -1,8 +1,8 @@
-//! Line-of-sight guidance (Lekkas & Fossen, seed 002 §4–5): horizontal LOS with sideslip
-//! compensation (eqs. 27, 29), vertical LOS with angle-of-attack compensation (eq. 51), both
-//! together on 3-D straight paths (eqs. 65, 73), time-varying lookahead, integral LOS
-//! (conventional with anti-windup, eqs. 78–80; Børhaug et al., eqs. 81–82) and course-control
-//! LOS (eq. 84).
+//! Line-of-sight guidance (Lekkas & Fossen, *Line-of-Sight Guidance for Path Following of Marine
+//! Vehicles*, §4–5): horizontal LOS with sideslip compensation (eqs. 27, 29), vertical LOS with
+//! angle-of-attack compensation (eq. 51), both together on 3-D straight paths (eqs. 65, 73),
+//! time-varying lookahead, integral LOS (conventional with anti-windup, eqs. 78–80; Børhaug et
+//! al., eqs. 81–82) and course-control LOS (eq. 84).
 //!
 //! Signs: cross-track error `e` is positive to starboard of the path, so the law turns to port
 //! (`χ_d = χ_p − atan(e/Δ)`); vertical error `h` is positive below the path, so the law pitches

@@ -96,7 +96,7 @@ pub trait GuidanceLaw: std::fmt::Debug + Send {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Switching {
     /// When the along-track distance left on the segment is below this radius (m): the turn
-    /// starts before the waypoint (seed 000 VI.A.2's "turn before").
+    /// starts before the waypoint (Magrino 1991 §VI.A.2's "turn before").
     TurnBefore {
         /// Distance before the waypoint (m).
         radius_m: f64,

@@ -1,6 +1,6 @@
 //! Reference paths as chains of segments, and the path-following errors of a point relative to
 //! one: along-track `s`, cross-track `e` (positive to starboard of the path) and vertical-track
-//! `h` (positive below it), in the path-tangential frame of Lekkas & Fossen (seed 002 §2).
+//! `h` (positive below it), in the path-tangential frame of Lekkas & Fossen §2.
 
 use crate::math::wrap_pi;
 use glam::DVec3;

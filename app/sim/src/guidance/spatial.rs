@@ -1,4 +1,4 @@
-//! Kanayama's spatial tracking (seed 000 ch. V.B, VI.A, App. B), in NED.
+//! Kanayama's spatial tracking (Magrino 1991 §V.B, §VI.A, App. B), in NED.
 //!
 //! Each guidance tick: the image point H (closest point of the path), the forerunner A a
 //! distance `s0` ahead of H, and a commanded curvature from one of two circles:

@@ -49,7 +49,7 @@ pub struct VehicleSpec {
     pub kinematic: Option<KinematicSpec>,
     /// Autopilot gains for missions.
     #[serde(default)]
-    pub autopilot: Option<crate::autopilot::AutopilotGains>,
+    pub autopilot: Option<AutopilotGains>,
 }
 
 /// Mass properties, in the body frame (x forward, y starboard, z down) about the body origin.
@@ -280,4 +280,63 @@ pub struct KinematicSpec {
     /// Heave speed per vertical-thruster rpm (m/s/rpm).
     #[serde(default)]
     pub vertical_mps_per_rpm: f64,
+}
+
+/// Autopilot gains, as a vehicle file's `[autopilot]` table (scenarios may override).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AutopilotGains {
+    /// Heading: rudder (rad) per rad of heading error.
+    pub heading_kp: f64,
+    /// Heading: integral gain (1/s).
+    pub heading_ki: f64,
+    /// Heading: rudder per rad/s of yaw rate (s).
+    pub heading_kd: f64,
+    /// Pitch: stern plane (rad) per rad of pitch error.
+    pub pitch_kp: f64,
+    /// Pitch: integral gain (1/s).
+    pub pitch_ki: f64,
+    /// Pitch: plane per rad/s of pitch rate (s).
+    pub pitch_kd: f64,
+    /// Depth: pitch (rad) per m of depth error.
+    pub depth_kp: f64,
+    /// Depth: integral gain (rad/(m·s)).
+    pub depth_ki: f64,
+    /// Depth: pitch (rad) per m/s of depth rate (damping; 0 when omitted).
+    #[serde(default)]
+    pub depth_kd: f64,
+    /// Depth: the largest pitch it asks for (deg).
+    pub max_pitch_deg: f64,
+    /// Speed: rpm per m/s of speed error, on top of the feedforward.
+    pub speed_kp: f64,
+    /// Speed: integral gain (rpm/(m·s)).
+    pub speed_ki: f64,
+    /// Yaw-rate loop for curvature commands: rudder (rad) per rad/s of yaw-rate error.
+    pub yaw_rate_kp: f64,
+    /// Station keeping on the tunnel thrusters, for vehicles that have them.
+    #[serde(default)]
+    pub hover: Option<HoverGains>,
+}
+
+/// Gains of the hover (station-keeping) controller, in the vehicle's `[autopilot.hover]`:
+/// PD loops asking for forces, which each thruster's `T = c n|n|` turns into rpm.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HoverGains {
+    /// Main screws together: N per m of along-body position error.
+    pub surge_kp: f64,
+    /// Main screws together: N per m/s of surge.
+    pub surge_kd: f64,
+    /// Lateral thrusters together: N per m of sideways error.
+    pub sway_kp: f64,
+    /// Lateral thrusters together: N per m/s of sway.
+    pub sway_kd: f64,
+    /// Vertical thrusters together: N per m of depth error.
+    pub heave_kp: f64,
+    /// Vertical thrusters together: N per m/s of heave.
+    pub heave_kd: f64,
+    /// Lateral thrusters in opposition: N (each) per rad of heading error.
+    pub yaw_kp: f64,
+    /// Lateral thrusters in opposition: N (each) per rad/s of yaw rate.
+    pub yaw_kd: f64,
 }

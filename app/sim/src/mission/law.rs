@@ -1,0 +1,187 @@
+//! The guidance law a `[mission]` table asks for: the LOS family with its lookahead and
+//! vertical steering, Kanayama's spatial tracking with its limiters, or cross-track guidance.
+
+use super::{LawName, MissionKind, MissionSpec, VerticalName, PATTERN_LOOKAHEAD_M};
+use crate::error::{Fields, InputError};
+use crate::guidance::cross_track::{CrossTrack, CrossTrackGains};
+use crate::guidance::los::{HorizontalLaw, LineOfSight, Lookahead, Vertical};
+use crate::guidance::spatial::{Limiter, SpatialTracking};
+use crate::guidance::GuidanceLaw;
+
+impl MissionSpec {
+    /// The guidance law; the fields of the LOS family (lookahead, vertical steering) are
+    /// checked whichever law is flown.
+    pub(super) fn law(
+        &self,
+        f: &Fields,
+        full_rudder_curvature_per_m: f64,
+    ) -> Result<Box<dyn GuidanceLaw>, InputError> {
+        let lookahead = self.lookahead(f)?;
+        let spatial = self.spatial(f, full_rudder_curvature_per_m)?;
+        let cross_track = self.cross_track(f)?;
+        let horizontal = self.horizontal(f)?;
+        let vertical = self.vertical(f)?;
+        Ok(match (spatial, cross_track) {
+            (Some(st), _) => Box::new(st),
+            (None, Some(ct)) => Box::new(ct),
+            (None, None) => Box::new(LineOfSight::new(horizontal, lookahead, vertical)),
+        })
+    }
+
+    /// The LOS lookahead: constant or time-varying; the pool patterns and Kanayama's laws
+    /// (which have none) get a pool-sized constant.
+    fn lookahead(&self, f: &Fields) -> Result<Lookahead, InputError> {
+        match (self.lookahead_m, self.lookahead_min_m, self.lookahead_max_m) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => Err(f.invalid(
+                "lookahead_m",
+                "give either lookahead_m or lookahead_min_m/lookahead_max_m, not both",
+            )),
+            (None, Some(_), _) | (None, _, Some(_)) => {
+                let min = f.above_zero_or("lookahead_min_m", self.lookahead_min_m, 0.0)?;
+                let max = f.above_zero_or("lookahead_max_m", self.lookahead_max_m, 0.0)?;
+                if max < min {
+                    return Err(f.invalid(
+                        "lookahead_max_m",
+                        format!("{max} is below lookahead_min_m = {min}"),
+                    ));
+                }
+                let gamma =
+                    f.above_zero_or("lookahead_gamma_per_m2", self.lookahead_gamma_per_m2, 0.0)?;
+                Ok(Lookahead::Varying {
+                    min_m: min,
+                    max_m: max,
+                    gamma_per_m2: gamma,
+                })
+            }
+            (None, None, None)
+                if self.kind != MissionKind::Waypoints
+                    || matches!(self.law, LawName::SpatialTracking | LawName::CrossTrack) =>
+            {
+                Ok(Lookahead::Constant(
+                    PATTERN_LOOKAHEAD_M * self.pattern_scale.unwrap_or(1.0),
+                ))
+            }
+            (l, None, None) => {
+                let given = f.above_zero_or("lookahead_m", l, 0.0).map_err(|_| {
+                    f.invalid(
+                        "lookahead_m",
+                        format!(
+                            "expected a lookahead > 0 (m), got {}",
+                            l.map_or("nothing".to_string(), |x| x.to_string())
+                        ),
+                    )
+                })?;
+                Ok(Lookahead::Constant(given))
+            }
+        }
+    }
+
+    /// Spatial tracking with its limiters, for `law = "spatial-tracking"`.
+    fn spatial(
+        &self,
+        f: &Fields,
+        full_rudder_curvature_per_m: f64,
+    ) -> Result<Option<SpatialTracking>, InputError> {
+        if self.law != LawName::SpatialTracking {
+            if self.s0_m.is_some() {
+                return Err(f.invalid(
+                    "s0_m",
+                    format!(
+                        "s0_m is spatial tracking's; law {:?} does not use it",
+                        self.law
+                    ),
+                ));
+            }
+            return Ok(None);
+        }
+        let s0 = self.s0_m.ok_or_else(|| {
+            f.invalid(
+                "s0_m",
+                "spatial-tracking needs the forerunner distance s0_m > 0",
+            )
+        })?;
+        let s0 = f.above_zero("s0_m", s0)?;
+        let limiter = if self.limiters {
+            let max = f.above_zero_or(
+                "curvature_limit_per_m",
+                self.curvature_limit_per_m,
+                full_rudder_curvature_per_m,
+            )?;
+            let rate = f.above_zero_or(
+                "curvature_rate_limit_per_m_s",
+                self.curvature_rate_limit_per_m_s,
+                2.0 * max,
+            )?;
+            Some(Limiter {
+                max_per_m: max,
+                max_rate_per_m_s: rate,
+            })
+        } else {
+            None
+        };
+        Ok(Some(SpatialTracking::new(s0, limiter, limiter)))
+    }
+
+    /// Cross-track guidance, for `law = "cross-track"`.
+    fn cross_track(&self, f: &Fields) -> Result<Option<CrossTrack>, InputError> {
+        if self.law != LawName::CrossTrack {
+            return Ok(None);
+        }
+        let gains = match self.cross_track_gains {
+            None => CrossTrackGains::default(),
+            Some([kx, k2, k3]) => {
+                for (n, v) in [("Kx", kx), ("K2", k2), ("K3", k3)] {
+                    if !v.is_finite() || v <= 0.0 {
+                        return Err(
+                            f.invalid("cross_track_gains", format!("{n} must be > 0, got {v}"))
+                        );
+                    }
+                }
+                CrossTrackGains { kx, k2, k3 }
+            }
+        };
+        let mut ct = CrossTrack::new(gains, self.speed_mps);
+        if let Some(v) = self.cross_track_min_speed_mps {
+            ct.min_speed_mps = f.non_negative("cross_track_min_speed_mps", v)?;
+        }
+        Ok(Some(ct))
+    }
+
+    /// The horizontal LOS law of the LOS family (plain for Kanayama's laws, which do not use it).
+    fn horizontal(&self, f: &Fields) -> Result<HorizontalLaw, InputError> {
+        Ok(match self.law {
+            LawName::SpatialTracking | LawName::CrossTrack => HorizontalLaw::Plain {
+                sideslip_compensation: false,
+            },
+            LawName::Los => HorizontalLaw::Plain {
+                sideslip_compensation: self.sideslip_compensation,
+            },
+            LawName::Ilos => HorizontalLaw::Integral {
+                ki: f.above_zero_or("ilos_ki", self.ilos_ki, 0.02)?,
+                limit: f.above_zero_or("ilos_limit", self.ilos_limit, 0.6)?,
+            },
+            LawName::IlosBorhaug => HorizontalLaw::Borhaug {
+                kappa: f.above_zero_or("borhaug_kappa", self.borhaug_kappa, 0.3)?,
+            },
+            LawName::CourseLos => HorizontalLaw::Course,
+        })
+    }
+
+    /// Vertical steering of the LOS family: a depth autopilot or vertical LOS.
+    fn vertical(&self, f: &Fields) -> Result<Vertical, InputError> {
+        Ok(match self.vertical {
+            VerticalName::Depth => Vertical::Depth,
+            VerticalName::Los => Vertical::Los {
+                lookahead_m: f
+                    .above_zero_or("vertical_lookahead_m", self.vertical_lookahead_m, 0.0)
+                    .map_err(|_| {
+                        f.invalid(
+                            "vertical_lookahead_m",
+                            "vertical = \"los\" needs vertical_lookahead_m > 0",
+                        )
+                    })?,
+                aoa_compensation: self.aoa_compensation,
+            },
+        })
+    }
+}

@@ -1,0 +1,360 @@
+//! The scenario file: which vehicle, where it starts, the water and current, and what it is
+//! commanded to do. Validated into a [`Scenario`] whose every name is resolved.
+//!
+//! ```toml
+//! vehicle = "nps-auv"        # a name from `dynasim vehicles`, or a path to a vehicle file
+//! duration_s = 200.0
+//! dt_s = 0.01
+//! [initial]
+//! u_mps = 2.0
+//! rpm = 1000.0
+//! [current]
+//! speed_mps = 0.0
+//! direction_deg = 0.0
+//! [[commands]]
+//! at_s = 0.0
+//! rudder_deg = 10.0
+//! ```
+
+mod schedule;
+mod spec;
+
+pub use schedule::{TimedCasualty, TimedCommand, GROUP_KEYS};
+pub use spec::{
+    CasualtyKind, CasualtySpec, CommandSpec, CurrentSpec, InitialSpec, Mode, ScenarioSpec,
+    WaterSpec,
+};
+
+use crate::catalog;
+use crate::dynamics::VehicleState;
+use crate::environment::{Current, GaussMarkov, Water};
+use crate::error::{parse_toml, Fields, InputError};
+use crate::math::quat_from_euler_zyx;
+use crate::mission::MissionSpec;
+use crate::vehicle::VehicleModel;
+use glam::DVec3;
+use schedule::{resolve_casualty, resolve_command, resolve_holds};
+use std::path::{Path, PathBuf};
+
+/// A validated scenario, every name resolved.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// As written.
+    pub spec: ScenarioSpec,
+    /// Where the vehicle came from.
+    pub vehicle_source: String,
+    /// The vehicle.
+    pub model: VehicleModel,
+    /// Initial state.
+    pub initial_state: VehicleState,
+    /// Initial main-screw speed (rpm).
+    pub initial_rpm: f64,
+    /// The current.
+    pub current: Current,
+    /// Commands in time order.
+    pub commands: Vec<TimedCommand>,
+    /// Casualties in time order.
+    pub casualties: Vec<TimedCasualty>,
+}
+
+impl Scenario {
+    /// Whether the file gives the start position (any of `initial.x_m`, `y_m`, `z_m`).
+    pub fn position_given(&self) -> bool {
+        let i = &self.spec.initial;
+        i.x_m.is_some() || i.y_m.is_some() || i.z_m.is_some()
+    }
+
+    /// Starts the vehicle at `position_ned_m` and, unless the file gives its heading, at
+    /// `yaw_deg`: a terrain's default start pose for a scenario that gives no position.
+    pub fn start_at(&mut self, position_ned_m: DVec3, yaw_deg: f64) {
+        let i = &self.spec.initial;
+        self.initial_state.position_ned_m = position_ned_m;
+        let yaw = i.yaw_deg.unwrap_or(yaw_deg);
+        self.initial_state.world_from_body = quat_from_euler_zyx(
+            i.roll_deg.to_radians(),
+            i.pitch_deg.to_radians(),
+            yaw.to_radians(),
+        );
+    }
+
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, InputError> {
+        let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(path, &text)
+    }
+
+    /// Parses and validates scenario text; `path` names it in errors and anchors relative
+    /// vehicle paths.
+    pub fn from_toml(path: &Path, text: &str) -> Result<Scenario, InputError> {
+        let spec: ScenarioSpec = parse_toml(path, text)?;
+        Self::from_spec(path, spec)
+    }
+
+    /// Validates a parsed scenario.
+    pub fn from_spec(path: &Path, spec: ScenarioSpec) -> Result<Scenario, InputError> {
+        let f = Fields::new(path);
+        check_timing(&f, &spec)?;
+        let water = match &spec.water {
+            None => Water::default(),
+            Some(w) => water(&f.table("water"), w)?,
+        };
+        let (model, vehicle_source) = catalog::resolve(path, &spec.vehicle, water)?;
+        let initial_state = initial_state(&f.table("initial"), &spec.initial, &model)?;
+        let current = match &spec.current {
+            None => Current::none(),
+            Some(c) => current(&f.table("current"), c, spec.seed)?,
+        };
+        let commands = commands(&f, &spec, &model)?;
+        if let Some(m) = &spec.mission {
+            check_mission(&f, m, &model, initial_state.position_ned_m)?;
+        }
+        check_world(&f, &spec)?;
+        let mut casualties = Vec::new();
+        for (k, c) in spec.casualties.iter().enumerate() {
+            let cf = f.table(format!("casualties[{k}]"));
+            casualties.push(resolve_casualty(&cf, c, &model, spec.duration_s)?);
+        }
+        casualties.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            initial_rpm: spec.initial.rpm,
+            spec,
+            vehicle_source,
+            model,
+            initial_state,
+            current,
+            commands,
+            casualties,
+        })
+    }
+}
+
+/// The run's length, step and log rate.
+fn check_timing(f: &Fields, spec: &ScenarioSpec) -> Result<(), InputError> {
+    f.positive("duration_s", spec.duration_s)?;
+    f.positive("dt_s", spec.dt_s)?;
+    if spec.dt_s > 1.0 {
+        return Err(f.invalid(
+            "dt_s",
+            format!("expected a step of at most 1 s, got {}", spec.dt_s),
+        ));
+    }
+    if spec.duration_s / spec.dt_s > 1e10 {
+        return Err(f.invalid(
+            "duration_s",
+            "more than 1e10 steps; shorten the run or enlarge dt_s",
+        ));
+    }
+    if let Some(hz) = spec.log_hz {
+        f.positive("log_hz", hz)?;
+    }
+    Ok(())
+}
+
+/// `[water]`; `f` is the table.
+fn water(f: &Fields, w: &WaterSpec) -> Result<Water, InputError> {
+    Ok(Water {
+        density_kgpm3: f.positive("density_kgpm3", w.density_kgpm3)?,
+        gravity_mps2: f.positive("gravity_mps2", w.gravity_mps2)?,
+    })
+}
+
+/// `[initial]`: the state at time 0 (at the origin, heading north, where the file gives no
+/// position or heading); `f` is the table.
+fn initial_state(
+    f: &Fields,
+    i: &InitialSpec,
+    model: &VehicleModel,
+) -> Result<VehicleState, InputError> {
+    let (x, y, z, yaw) = (
+        i.x_m.unwrap_or(0.0),
+        i.y_m.unwrap_or(0.0),
+        i.z_m.unwrap_or(0.0),
+        i.yaw_deg.unwrap_or(0.0),
+    );
+    for (name, v) in [
+        ("x_m", x),
+        ("y_m", y),
+        ("z_m", z),
+        ("roll_deg", i.roll_deg),
+        ("pitch_deg", i.pitch_deg),
+        ("yaw_deg", yaw),
+        ("u_mps", i.u_mps),
+        ("v_mps", i.v_mps),
+        ("w_mps", i.w_mps),
+        ("p_degps", i.p_degps),
+        ("q_degps", i.q_degps),
+        ("r_degps", i.r_degps),
+        ("rpm", i.rpm),
+    ] {
+        f.finite(name, v)?;
+    }
+    f.in_range("pitch_deg", i.pitch_deg, -90.0, 90.0, "deg")?;
+    if i.rpm != 0.0 && model.group("main").is_none() {
+        return Err(f.invalid(
+            "rpm",
+            format!(
+                "vehicle `{}` has no `main` propeller group",
+                model.spec.name
+            ),
+        ));
+    }
+    Ok(VehicleState {
+        position_ned_m: DVec3::new(x, y, z),
+        world_from_body: quat_from_euler_zyx(
+            i.roll_deg.to_radians(),
+            i.pitch_deg.to_radians(),
+            yaw.to_radians(),
+        ),
+        nu: [
+            i.u_mps,
+            i.v_mps,
+            i.w_mps,
+            i.p_degps.to_radians(),
+            i.q_degps.to_radians(),
+            i.r_degps.to_radians(),
+        ],
+    })
+}
+
+/// `[current]`: a steady current with optional Gauss–Markov variations seeded by `seed`;
+/// `f` is the table.
+fn current(f: &Fields, c: &CurrentSpec, seed: u64) -> Result<Current, InputError> {
+    f.non_negative("speed_mps", c.speed_mps)?;
+    f.finite("direction_deg", c.direction_deg)?;
+    let varies = c.speed_sigma_mps.is_some() || c.direction_sigma_deg.is_some();
+    let tc = match (c.time_constant_s, varies) {
+        (Some(t), _) => f.positive("time_constant_s", t)?,
+        (None, true) => return Err(f.invalid(
+            "time_constant_s",
+            "a varying current (speed_sigma_mps or direction_sigma_deg) needs its correlation time",
+        )),
+        (None, false) => 1.0,
+    };
+    let gm = |field: &str, s: Option<f64>, to_si: f64| -> Result<_, InputError> {
+        s.map(|s| {
+            Ok(GaussMarkov {
+                sigma: f.non_negative(field, s)? * to_si,
+                time_constant_s: tc,
+            })
+        })
+        .transpose()
+    };
+    Ok(Current::new(
+        c.speed_mps,
+        c.direction_deg.to_radians(),
+        gm("speed_sigma_mps", c.speed_sigma_mps, 1.0)?,
+        gm(
+            "direction_sigma_deg",
+            c.direction_sigma_deg,
+            1f64.to_radians(),
+        )?,
+        seed,
+    ))
+}
+
+/// `[[commands]]`, in time order within the run, resolved against `model`.
+fn commands(
+    f: &Fields,
+    spec: &ScenarioSpec,
+    model: &VehicleModel,
+) -> Result<Vec<TimedCommand>, InputError> {
+    let mut commands = Vec::new();
+    let mut last_at = f64::NEG_INFINITY;
+    for (k, c) in spec.commands.iter().enumerate() {
+        let cf = f.table(format!("commands[{k}]"));
+        cf.non_negative("at_s", c.at_s)?;
+        if c.at_s < last_at {
+            return Err(cf.invalid(
+                "at_s",
+                format!(
+                    "commands must be in time order: {} comes after {last_at}",
+                    c.at_s
+                ),
+            ));
+        }
+        if c.at_s > spec.duration_s {
+            return Err(cf.invalid(
+                "at_s",
+                format!(
+                    "{} is after the end of the run (duration_s = {})",
+                    c.at_s, spec.duration_s
+                ),
+            ));
+        }
+        last_at = c.at_s;
+        commands.push(TimedCommand {
+            at_s: c.at_s,
+            settings: resolve_command(&cf, c, model)?,
+            holds: resolve_holds(&cf, c, model)?,
+        });
+    }
+    Ok(commands)
+}
+
+/// `[mission]`: built once to validate (each run builds its own), and the vehicle able to
+/// fly it.
+fn check_mission(
+    f: &Fields,
+    m: &MissionSpec,
+    model: &VehicleModel,
+    start: DVec3,
+) -> Result<(), InputError> {
+    let k = model
+        .kinematic
+        .map_or(f64::INFINITY, |k| k.curvature_per_m_at_full_rudder);
+    m.build(f.path(), start, k)?;
+    m.sliding_mode_for(f.path(), model)?;
+    let name = &model.spec.name;
+    if m.autopilot.is_none() && model.spec.autopilot.is_none() {
+        return Err(f.invalid(
+            "mission.autopilot",
+            format!("vehicle `{name}` has no [autopilot] gains; give them in [mission.autopilot]"),
+        ));
+    }
+    for g in ["rudder", "stern_plane", "main"] {
+        if model.group(g).is_none() {
+            return Err(f.invalid(
+                "mission",
+                format!("vehicle `{name}` has no `{g}` group for the autopilots"),
+            ));
+        }
+    }
+    if model.kinematic.is_none() {
+        return Err(f.invalid("mission", format!("vehicle `{name}` has no [kinematic] table (its speed per rpm feeds the speed autopilot)")));
+    }
+    Ok(())
+}
+
+/// `[[obstacles]]`, `[sensors]` and `[avoider]`.
+fn check_world(f: &Fields, spec: &ScenarioSpec) -> Result<(), InputError> {
+    for (k, o) in spec.obstacles.iter().enumerate() {
+        o.validate(f.path(), k)?;
+    }
+    if let Some(s) = &spec.sensors {
+        s.validate(f.path())?;
+    }
+    if let Some(a) = &spec.avoider {
+        if spec.mission.is_none() {
+            return Err(f.invalid(
+                "avoider",
+                "the avoider overrides a mission's path; add a [mission]",
+            ));
+        }
+        let names: Vec<String> = spec
+            .sensors
+            .clone()
+            .unwrap_or_default()
+            .sonar
+            .into_iter()
+            .map(|s| s.name)
+            .collect();
+        a.validate(f.path(), &names)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,265 @@
+//! The scenario file as written (serde; unknown fields rejected).
+
+use crate::avoider::AvoiderSpec;
+use crate::environment::Water;
+use crate::mission::MissionSpec;
+use crate::obstacle::ObstacleSpec;
+use crate::sensors::SensorsSpec;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Dynamic (the 6-DOF model) or kinematic (commands move the vehicle directly).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Full hydrodynamics.
+    #[default]
+    Dynamic,
+    /// Commanded motion, no dynamics (DYNASIM's "Dynamics" toggle off).
+    Kinematic,
+}
+
+/// The scenario file as written.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Vehicle name or path.
+    pub vehicle: String,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Physics step (s).
+    #[serde(default = "default_dt")]
+    pub dt_s: f64,
+    /// Dynamic or kinematic.
+    #[serde(default)]
+    pub mode: Mode,
+    /// Seed for every random process.
+    #[serde(default)]
+    pub seed: u64,
+    /// CSV log rate (Hz); the CLI's `--log-hz` overrides it.
+    #[serde(default)]
+    pub log_hz: Option<f64>,
+    /// Initial state.
+    #[serde(default)]
+    pub initial: InitialSpec,
+    /// Water properties.
+    #[serde(default)]
+    pub water: Option<WaterSpec>,
+    /// Ocean current.
+    #[serde(default)]
+    pub current: Option<CurrentSpec>,
+    /// Open-loop command schedule.
+    #[serde(default)]
+    pub commands: Vec<CommandSpec>,
+    /// Actuator casualties.
+    #[serde(default)]
+    pub casualties: Vec<CasualtySpec>,
+    /// A mission flown by guidance and autopilots.
+    #[serde(default)]
+    pub mission: Option<MissionSpec>,
+    /// The terrain: `"pool"`, `"harbor"`, `"bay"` or a grid file (ESRI ASCII or GeoTIFF,
+    /// relative to this file); open water if omitted. Without `initial.x_m`/`y_m`/`z_m` the
+    /// vehicle starts at the terrain's default start pose.
+    #[serde(default)]
+    pub terrain: Option<String>,
+    /// User obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Sonars, altimeter and depth sensor; DYNASIM's set if omitted.
+    #[serde(default)]
+    pub sensors: Option<SensorsSpec>,
+    /// The obstacle avoider (needs a mission); off if omitted.
+    #[serde(default)]
+    pub avoider: Option<AvoiderSpec>,
+}
+
+fn default_dt() -> f64 {
+    0.01
+}
+
+/// Initial state; omitted fields are zero, but for the position and heading, which come from
+/// the terrain's default start pose when the scenario names a terrain.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialSpec {
+    /// North (m).
+    pub x_m: Option<f64>,
+    /// East (m).
+    pub y_m: Option<f64>,
+    /// Down, i.e. depth (m).
+    pub z_m: Option<f64>,
+    /// Roll (deg).
+    pub roll_deg: f64,
+    /// Pitch (deg).
+    pub pitch_deg: f64,
+    /// Yaw, i.e. heading (deg).
+    pub yaw_deg: Option<f64>,
+    /// Surge (m/s).
+    pub u_mps: f64,
+    /// Sway (m/s).
+    pub v_mps: f64,
+    /// Heave (m/s).
+    pub w_mps: f64,
+    /// Roll rate (deg/s).
+    pub p_degps: f64,
+    /// Pitch rate (deg/s).
+    pub q_degps: f64,
+    /// Yaw rate (deg/s).
+    pub r_degps: f64,
+    /// Actual shaft speed of the main screws (rpm); also their initial command.
+    pub rpm: f64,
+}
+
+/// Water properties.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WaterSpec {
+    /// Density (kg/m³).
+    #[serde(default = "default_density")]
+    pub density_kgpm3: f64,
+    /// Gravity (m/s²).
+    #[serde(default = "default_gravity")]
+    pub gravity_mps2: f64,
+}
+
+fn default_density() -> f64 {
+    Water::default().density_kgpm3
+}
+fn default_gravity() -> f64 {
+    Water::default().gravity_mps2
+}
+
+impl Default for WaterSpec {
+    /// Sea water, as an empty `[water]` table reads.
+    fn default() -> Self {
+        WaterSpec {
+            density_kgpm3: default_density(),
+            gravity_mps2: default_gravity(),
+        }
+    }
+}
+
+/// The ocean current (NED, horizontal).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CurrentSpec {
+    /// Mean speed (m/s).
+    pub speed_mps: f64,
+    /// Direction it flows towards, from north clockwise (deg).
+    pub direction_deg: f64,
+    /// Standard deviation of a slowly varying speed part (m/s).
+    #[serde(default)]
+    pub speed_sigma_mps: Option<f64>,
+    /// Standard deviation of a slowly varying direction part (deg).
+    #[serde(default)]
+    pub direction_sigma_deg: Option<f64>,
+    /// Correlation time of the varying parts (s).
+    #[serde(default)]
+    pub time_constant_s: Option<f64>,
+}
+
+/// A step change of commands at `at_s`; fields not named keep their previous command.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CommandSpec {
+    /// When (s).
+    pub at_s: f64,
+    /// All rudders (group `rudder`), deg; positive turns to port (MSS/Fossen).
+    #[serde(default)]
+    pub rudder_deg: Option<f64>,
+    /// Stern planes (group `stern_plane`), deg; positive pitches nose down.
+    #[serde(default)]
+    pub stern_plane_deg: Option<f64>,
+    /// Bow planes (group `bow_plane`), deg.
+    #[serde(default)]
+    pub bow_plane_deg: Option<f64>,
+    /// Main screws (group `main`), rpm.
+    #[serde(default)]
+    pub rpm: Option<f64>,
+    /// Lateral tunnel thrusters (group `lateral`), rpm.
+    #[serde(default)]
+    pub lateral_rpm: Option<f64>,
+    /// Vertical tunnel thrusters (group `vertical`), rpm.
+    #[serde(default)]
+    pub vertical_rpm: Option<f64>,
+    /// Individual fins by name, deg.
+    #[serde(default)]
+    pub fins_deg: BTreeMap<String, f64>,
+    /// Individual propellers and thrusters by name, rpm.
+    #[serde(default)]
+    pub rpms: BTreeMap<String, f64>,
+    /// Auto Depth: hold the depth of this moment (true) or stop (false).
+    #[serde(default)]
+    pub auto_depth: Option<bool>,
+    /// Auto Course: hold the heading of this moment, or stop.
+    #[serde(default)]
+    pub auto_course: Option<bool>,
+    /// Auto Speed: hold the speed of this moment, or stop.
+    #[serde(default)]
+    pub auto_speed: Option<bool>,
+    /// Hold this depth (m).
+    #[serde(default)]
+    pub depth_m: Option<f64>,
+    /// Hold this heading (deg).
+    #[serde(default)]
+    pub heading_deg: Option<f64>,
+    /// Hold this speed through the water (m/s).
+    #[serde(default)]
+    pub speed_mps: Option<f64>,
+    /// Hover: keep the present point, depth and heading with the tunnel thrusters (true), or
+    /// stop (false).
+    #[serde(default)]
+    pub hover: Option<bool>,
+}
+
+/// Kinds of casualty.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum CasualtyKind {
+    /// Stuck at `angle_deg` (fins) or `rpm` (propellers).
+    Jammed,
+    /// Jammed at the limit on `side`.
+    Hardover,
+    /// Reduced to `effectiveness`.
+    Reduced,
+    /// No effect; a screw stops.
+    Failed,
+}
+
+/// A casualty from `at_s` on.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CasualtySpec {
+    /// When (s).
+    #[serde(default)]
+    pub at_s: f64,
+    /// Actuator name, or a group name (`rudder`, `main`, ...) for all its members.
+    pub actuator: String,
+    /// What happens.
+    pub kind: CasualtyKind,
+    /// Jam angle for `jammed` fins (deg).
+    #[serde(default)]
+    pub angle_deg: Option<f64>,
+    /// Jam speed for `jammed` propellers (rpm).
+    #[serde(default)]
+    pub rpm: Option<f64>,
+    /// `+1` or `-1` for `hardover`.
+    #[serde(default)]
+    pub side: Option<f64>,
+    /// 0..=1 for `reduced`.
+    #[serde(default)]
+    pub effectiveness: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_what_empty_tables_read() {
+        let water: WaterSpec = toml::from_str("").unwrap();
+        assert_eq!(WaterSpec::default(), water);
+        let initial: InitialSpec = toml::from_str("").unwrap();
+        assert_eq!(InitialSpec::default(), initial);
+    }
+}

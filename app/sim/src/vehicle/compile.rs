@@ -1,0 +1,350 @@
+//! [`VehicleModel::compile`]: a vehicle file validated, table by table, and compiled into SI
+//! coefficients, the mass matrix and its inverse. The actuator tables (fins, propellers, the
+//! slipstream, groups) are compiled in [`super::actuator_tables`].
+
+use super::actuator_tables::{fins, groups, propellers, slipstream};
+use super::spec::{AddedMassSpec, CrossflowSpec, HydroSpec, KinematicSpec, MassSpec};
+use super::spec::{PerStrip, Scaling, VehicleSpec};
+use super::terms::{parse_monomial, Polynomial, Term, MAX_FINS};
+use super::{Kinematic, Strip, VehicleModel, MAX_PROPELLERS};
+use crate::environment::Water;
+use crate::error::{Fields, InputError};
+use crate::math::{mat6_add, mat6_inverse, Mat6, MAT6_ZERO};
+use glam::DVec3;
+use std::path::Path;
+
+/// Mass properties, checked: weight, centres and the rigid-body mass matrix.
+struct MassProperties {
+    weight_n: f64,
+    cg_m: DVec3,
+    cb_m: DVec3,
+    m_rb: Mat6,
+}
+
+impl VehicleModel {
+    /// Validates `spec` and compiles it for `water`.
+    pub fn compile(
+        path: &Path,
+        spec: VehicleSpec,
+        water: Water,
+    ) -> Result<VehicleModel, InputError> {
+        let f = Fields::new(path);
+        check_hull(&f, &spec)?;
+        let len = spec.length_m;
+        let half_rho = 0.5 * water.density_kgpm3;
+        let mass = mass_properties(&f.table("mass"), &spec.mass, water)?;
+        let m_a = added_mass(&f.table("added_mass"), &spec.added_mass, half_rho, len)?;
+        let m_inv = mass_inverse(&f, &mass.m_rb, &m_a)?;
+        check_actuator_counts(&f, &spec)?;
+        let mut actuators = Vec::new();
+        let fin_lifts = fins(&f, &spec.fins, half_rho, &mut actuators)?;
+        let propellers = propellers(&f, &spec.propellers, &mut actuators)?;
+        let fin_names: Vec<String> = spec.fins.iter().map(|fin| fin.name.clone()).collect();
+        let slipstream = slipstream(&f, &spec, len)?;
+        let terms = hydro_terms(
+            &f.table("hydro"),
+            &spec.hydro,
+            &fin_names,
+            slipstream.is_some(),
+            half_rho,
+            len,
+        )?;
+        let strips = match &spec.crossflow {
+            None => Vec::new(),
+            Some(c) => crossflow(&f.table("crossflow"), c, half_rho)?,
+        };
+        let groups = groups(&f, &spec.groups, &actuators)?;
+        let kinematic = match &spec.kinematic {
+            None => None,
+            Some(k) => Some(kinematic(&f.table("kinematic"), k)?),
+        };
+        debug_assert_eq!(fin_names.len() + propellers.len(), actuators.len());
+        Ok(VehicleModel {
+            water,
+            mass_kg: spec.mass.mass_kg,
+            weight_n: mass.weight_n,
+            buoyancy_n: spec.mass.buoyancy_n,
+            cg_m: mass.cg_m,
+            cb_m: mass.cb_m,
+            m_rb: mass.m_rb,
+            m_a,
+            m_inv,
+            added_mass_coriolis: spec.added_mass.coriolis,
+            polynomial: Polynomial::from_terms(&terms),
+            terms,
+            strips,
+            fin_lifts,
+            propellers,
+            slipstream,
+            actuators,
+            groups,
+            kinematic,
+            spec,
+        })
+    }
+}
+
+/// The hull's size and the vehicle's name.
+fn check_hull(f: &Fields, spec: &VehicleSpec) -> Result<(), InputError> {
+    f.positive("length_m", spec.length_m)?;
+    f.positive("beam_m", spec.beam_m)?;
+    f.positive("height_m", spec.height_m)?;
+    if spec.name.trim().is_empty() {
+        return Err(f.invalid("name", "expected a non-empty name"));
+    }
+    Ok(())
+}
+
+/// `[mass]`: mass, weight, buoyancy, centres, inertia; `f` is the table.
+fn mass_properties(f: &Fields, ms: &MassSpec, water: Water) -> Result<MassProperties, InputError> {
+    f.positive("mass_kg", ms.mass_kg)?;
+    let weight_n = f.positive(
+        "weight_n",
+        ms.weight_n.unwrap_or(ms.mass_kg * water.gravity_mps2),
+    )?;
+    f.positive("buoyancy_n", ms.buoyancy_n)?;
+    let cg_m = f.vec3("cg_m", ms.cg_m)?;
+    let cb_m = f.vec3("cb_m", ms.cb_m)?;
+    f.positive("ixx_kgm2", ms.ixx_kgm2)?;
+    f.positive("iyy_kgm2", ms.iyy_kgm2)?;
+    f.positive("izz_kgm2", ms.izz_kgm2)?;
+    f.finite("ixy_kgm2", ms.ixy_kgm2)?;
+    f.finite("iyz_kgm2", ms.iyz_kgm2)?;
+    f.finite("ixz_kgm2", ms.ixz_kgm2)?;
+    Ok(MassProperties {
+        weight_n,
+        cg_m,
+        cb_m,
+        m_rb: rigid_body_mass(ms.mass_kg, cg_m, ms),
+    })
+}
+
+/// `M_RB = [m I, −m S(r_g); m S(r_g), I_o]` (Fossen 2021, eq. 3.44), with `I_o` about the origin.
+fn rigid_body_mass(m: f64, rg: DVec3, ms: &MassSpec) -> Mat6 {
+    let mut out = MAT6_ZERO;
+    for i in 0..3 {
+        out[i][i] = m;
+    }
+    // S(r) = [[0, -z, y], [z, 0, -x], [-y, x, 0]]
+    let s = [[0.0, -rg.z, rg.y], [rg.z, 0.0, -rg.x], [-rg.y, rg.x, 0.0]];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[i][3 + j] = -m * s[i][j];
+            out[3 + i][j] = m * s[i][j];
+        }
+    }
+    let inertia = [
+        [ms.ixx_kgm2, -ms.ixy_kgm2, -ms.ixz_kgm2],
+        [-ms.ixy_kgm2, ms.iyy_kgm2, -ms.iyz_kgm2],
+        [-ms.ixz_kgm2, -ms.iyz_kgm2, ms.izz_kgm2],
+    ];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[3 + i][3 + j] = inertia[i][j];
+        }
+    }
+    out
+}
+
+/// `[added_mass]`: the added mass matrix `M_A` (the derivatives negated); `f` is the table.
+fn added_mass(f: &Fields, am: &AddedMassSpec, half_rho: f64, len: f64) -> Result<Mat6, InputError> {
+    let mut m_a = MAT6_ZERO;
+    for (name, &value) in &am.derivatives {
+        let field = format!("derivatives.{name}");
+        f.finite(&field, value)?;
+        let (row, col) = parse_added_mass_name(name).ok_or_else(|| {
+            f.invalid(
+                &field,
+                "expected a name like Xudot, Yrdot or Nvdot: <X|Y|Z|K|M|N><u|v|w|p|q|r>dot",
+            )
+        })?;
+        let scale = match am.scaling {
+            Scaling::Dimensional => 1.0,
+            Scaling::Prime => half_rho * len.powi(3 + i32::from(row >= 3) + i32::from(col >= 3)),
+        };
+        m_a[row][col] = -value * scale;
+    }
+    Ok(m_a)
+}
+
+/// `"Yrdot"` → (1, 5).
+fn parse_added_mass_name(name: &str) -> Option<(usize, usize)> {
+    let mut chars = name.chars();
+    let f = chars.next()?;
+    let a = chars.next()?;
+    if chars.as_str() != "dot" {
+        return None;
+    }
+    let row = "XYZKMN".find(f)?;
+    let col = "uvwpqr".find(a)?;
+    Some((row, col))
+}
+
+/// `(M_RB + M_A)⁻¹`, for a mass matrix that is regular with a positive diagonal.
+fn mass_inverse(f: &Fields, m_rb: &Mat6, m_a: &Mat6) -> Result<Mat6, InputError> {
+    let m = mat6_add(m_rb, m_a);
+    let m_inv = mat6_inverse(&m).ok_or_else(|| {
+        f.invalid(
+            "added_mass",
+            "the mass matrix M_RB + M_A is singular; check the mass, inertia and added mass",
+        )
+    })?;
+    for i in 0..6 {
+        if m[i][i] <= 0.0 {
+            return Err(f.invalid(
+                "added_mass.derivatives",
+                format!("diagonal {i} of M_RB + M_A is {} (must be > 0): added mass derivatives are negative by convention (Xudot < 0)", m[i][i]),
+            ));
+        }
+    }
+    Ok(m_inv)
+}
+
+/// At most [`MAX_FINS`] fins and [`MAX_PROPELLERS`] propellers.
+fn check_actuator_counts(f: &Fields, spec: &VehicleSpec) -> Result<(), InputError> {
+    if spec.fins.len() > MAX_FINS {
+        return Err(f.invalid(
+            "fins",
+            format!("{} fins; at most {MAX_FINS}", spec.fins.len()),
+        ));
+    }
+    if spec.propellers.len() > MAX_PROPELLERS {
+        return Err(f.invalid(
+            "propellers",
+            format!(
+                "{} propellers; at most {MAX_PROPELLERS}",
+                spec.propellers.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `[hydro]`: the polynomial terms of every degree of freedom in SI; `f` is the table.
+fn hydro_terms(
+    f: &Fields,
+    h: &HydroSpec,
+    fin_names: &[String],
+    has_slipstream: bool,
+    half_rho: f64,
+    len: f64,
+) -> Result<Vec<Term>, InputError> {
+    let mut terms = Vec::new();
+    let tables = [
+        ("X", &h.x),
+        ("Y", &h.y),
+        ("Z", &h.z),
+        ("K", &h.k),
+        ("M", &h.m),
+        ("N", &h.n),
+    ];
+    for (dof, (letter, table)) in tables.into_iter().enumerate() {
+        for (mono, &coef) in table {
+            let field = format!("{letter}.\"{mono}\"");
+            f.finite(&field, coef)?;
+            let parsed = parse_monomial(mono, fin_names, has_slipstream)
+                .map_err(|m| f.invalid(&field, m))?;
+            let scale = match h.scaling {
+                Scaling::Dimensional => 1.0,
+                Scaling::Prime => {
+                    if parsed.velocity_degree != 2 {
+                        return Err(f.invalid(
+                            &field,
+                            format!(
+                                "prime-scaled terms must be of degree 2 in velocity (u v w p q r, |.|, U); this one has degree {}",
+                                parsed.velocity_degree
+                            ),
+                        ));
+                    }
+                    half_rho * len.powi(2 + parsed.angular_degree as i32 + i32::from(dof >= 3))
+                }
+            };
+            if coef != 0.0 {
+                terms.push(Term::new(dof, coef * scale, &parsed));
+            }
+        }
+    }
+    Ok(terms)
+}
+
+/// `[crossflow]`: the strips of the cross-flow drag; `f` is the table.
+fn crossflow(f: &Fields, c: &CrossflowSpec, half_rho: f64) -> Result<Vec<Strip>, InputError> {
+    f.non_negative("cd_y", c.cd_y)?;
+    f.non_negative("cd_z", c.cd_z)?;
+    if c.x_m.is_empty() {
+        return Err(f.invalid("x_m", "expected at least one strip station"));
+    }
+    let n = c.x_m.len();
+    let dx = per_strip(f, "dx_m", &c.dx_m, n)?;
+    let hh = per_strip(f, "height_m", &c.height_m, n)?;
+    let bb = per_strip(f, "width_m", &c.width_m, n)?;
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        f.finite(&format!("x_m[{i}]"), c.x_m[i])?;
+        out.push(Strip {
+            x_m: c.x_m[i],
+            ky: half_rho * c.cd_y * hh[i] * dx[i],
+            kz: half_rho * c.cd_z * bb[i] * dx[i],
+        });
+    }
+    Ok(out)
+}
+
+/// A number per strip (given once for all, or once each), every one >= 0.
+fn per_strip(f: &Fields, field: &str, v: &PerStrip, n: usize) -> Result<Vec<f64>, InputError> {
+    let out = match v {
+        PerStrip::All(x) => vec![*x; n],
+        PerStrip::Each(xs) => {
+            if xs.len() != n {
+                return Err(f.invalid(
+                    field,
+                    format!(
+                        "expected {n} values (one per x_m station), got {}",
+                        xs.len()
+                    ),
+                ));
+            }
+            xs.clone()
+        }
+    };
+    for (i, x) in out.iter().enumerate() {
+        f.non_negative(&format!("{field}[{i}]"), *x)?;
+    }
+    Ok(out)
+}
+
+/// `[kinematic]`: the calibration of kinematic mode, in SI; `f` is the table.
+fn kinematic(f: &Fields, k: &KinematicSpec) -> Result<Kinematic, InputError> {
+    f.positive("speed_mps_per_rpm", k.speed_mps_per_rpm)?;
+    f.positive(
+        "turn_radius_m_at_full_rudder",
+        k.turn_radius_m_at_full_rudder,
+    )?;
+    f.positive(
+        "pitch_rate_degps_at_full_plane",
+        k.pitch_rate_degps_at_full_plane,
+    )?;
+    f.finite("lateral_mps_per_rpm", k.lateral_mps_per_rpm)?;
+    f.finite("vertical_mps_per_rpm", k.vertical_mps_per_rpm)?;
+    Ok(Kinematic {
+        speed_mps_per_rpm: k.speed_mps_per_rpm,
+        curvature_per_m_at_full_rudder: 1.0 / k.turn_radius_m_at_full_rudder,
+        pitch_rate_radps_at_full_plane: k.pitch_rate_degps_at_full_plane.to_radians(),
+        lateral_mps_per_rpm: k.lateral_mps_per_rpm,
+        vertical_mps_per_rpm: k.vertical_mps_per_rpm,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn added_mass_names() {
+        assert_eq!(parse_added_mass_name("Xudot"), Some((0, 0)));
+        assert_eq!(parse_added_mass_name("Nvdot"), Some((5, 1)));
+        assert_eq!(parse_added_mass_name("Kpdot"), Some((3, 3)));
+        assert_eq!(parse_added_mass_name("Xud"), None);
+        assert_eq!(parse_added_mass_name("Qudot"), None);
+    }
+}
