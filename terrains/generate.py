@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate the two SYNTHETIC terrains of the NPS AUV simulator thesis (seed 000, ch. III.C).
+"""Generate the two SYNTHETIC terrains of the NPS AUV simulator thesis (Magrino 1991, ch. III.C).
 
 The thesis's own digitized grids are not available, so this script builds terrains that follow
 its written descriptions (see terrains/README.md):

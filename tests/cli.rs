@@ -191,7 +191,7 @@ fn vehicles_lists_the_builtins_and_a_users_own_file() {
 }
 
 #[test]
-fn figures_writes_every_seed_figure_as_a_png() {
+fn figures_writes_every_source_figure_as_a_png() {
     let dir = tmp("figures");
     let out = dynasim(&["figures", "--out", dir.to_str().unwrap()]);
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -210,8 +210,8 @@ fn figures_writes_every_seed_figure_as_a_png() {
         "fig6-3",
         "fig6-4",
         "fig6-5",
-        "seed002_fig9",
-        "seed002_fig10",
+        "lekkas_fossen_fig9",
+        "lekkas_fossen_fig10",
     ] {
         let line = listed
             .lines()

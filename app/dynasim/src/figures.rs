@@ -1,6 +1,6 @@
-//! `dynasim figures`: the seeds' guidance figures, reproduced with the same parameters where
-//! the seeds give them (seed 000 Figs 5-4 … 6-5; seed 002 Figs 9, 10). Each figure notes
-//! where a parameter had to be chosen because the OCR lost it.
+//! `dynasim figures`: the guidance figures of Magrino 1991 (Figs 5-4 … 6-5) and of Lekkas &
+//! Fossen (Figs 9, 10), reproduced with the same parameters where the sources give them. Each
+//! figure notes where a parameter had to be chosen because the OCR lost it.
 //!
 //! Frames: the thesis plots in a z-up frame with y to the left; these runs are in NED, the
 //! mirror image. Tracks are plotted x horizontal and y vertical, so a start at y = +1
@@ -64,95 +64,168 @@ fn xz(run: &[Sample]) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Curvature against x.
+fn curvature(run: &[Sample]) -> Vec<(f64, f64)> {
+    run.iter()
+        .map(|s| (s.position_ned_m.x, s.curvature_per_m.unwrap_or(0.0)))
+        .collect()
+}
+
+/// Curvature against x, from zero at the origin (the run before its first tick).
+fn curvature_from_rest(run: &[Sample]) -> Vec<(f64, f64)> {
+    std::iter::once((0.0, 0.0)).chain(curvature(run)).collect()
+}
+
+/// The figures written so far, and the folder they go into.
+struct Figures<'a> {
+    dir: &'a Path,
+    written: Vec<Figure>,
+}
+
+impl Figures<'_> {
+    /// Draws `plot` into `name` in the folder and records it with its note.
+    fn save(&mut self, name: &str, plot: Plot, note: &str) -> Result<()> {
+        let path = self.dir.join(name);
+        draw(&path, &plot, W, H)?;
+        self.written.push(Figure {
+            path,
+            note: note.to_string(),
+        });
+        Ok(())
+    }
+}
+
 /// Writes every figure into `dir`.
 pub fn write_all(dir: &Path) -> Result<Vec<Figure>> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-    let mut out = Vec::new();
-    let mut save = |name: &str, plot: Plot, note: String| -> Result<()> {
-        let path = dir.join(name);
-        draw(&path, &plot, W, H)?;
-        out.push(Figure { path, note });
-        Ok(())
+    let mut figs = Figures {
+        dir,
+        written: Vec::new(),
     };
-    // Thesis start Pc = (0, 1, −1, 0, 0, 0) in its z-up frame: 1 to the side, 1 below.
-    let start = Start {
-        position_ned_m: DVec3::new(0.0, 1.0, 1.0),
-        yaw_rad: 0.0,
-        pitch_rad: 0.0,
-    };
+    let cross_track_text = cross_track(&mut figs)?;
+    spatial_convergence(&mut figs)?;
+    any_heading(&mut figs)?;
+    effect_of_s0(&mut figs)?;
+    cross_versus_spatial(&mut figs, &cross_track_text)?;
+    limiters(&mut figs)?;
+    path_switching(&mut figs)?;
+    reversing(&mut figs)?;
+    pool_box(&mut figs)?;
+    integral_los(&mut figs)?;
+    Ok(figs.written)
+}
 
-    // Figs 5-4, 5-5: cross-track guidance.
+/// Magrino 1991's start Pc = (0, 1, −1, 0, 0, 0) in its z-up frame: 1 to the side, 1 below.
+const THESIS_START: Start = Start {
+    position_ned_m: DVec3::new(0.0, 1.0, 1.0),
+    yaw_rad: 0.0,
+    pitch_rad: 0.0,
+};
+
+/// The thesis start at the path's depth: 1 to the side only.
+const SIDE_START: Start = Start {
+    position_ned_m: DVec3::new(0.0, 1.0, 0.0),
+    ..THESIS_START
+};
+
+/// The reference path of the convergence figures, the x axis from 0 to 30.
+fn x_axis_outline() -> Vec<Vec<(f64, f64)>> {
+    vec![vec![(0.0, 0.0), (30.0, 0.0)]]
+}
+
+/// One point-mass cross-track run: position, pitch, yaw per tick.
+type CrossTrackRun = [(DVec3, f64, f64)];
+
+fn cross_track_xy(run: &CrossTrackRun) -> Vec<(f64, f64)> {
+    run.iter().map(|p| (p.0.x, p.0.y)).collect()
+}
+
+fn cross_track_xz(run: &CrossTrackRun) -> Vec<(f64, f64)> {
+    run.iter().map(|p| (p.0.x, -p.0.z)).collect()
+}
+
+/// Figs 5-4, 5-5: cross-track guidance at the text's and App. A's speeds. Returns the text's
+/// run, which Fig 5-16 sets against spatial tracking.
+fn cross_track(figs: &mut Figures) -> Result<Vec<(DVec3, f64, f64)>> {
     let g = CrossTrackGains::default();
-    let ct_text = cross_track_run(&g, start.position_ned_m, 0.0, 0.0, 0.1, 0.1, 3000);
-    let ct_code = cross_track_run(&g, start.position_ned_m, 0.0, 0.0, 0.5, 0.1, 600);
-    let ct_xy = |r: &[(DVec3, f64, f64)]| r.iter().map(|p| (p.0.x, p.0.y)).collect::<Vec<_>>();
-    let ct_xz = |r: &[(DVec3, f64, f64)]| r.iter().map(|p| (p.0.x, -p.0.z)).collect::<Vec<_>>();
-    save(
+    let p0 = THESIS_START.position_ned_m;
+    let text = cross_track_run(&g, p0, 0.0, 0.0, 0.1, 0.1, 3000);
+    let code = cross_track_run(&g, p0, 0.0, 0.0, 0.5, 0.1, 600);
+    let both = |of: fn(&CrossTrackRun) -> Vec<(f64, f64)>| {
+        vec![
+            Series::new("u_r = 0.1 (text)", of(&text), 0),
+            Series::new("u_r = 0.5 (App. A code)", of(&code), 1),
+        ]
+    };
+    figs.save(
         "fig5-4_cross_track_xy.png",
         Plot {
             title: "Fig 5-4: cross-track guidance, x versus y",
             x_label: "x",
             y_label: "y",
-            series: vec![Series::new("u_r = 0.1 (text)", ct_xy(&ct_text), 0), Series::new("u_r = 0.5 (App. A code)", ct_xy(&ct_code), 1)],
+            series: both(cross_track_xy),
             equal_aspect: false,
-            outlines: vec![vec![(0.0, 0.0), (30.0, 0.0)]],
+            outlines: x_axis_outline(),
         },
-        "cross-track from Pc = (0, 1, -1, 0, 0, 0), App. A gains Kx 1.0, K2 5.07, K3 0.75, dt 0.1 s".into(),
+        "cross-track from Pc = (0, 1, -1, 0, 0, 0), App. A gains Kx 1.0, K2 5.07, K3 0.75, dt 0.1 s",
     )?;
-    save(
+    figs.save(
         "fig5-5_cross_track_xz.png",
         Plot {
             title: "Fig 5-5: cross-track guidance, x versus z",
             x_label: "x",
             y_label: "z (up)",
-            series: vec![
-                Series::new("u_r = 0.1 (text)", ct_xz(&ct_text), 0),
-                Series::new("u_r = 0.5 (App. A code)", ct_xz(&ct_code), 1),
-            ],
+            series: both(cross_track_xz),
             equal_aspect: false,
-            outlines: vec![vec![(0.0, 0.0), (30.0, 0.0)]],
+            outlines: x_axis_outline(),
         },
-        "same run; the vertical plane converges slowly (K2 = 5.07 gives ~100 s at 0.5)".into(),
+        "same run; the vertical plane converges slowly (K2 = 5.07 gives ~100 s at 0.5)",
     )?;
+    Ok(text)
+}
 
-    // Figs 5-11, 5-12: spatial tracking from the same start.
-    let st = spatial_run(4.0, None, start, 2.0, 150);
-    save(
+/// Figs 5-11, 5-12: spatial tracking from the cross-track start.
+fn spatial_convergence(figs: &mut Figures) -> Result<()> {
+    let run = spatial_run(4.0, None, THESIS_START, 2.0, 150);
+    figs.save(
         "fig5-11_spatial_xy.png",
-        Plot { title: "Fig 5-11: spatial tracking convergence, x versus y", x_label: "x", y_label: "y", series: vec![Series::new("s0 = 4, speed 2, dt 0.1 s", xy(&st), 0)], equal_aspect: false, outlines: vec![vec![(0.0, 0.0), (30.0, 0.0)]] },
-        "spatial tracking from Pc = (0, 1, -1, 0, 0, 0); s0 4 and speed 2 from App. B's header (the text gives none); no limiters (ch. V)".into(),
+        Plot {
+            title: "Fig 5-11: spatial tracking convergence, x versus y",
+            x_label: "x",
+            y_label: "y",
+            series: vec![Series::new("s0 = 4, speed 2, dt 0.1 s", xy(&run), 0)],
+            equal_aspect: false,
+            outlines: x_axis_outline(),
+        },
+        "spatial tracking from Pc = (0, 1, -1, 0, 0, 0); s0 4 and speed 2 from App. B's header (the text gives none); no limiters (ch. V)",
     )?;
-    save(
+    figs.save(
         "fig5-12_spatial_xz.png",
         Plot {
             title: "Fig 5-12: spatial tracking convergence, x versus z",
             x_label: "x",
             y_label: "z (up)",
-            series: vec![Series::new("s0 = 4", xz(&st), 0)],
+            series: vec![Series::new("s0 = 4", xz(&run), 0)],
             equal_aspect: false,
-            outlines: vec![vec![(0.0, 0.0), (30.0, 0.0)]],
+            outlines: x_axis_outline(),
         },
-        "same run, the x-z plane (Gamma)".into(),
-    )?;
+        "same run, the x-z plane (Gamma)",
+    )
+}
 
-    // Fig 5-13: any initial heading.
+/// Fig 5-13: convergence from any initial heading, every 45°.
+fn any_heading(figs: &mut Figures) -> Result<()> {
     let series = (0..8)
         .map(|k| {
-            let yaw = k as f64 * std::f64::consts::FRAC_PI_4;
-            let run = spatial_run(
-                4.0,
-                None,
-                Start {
-                    yaw_rad: yaw,
-                    ..start
-                },
-                2.0,
-                200,
-            );
+            let start = Start {
+                yaw_rad: k as f64 * std::f64::consts::FRAC_PI_4,
+                ..THESIS_START
+            };
+            let run = spatial_run(4.0, None, start, 2.0, 200);
             Series::new(format!("psi0 = {} deg", k * 45), xy(&run), k)
         })
         .collect();
-    save(
+    figs.save(
         "fig5-13_any_heading.png",
         Plot {
             title: "Fig 5-13: convergence from any initial heading",
@@ -162,179 +235,165 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>> {
             equal_aspect: true,
             outlines: vec![vec![(-10.0, 0.0), (40.0, 0.0)]],
         },
-        "from (0, 1), headings every 45 deg (the OCR lost the thesis's step), s0 4".into(),
-    )?;
+        "from (0, 1), headings every 45 deg (the OCR lost the thesis's step), s0 4",
+    )
+}
 
-    // Figs 5-14, 5-15: the effect of s0.
-    let s0s = [1.0, 2.0, 4.0, 8.0];
-    let runs: Vec<_> = s0s
+/// Figs 5-14, 5-15: the effect of s0 on the convergence distance and on the curvature.
+fn effect_of_s0(figs: &mut Figures) -> Result<()> {
+    let runs: Vec<_> = [1.0, 2.0, 4.0, 8.0]
         .iter()
-        .map(|&s0| {
-            (
-                s0,
-                spatial_run(
-                    s0,
-                    None,
-                    Start {
-                        position_ned_m: DVec3::new(0.0, 1.0, 0.0),
-                        ..start
-                    },
-                    2.0,
-                    150,
-                ),
-            )
-        })
+        .map(|&s0| (s0, spatial_run(s0, None, SIDE_START, 2.0, 150)))
         .collect();
-    save(
+    let per_s0 = |of: fn(&[Sample]) -> Vec<(f64, f64)>| -> Vec<Series> {
+        runs.iter()
+            .enumerate()
+            .map(|(i, (s0, r))| Series::new(format!("s0 = {s0}"), of(r), i))
+            .collect()
+    };
+    figs.save(
         "fig5-14_s0_paths.png",
         Plot {
             title: "Fig 5-14: effect of s0 on the convergence distance",
             x_label: "x",
             y_label: "y",
-            series: runs
-                .iter()
-                .enumerate()
-                .map(|(i, (s0, r))| Series::new(format!("s0 = {s0}"), xy(r), i))
-                .collect(),
+            series: per_s0(xy),
             equal_aspect: false,
-            outlines: vec![vec![(0.0, 0.0), (30.0, 0.0)]],
+            outlines: x_axis_outline(),
         },
-        "convergence distance grows in proportion to s0 (2.6 s0 to |y| < 0.01)".into(),
+        "convergence distance grows in proportion to s0 (2.6 s0 to |y| < 0.01)",
     )?;
-    save(
+    figs.save(
         "fig5-15_s0_curvature.png",
         Plot {
             title: "Fig 5-15: effect of s0 on the curvature",
             x_label: "x",
             y_label: "kappa (positive to starboard)",
-            series: runs
-                .iter()
-                .enumerate()
-                .map(|(i, (s0, r))| {
-                    Series::new(
-                        format!("s0 = {s0}"),
-                        r.iter()
-                            .map(|s| (s.position_ned_m.x, s.curvature_per_m.unwrap_or(0.0)))
-                            .collect(),
-                        i,
-                    )
-                })
-                .collect(),
+            series: per_s0(curvature),
             equal_aspect: false,
             outlines: vec![],
         },
-        "peak curvature -2/(s0^2 + 1) falls as s0 grows: the trade-off of space against curvature"
-            .into(),
-    )?;
+        "peak curvature -2/(s0^2 + 1) falls as s0 grows: the trade-off of space against curvature",
+    )
+}
 
-    // Fig 5-16: cross-track against spatial tracking.
-    let st_slow = spatial_run(4.0, None, start, 0.1, 3000);
-    save(
+/// Fig 5-16: cross-track against spatial tracking, from the same start at the same speed.
+fn cross_versus_spatial(figs: &mut Figures, cross_track_text: &CrossTrackRun) -> Result<()> {
+    let spatial = spatial_run(4.0, None, THESIS_START, 0.1, 3000);
+    figs.save(
         "fig5-16_cross_vs_spatial.png",
         Plot {
             title: "Fig 5-16: cross-track versus spatial tracking",
             x_label: "x",
             y_label: "y",
-            series: vec![Series::new("cross-track (u_r = 0.1)", ct_xy(&ct_text), 0), Series::new("spatial tracking (s0 = 4, speed 0.1)", xy(&st_slow), 1)],
+            series: vec![
+                Series::new("cross-track (u_r = 0.1)", cross_track_xy(cross_track_text), 0),
+                Series::new("spatial tracking (s0 = 4, speed 0.1)", xy(&spatial), 1),
+            ],
             equal_aspect: false,
-            outlines: vec![vec![(0.0, 0.0), (30.0, 0.0)]],
+            outlines: x_axis_outline(),
         },
-        "from (0, 1, -1) at the same speed: spatial tracking regains the path in 10 m, cross-track in 25 m".into(),
-    )?;
+        "from (0, 1, -1) at the same speed: spatial tracking regains the path in 10 m, cross-track in 25 m",
+    )
+}
 
-    // Fig 6-1: limiters.
-    let limited = spatial_run(
-        1.0,
-        Some(Limiter {
-            max_per_m: 0.1,
-            max_rate_per_m_s: 0.2,
-        }),
-        Start {
-            position_ned_m: DVec3::new(0.0, 1.0, 0.0),
-            ..start
-        },
-        2.0,
-        40,
-    );
-    let unlimited = spatial_run(
-        1.0,
-        None,
-        Start {
-            position_ned_m: DVec3::new(0.0, 1.0, 0.0),
-            ..start
-        },
-        2.0,
-        40,
-    );
-    let k_of = |r: &[Sample]| -> Vec<(f64, f64)> {
-        std::iter::once((0.0, 0.0))
-            .chain(
-                r.iter()
-                    .map(|s| (s.position_ned_m.x, s.curvature_per_m.unwrap_or(0.0))),
-            )
-            .collect()
+/// Fig 6-1: the curvature of the correction with and without limiters.
+fn limiters(figs: &mut Figures) -> Result<()> {
+    let limit = Limiter {
+        max_per_m: 0.1,
+        max_rate_per_m_s: 0.2,
     };
-    save(
+    let limited = spatial_run(1.0, Some(limit), SIDE_START, 2.0, 40);
+    let unlimited = spatial_run(1.0, None, SIDE_START, 2.0, 40);
+    figs.save(
         "fig6-1_limiters.png",
-        Plot { title: "Fig 6-1: correction to a reference path with and without limiters", x_label: "x", y_label: "kappa", series: vec![Series::new("unlimited", k_of(&unlimited), 1), Series::new("limited", k_of(&limited), 0)], equal_aspect: false, outlines: vec![] },
-        "s0 1 (inferred: the unlimited jump to -1.0 = -2/(s0^2+1)), |kappa| <= 0.1, rate 0.02 per 0.1 s tick (the text's; App. B's code has 0.01)".into(),
-    )?;
+        Plot {
+            title: "Fig 6-1: correction to a reference path with and without limiters",
+            x_label: "x",
+            y_label: "kappa",
+            series: vec![
+                Series::new("unlimited", curvature_from_rest(&unlimited), 1),
+                Series::new("limited", curvature_from_rest(&limited), 0),
+            ],
+            equal_aspect: false,
+            outlines: vec![],
+        },
+        "s0 1 (inferred: the unlimited jump to -1.0 = -2/(s0^2+1)), |kappa| <= 0.1, rate 0.02 per 0.1 s tick (the text's; App. B's code has 0.01)",
+    )
+}
 
-    // Figs 6-2, 6-3: path switching.
+/// The NPS AUV III's limits as a curvature limiter: |κ| ≤ 1/(10 ft), the full range in 1 s.
+fn nps_auv_iii_limiter() -> Option<Limiter> {
+    Some(Limiter {
+        max_per_m: 1.0 / 3.048,
+        max_rate_per_m_s: 2.0 / 3.048,
+    })
+}
+
+/// Straight legs through `pts`, each at 0.6 m/s.
+fn legs(pts: &[DVec3], switching: Switching) -> PathFollower {
+    let segs = pts
+        .windows(2)
+        .map(|w| Segment::Line {
+            from: w[0],
+            to: w[1],
+        })
+        .collect::<Vec<_>>();
+    let n = segs.len();
+    PathFollower::new(segs, vec![0.6; n], switching)
+}
+
+/// Spatial tracking (s0 4 m, NPS AUV III limiters) along the legs through `pts` at 0.6 m/s,
+/// from 2 m short of the first waypoint, heading along the first leg.
+fn fly_legs(pts: &[DVec3], switching: Switching, ticks: usize) -> Vec<Sample> {
+    let lim = nps_auv_iii_limiter();
+    let mut law = SpatialTracking::new(4.0, lim, lim);
+    let d = pts[1] - pts[0];
+    let start = Start {
+        position_ned_m: pts[0] - d.normalize() * 2.0,
+        yaw_rad: d.y.atan2(d.x),
+        pitch_rad: 0.0,
+    };
+    fly(&mut law, &mut legs(pts, switching), start, 0.6, 0.1, ticks)
+}
+
+/// Fig 6-2: a right-angled corner flown with turn-before and turn-after switching.
+fn path_switching(figs: &mut Figures) -> Result<()> {
     let corner = [
         DVec3::new(0.0, 0.0, 0.0),
         DVec3::new(20.0, 0.0, 0.0),
         DVec3::new(20.0, 20.0, 0.0),
     ];
-    let lim = Some(Limiter {
-        max_per_m: 1.0 / 3.048,
-        max_rate_per_m_s: 2.0 / 3.048,
-    });
-    let mission = |pts: &[DVec3], switching: Switching| {
-        let segs = pts
-            .windows(2)
-            .map(|w| Segment::Line {
-                from: w[0],
-                to: w[1],
-            })
-            .collect::<Vec<_>>();
-        let n = segs.len();
-        PathFollower::new(segs, vec![0.6; n], switching)
-    };
-    let fly_path = |pts: &[DVec3], switching: Switching, ticks: usize| {
-        let mut law = SpatialTracking::new(4.0, lim, lim);
-        let d = pts[1] - pts[0];
-        let start = Start {
-            position_ned_m: pts[0] - d.normalize() * 2.0,
-            yaw_rad: d.y.atan2(d.x),
-            pitch_rad: 0.0,
-        };
-        fly(
-            &mut law,
-            &mut mission(pts, switching),
-            start,
-            0.6,
-            0.1,
-            ticks,
-        )
-    };
-    let before = fly_path(&corner, Switching::TurnBefore { radius_m: 4.0 }, 900);
-    let after = fly_path(&corner, Switching::TurnAfter, 900);
-    let path_outline: Vec<(f64, f64)> = corner.iter().map(|p| (p.x, p.y)).collect();
-    save(
+    let before = fly_legs(&corner, Switching::TurnBefore { radius_m: 4.0 }, 900);
+    let after = fly_legs(&corner, Switching::TurnAfter, 900);
+    figs.save(
         "fig6-2_switching.png",
-        Plot { title: "Fig 6-2: reference path switching", x_label: "x (m)", y_label: "y (m)", series: vec![Series::new("turn before (A crosses the next path)", xy(&before), 0), Series::new("turn after (H reaches the waypoint)", xy(&after), 1)], equal_aspect: true, outlines: vec![path_outline.clone()] },
-        "NPS AUV III limits (kappa 1/10 ft, full range in 1 s), s0 4 m, 0.6 m/s: turning before cuts the corner, turning after overshoots it".into(),
-    )?;
+        Plot {
+            title: "Fig 6-2: reference path switching",
+            x_label: "x (m)",
+            y_label: "y (m)",
+            series: vec![
+                Series::new("turn before (A crosses the next path)", xy(&before), 0),
+                Series::new("turn after (H reaches the waypoint)", xy(&after), 1),
+            ],
+            equal_aspect: true,
+            outlines: vec![corner.iter().map(|p| (p.x, p.y)).collect()],
+        },
+        "NPS AUV III limits (kappa 1/10 ft, full range in 1 s), s0 4 m, 0.6 m/s: turning before cuts the corner, turning after overshoots it",
+    )
+}
+
+/// Fig 6-3: three waypoints flown both ways with turn-after switching.
+fn reversing(figs: &mut Figures) -> Result<()> {
     let three = [
         DVec3::new(0.0, 0.0, 0.0),
         DVec3::new(20.0, 0.0, 0.0),
         DVec3::new(30.0, 12.0, 0.0),
     ];
     let reversed = [three[2], three[1], three[0]];
-    let forward = fly_path(&three, Switching::TurnAfter, 800);
-    let backward = fly_path(&reversed, Switching::TurnAfter, 800);
-    save(
+    let forward = fly_legs(&three, Switching::TurnAfter, 800);
+    let backward = fly_legs(&reversed, Switching::TurnAfter, 800);
+    figs.save(
         "fig6-3_reversing.png",
         Plot {
             title: "Fig 6-3: turning after the waypoint is not symmetric on reversing",
@@ -347,104 +406,141 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>> {
             equal_aspect: true,
             outlines: vec![three.iter().map(|p| (p.x, p.y)).collect()],
         },
-        "the same three waypoints flown both ways with turn-after switching: the two tracks differ"
-            .into(),
-    )?;
+        "the same three waypoints flown both ways with turn-after switching: the two tracks differ",
+    )
+}
 
-    // Figs 6-4, 6-5: the thesis's pool box, in metres (App. B's waypoints are in inches).
-    let inch = 0.0254;
-    let w = |x: f64, y: f64| DVec3::new(x * inch, y * inch, 1.0);
-    let boxpts = [
-        w(150.0, 200.0),
-        w(150.0, 800.0),
-        w(600.0, 800.0),
-        w(600.0, 200.0),
-        w(150.0, 200.0),
-    ];
-    let s0_box = 150.0 * inch;
-    let box_start = Start {
-        position_ned_m: w(200.0, 200.0),
-        yaw_rad: std::f64::consts::FRAC_PI_2,
-        pitch_rad: 0.0,
-    };
-    let mut law = SpatialTracking::new(s0_box, lim, lim);
-    let mut follower = PathFollower::new(
-        std::iter::once(Segment::Line {
-            from: box_start.position_ned_m,
-            to: boxpts[0],
-        })
-        .chain(boxpts.windows(2).map(|p| Segment::Line {
-            from: p[0],
-            to: p[1],
-        }))
-        .collect(),
-        vec![0.61; 5],
-        Switching::TurnBefore { radius_m: s0_box },
-    );
-    follower.loop_to = Some(1);
-    let kin = fly(&mut law, &mut follower, box_start, 24.0 * inch, 0.1, 1500);
-    let pool = vec![
+const INCH_M: f64 = 0.0254;
+
+/// A point of the thesis's pool box, given in inches (as App. B gives it), at 1 m depth.
+fn pool_inches(x: f64, y: f64) -> DVec3 {
+    DVec3::new(x * INCH_M, y * INCH_M, 1.0)
+}
+
+/// App. B's pool box W1 … W4, closed by W1 again.
+fn pool_box_waypoints() -> [DVec3; 5] {
+    [
+        pool_inches(150.0, 200.0),
+        pool_inches(150.0, 800.0),
+        pool_inches(600.0, 800.0),
+        pool_inches(600.0, 200.0),
+        pool_inches(150.0, 200.0),
+    ]
+}
+
+/// The NPS pool's walls, (x, y) in metres.
+fn pool_walls() -> Vec<(f64, f64)> {
+    vec![
         (0.0, 0.0),
         (18.40, 0.0),
         (18.40, 35.84),
         (0.0, 35.84),
         (0.0, 0.0),
-    ];
-    let box_outline: Vec<(f64, f64)> = boxpts.iter().map(|p| (p.x, p.y)).collect();
-    save(
+    ]
+}
+
+/// The pool box flown by the point-mass model: from (200, 200) in heading +y onto W1, then
+/// round the box and again, NPS AUV III limiters, 24 in/s, turning `s0` before each waypoint.
+fn kinematic_box(waypoints: &[DVec3; 5], s0: f64) -> Vec<Sample> {
+    let start = Start {
+        position_ned_m: pool_inches(200.0, 200.0),
+        yaw_rad: std::f64::consts::FRAC_PI_2,
+        pitch_rad: 0.0,
+    };
+    let lim = nps_auv_iii_limiter();
+    let mut law = SpatialTracking::new(s0, lim, lim);
+    let mut follower = PathFollower::new(
+        std::iter::once(Segment::Line {
+            from: start.position_ned_m,
+            to: waypoints[0],
+        })
+        .chain(waypoints.windows(2).map(|p| Segment::Line {
+            from: p[0],
+            to: p[1],
+        }))
+        .collect(),
+        vec![0.61; 5],
+        Switching::TurnBefore { radius_m: s0 },
+    );
+    follower.loop_to = Some(1);
+    fly(&mut law, &mut follower, start, 24.0 * INCH_M, 0.1, 1500)
+}
+
+/// Figs 6-4, 6-5: the thesis's pool box, in metres, flown kinematically and dynamically.
+fn pool_box(figs: &mut Figures) -> Result<()> {
+    let waypoints = pool_box_waypoints();
+    let s0 = 150.0 * INCH_M;
+    let box_outline: Vec<(f64, f64)> = waypoints.iter().map(|p| (p.x, p.y)).collect();
+    let kinematic = kinematic_box(&waypoints, s0);
+    figs.save(
         "fig6-4_kinematic_pool_box.png",
-        Plot { title: "Fig 6-4: kinematic pool test (spatial tracking)", x_label: "pool x (m)", y_label: "pool y (m)", series: vec![Series::new("travelled path", xy(&kin), 0)], equal_aspect: true, outlines: vec![pool.clone(), box_outline.clone()] },
-        "App. B's box W1 (150, 200) W2 (150, 800) W3 (600, 800) W4 (600, 200) in, s0 150 in, start (200, 200) heading +y (the OCR lost the yaw), 24 in/s, NPS AUV III limiters".into(),
+        Plot {
+            title: "Fig 6-4: kinematic pool test (spatial tracking)",
+            x_label: "pool x (m)",
+            y_label: "pool y (m)",
+            series: vec![Series::new("travelled path", xy(&kinematic), 0)],
+            equal_aspect: true,
+            outlines: vec![pool_walls(), box_outline.clone()],
+        },
+        "App. B's box W1 (150, 200) W2 (150, 800) W3 (600, 800) W4 (600, 200) in, s0 150 in, start (200, 200) heading +y (the OCR lost the yaw), 24 in/s, NPS AUV III limiters",
     )?;
-    let dyn_run = dynamic_box(&boxpts, s0_box)?;
-    save(
+    let dynamic = dynamic_box(&waypoints, s0)?;
+    figs.save(
         "fig6-5_dynamic_pool_box.png",
         Plot {
             title: "Fig 6-5: dynamic pool test (NPS AUV III, spatial tracking)",
             x_label: "pool x (m)",
             y_label: "pool y (m)",
-            series: vec![Series::new("travelled path", dyn_run, 0)],
+            series: vec![Series::new("travelled path", dynamic, 0)],
             equal_aspect: true,
-            outlines: vec![pool, box_outline],
+            outlines: vec![pool_walls(), box_outline],
         },
-        "the same box flown by the dynamic NPS AUV III model through its autopilot, 600 rpm".into(),
-    )?;
+        "the same box flown by the dynamic NPS AUV III model through its autopilot, 600 rpm",
+    )
+}
 
-    // Seed 002 Figs 9, 10: integral LOS laws and course control under a current.
-    let laws = ["ilos", "ilos-borhaug", "course-los", "los"];
-    let mut e: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for law in laws {
-        e.push((law.to_string(), current_run(law)?));
+/// Lekkas & Fossen Figs 9, 10: integral LOS laws and course control under a current.
+fn integral_los(figs: &mut Figures) -> Result<()> {
+    let mut errors: Vec<(&str, Vec<(f64, f64)>)> = Vec::new();
+    for law in ["ilos", "ilos-borhaug", "course-los", "los"] {
+        errors.push((law, current_run(law)?));
     }
     let pick = |names: &[&str]| -> Vec<Series> {
         names
             .iter()
             .enumerate()
             .filter_map(|(i, n)| {
-                e.iter()
+                errors
+                    .iter()
                     .find(|(l, _)| l == n)
                     .map(|(l, pts)| Series::new(label(l), pts.clone(), i))
             })
             .collect()
     };
-    save(
-        "seed002_fig9_ilos_vs_borhaug.png",
-        Plot { title: "Seed 002 Fig 9: conventional integral LOS versus Borhaug et al.", x_label: "t (s)", y_label: "cross-track error (m)", series: pick(&["ilos", "ilos-borhaug", "los"]), equal_aspect: false, outlines: vec![] },
-        "NPS AUV III dynamic, 0.6 m/s, 0.2 m/s current across a northbound line, start 5 m off, lookahead 3 m, Ki 0.02, kappa 0.3 (the seed gives no numbers)".into(),
-    )?;
-    save(
-        "seed002_fig10_course_vs_borhaug.png",
+    figs.save(
+        "lekkas_fossen_fig9_ilos_vs_borhaug.png",
         Plot {
-            title: "Seed 002 Fig 10: course control versus Borhaug et al.",
+            title: "Lekkas & Fossen Fig 9: conventional integral LOS versus Borhaug et al.",
+            x_label: "t (s)",
+            y_label: "cross-track error (m)",
+            series: pick(&["ilos", "ilos-borhaug", "los"]),
+            equal_aspect: false,
+            outlines: vec![],
+        },
+        "NPS AUV III dynamic, 0.6 m/s, 0.2 m/s current across a northbound line, start 5 m off, lookahead 3 m, Ki 0.02, kappa 0.3 (Lekkas & Fossen give no numbers)",
+    )?;
+    figs.save(
+        "lekkas_fossen_fig10_course_vs_borhaug.png",
+        Plot {
+            title: "Lekkas & Fossen Fig 10: course control versus Borhaug et al.",
             x_label: "t (s)",
             y_label: "cross-track error (m)",
             series: pick(&["course-los", "ilos-borhaug"]),
             equal_aspect: false,
             outlines: vec![],
         },
-        "same run: course control needs no integrator".into(),
-    )?;
-    Ok(out)
+        "same run: course control needs no integrator",
+    )
 }
 
 fn label(law: &str) -> String {

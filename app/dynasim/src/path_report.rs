@@ -1,4 +1,4 @@
-//! `dynasim path-report`: a waypoint mission's path judged by seed 002 §3.2's criteria.
+//! `dynasim path-report`: a waypoint mission's path judged by Lekkas & Fossen §3.2's criteria.
 
 use anyhow::{bail, Result};
 use dynasim_sim::guidance::generate::{generate, report};

@@ -1,5 +1,5 @@
-//! The NPS pool (seed 000 III.C.2.a), analytic: 35.84 m × 18.40 m, 1.07 m to 2.29 m deep, half
-//! of the floor flat at the full depth and half a slope up to the shallow end.
+//! The NPS pool (Magrino 1991 §III.C.2.a), analytic: 35.84 m × 18.40 m, 1.07 m to 2.29 m
+//! deep, half of the floor flat at the full depth and half a slope up to the shallow end.
 //!
 //! Frame (the thesis's, and dynasim's pool frame): origin at the near left corner at the
 //! surface; x along the near (short, 18.40 m) wall, y along the left (long, 35.84 m) wall, used
