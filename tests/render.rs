@@ -1,8 +1,8 @@
 //! Screenshot regression tests: scenes rendered offscreen (wgpu on Mesa's software
-//! rasterizer here) against golden PNGs in `tests/golden/`, with a tolerance: a pixel differs
-//! when a channel is off by more than [`PIXEL_THRESHOLD`], and a picture fails when more than
-//! [`MAX_DIFF_FRACTION`] of its pixels differ. On failure the actual picture and a diff image
-//! are written next to the golden (`NAME.actual.png`, `NAME.diff.png`).
+//! rasterizer here) against golden PNGs in `tests/golden/`, with the tolerance of
+//! [`common::SCENE`]: a pixel differs when a channel is off by more than 24/255, and a picture
+//! fails when more than 0.2 % of its pixels differ. On failure the actual picture and a diff
+//! image are written next to the golden (`NAME.actual.png`, `NAME.diff.png`).
 //!
 //! To update a golden on purpose (an intended change to the scene), run
 //! `DYNASIM_UPDATE_GOLDENS=1 cargo test --test render`, look at every changed PNG, and say
@@ -10,99 +10,17 @@
 //! on CI (`CI=true`).
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+
+use common::{check_golden, differs_beyond, SCENE};
 use dynasim::render_cmd::{picture, Shot};
-use dynasim_render::{overlay, CameraKind, Picture, SceneRenderer, Tracker};
+use dynasim_render::SceneRenderer;
+use dynasim_scene::{overlay, CameraKind, Tracker};
 use dynasim_sim::Scenario;
 use dynasim_world::{prepare, WorldRun};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// A channel off by more than this (of 255) makes a pixel differ.
-const PIXEL_THRESHOLD: u8 = 24;
-/// More than this fraction of differing pixels fails a picture.
-const MAX_DIFF_FRACTION: f64 = 0.002;
 const SIZE: (u32, u32) = (800, 450);
-
-fn golden_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
-}
-
-/// Pixels differing beyond the threshold, and a diff image (differences in red over a faded
-/// copy of the expected picture).
-fn compare(expected: &Picture, actual: &Picture) -> (usize, Picture) {
-    let mut diff = Picture::new(expected.width(), expected.height());
-    let mut n = 0;
-    for (x, y, e) in expected.enumerate_pixels() {
-        let a = actual.get_pixel(x, y);
-        let off =
-            e.0.iter()
-                .zip(a.0.iter())
-                .any(|(p, q)| p.abs_diff(*q) > PIXEL_THRESHOLD);
-        let fade = |c: u8| 128 + c / 2;
-        diff.put_pixel(
-            x,
-            y,
-            if off {
-                n += 1;
-                image::Rgba([255, 0, 0, 255])
-            } else {
-                image::Rgba([fade(e[0]), fade(e[1]), fade(e[2]), 255])
-            },
-        );
-    }
-    (n, diff)
-}
-
-fn differs_beyond_tolerance(expected: &Picture, actual: &Picture) -> bool {
-    if expected.dimensions() != actual.dimensions() {
-        return true;
-    }
-    let (n, _) = compare(expected, actual);
-    n as f64 > MAX_DIFF_FRACTION * f64::from(expected.width() * expected.height())
-}
-
-/// Checks `actual` against the golden `name`.png (writing it when asked to update).
-fn check_golden(name: &str, actual: &Picture) {
-    let dir = golden_dir();
-    let golden = dir.join(format!("{name}.png"));
-    let actual_path = dir.join(format!("{name}.actual.png"));
-    let diff_path = dir.join(format!("{name}.diff.png"));
-    if std::env::var_os("DYNASIM_UPDATE_GOLDENS").is_some() {
-        actual.save(&golden).unwrap();
-        eprintln!("updated {}", golden.display());
-        return;
-    }
-    let expected = match image::open(&golden) {
-        Ok(i) => i.to_rgba8(),
-        Err(e) => {
-            actual.save(&actual_path).unwrap();
-            panic!(
-                "{}: {e}; the picture is in {} (DYNASIM_UPDATE_GOLDENS=1 makes it the golden)",
-                golden.display(),
-                actual_path.display()
-            );
-        }
-    };
-    assert_eq!(
-        expected.dimensions(),
-        actual.dimensions(),
-        "{name}: size changed"
-    );
-    let (n, diff) = compare(&expected, actual);
-    let total = f64::from(expected.width() * expected.height());
-    if n as f64 > MAX_DIFF_FRACTION * total {
-        actual.save(&actual_path).unwrap();
-        diff.save(&diff_path).unwrap();
-        panic!(
-            "{name}: {n} pixels ({:.3} %) differ by more than {PIXEL_THRESHOLD}/255 (allowed {:.1} %); see {} and {}",
-            100.0 * n as f64 / total,
-            100.0 * MAX_DIFF_FRACTION,
-            actual_path.display(),
-            diff_path.display()
-        );
-    }
-    let _ = std::fs::remove_file(&actual_path);
-    let _ = std::fs::remove_file(&diff_path);
-}
 
 /// A scenario (a file under assets/scenarios or inline TOML) prepared in its world.
 fn scenario(source: &str) -> (Scenario, Option<dynasim_world::Terrain>) {
@@ -120,7 +38,7 @@ fn scenario(source: &str) -> (Scenario, Option<dynasim_world::Terrain>) {
 fn renderer(s: &Scenario, t: Option<&dynasim_world::Terrain>) -> Option<SceneRenderer> {
     match SceneRenderer::new(t, s.initial_state.position_ned_m) {
         Ok(mut r) => {
-            r.obstacles = s.spec.obstacles.clone();
+            r.scenery.obstacles = s.spec.obstacles.clone();
             Some(r)
         }
         Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => {
@@ -157,51 +75,51 @@ fn shot(camera: CameraKind, view: Option<&str>) -> Shot {
 
 #[test]
 fn pool_with_the_box_mission_underway_external_view() {
-    let Some((r, w, t)) = run_to("assets/scenarios/pool-box.toml", 40.0) else {
+    let Some((mut r, w, t)) = run_to("assets/scenarios/pool-box.toml", 40.0) else {
         return;
     };
-    let p = picture(&r, &w, &t, &shot(CameraKind::External, None)).unwrap();
-    check_golden("pool-box-external", &p);
+    let p = picture(&mut r, &w, &t, &shot(CameraKind::External, None)).unwrap();
+    check_golden("pool-box-external", &p, SCENE);
 }
 
 #[test]
 fn cockpit_view_in_the_pool() {
-    let Some((r, w, t)) = run_to("assets/scenarios/pool-box.toml", 30.0) else {
+    let Some((mut r, w, t)) = run_to("assets/scenarios/pool-box.toml", 30.0) else {
         return;
     };
-    let p = picture(&r, &w, &t, &shot(CameraKind::Cockpit, None)).unwrap();
-    check_golden("pool-cockpit", &p);
+    let p = picture(&mut r, &w, &t, &shot(CameraKind::Cockpit, None)).unwrap();
+    check_golden("pool-cockpit", &p, SCENE);
 }
 
 #[test]
 fn avoider_round_the_pillar_follow_view() {
-    let Some((r, w, t)) = run_to("assets/scenarios/pool-obstacle.toml", 16.0) else {
+    let Some((mut r, w, t)) = run_to("assets/scenarios/pool-obstacle.toml", 16.0) else {
         return;
     };
     let v = Some("incl=35,az=-150,dist=9");
-    let p = picture(&r, &w, &t, &shot(CameraKind::Follow, v)).unwrap();
-    check_golden("pool-obstacle-follow", &p);
+    let p = picture(&mut r, &w, &t, &shot(CameraKind::Follow, v)).unwrap();
+    check_golden("pool-obstacle-follow", &p, SCENE);
 }
 
 const OVERVIEW: &str = "vehicle = \"nps-auv-iii\"\nduration_s = 5.0\nterrain = \"TERRAIN\"\n[initial]\nu_mps = 1.0\nrpm = 800.0\n";
 
 #[test]
 fn harbor_overview() {
-    let Some((r, w, t)) = run_to(&OVERVIEW.replace("TERRAIN", "harbor"), 0.0) else {
+    let Some((mut r, w, t)) = run_to(&OVERVIEW.replace("TERRAIN", "harbor"), 0.0) else {
         return;
     };
-    let p = picture(&r, &w, &t, &shot(CameraKind::External, None)).unwrap();
-    check_golden("harbor-overview", &p);
+    let p = picture(&mut r, &w, &t, &shot(CameraKind::External, None)).unwrap();
+    check_golden("harbor-overview", &p, SCENE);
 }
 
 #[test]
 fn bay_overview() {
-    let Some((r, w, t)) = run_to(&OVERVIEW.replace("TERRAIN", "bay"), 0.0) else {
+    let Some((mut r, w, t)) = run_to(&OVERVIEW.replace("TERRAIN", "bay"), 0.0) else {
         return;
     };
     let v = Some("incl=35,az=-60");
-    let p = picture(&r, &w, &t, &shot(CameraKind::External, v)).unwrap();
-    check_golden("bay-overview", &p);
+    let p = picture(&mut r, &w, &t, &shot(CameraKind::External, v)).unwrap();
+    check_golden("bay-overview", &p, SCENE);
 }
 
 const HARD_OVER: &str = "vehicle = \"nps-auv-iii\"\nduration_s = 3.0\nterrain = \"pool\"\n[initial]\nu_mps = 0.3\nrpm = 300.0\n[[commands]]\nat_s = 0.0\nrudder_deg = 40.0\nstern_plane_deg = 40.0\nbow_plane_deg = -40.0\n";
@@ -209,7 +127,7 @@ const CLOSE_UP: &str = "incl=30,az=50,dist=0.9,aim=-0.85";
 
 #[test]
 fn close_up_with_fins_hard_over() {
-    let Some((r, w, t)) = run_to(HARD_OVER, 1.5) else {
+    let Some((mut r, w, t)) = run_to(HARD_OVER, 1.5) else {
         return;
     };
     // Every fin has reached its 40° stop (they traverse ±40° in about a second).
@@ -218,35 +136,35 @@ fn close_up_with_fins_hard_over() {
             assert!((a.actual.abs() - 40f64.to_radians()).abs() < 1e-6);
         }
     }
-    let p = picture(&r, &w, &t, &shot(CameraKind::Follow, Some(CLOSE_UP))).unwrap();
-    check_golden("fins-hard-over", &p);
+    let p = picture(&mut r, &w, &t, &shot(CameraKind::Follow, Some(CLOSE_UP))).unwrap();
+    check_golden("fins-hard-over", &p, SCENE);
 }
 
 /// The tolerance is tight enough to catch one small change: every fin at 10° instead of 0°
 /// (and loose enough that the same scene drawn twice passes).
 #[test]
 fn a_fin_at_ten_degrees_instead_of_zero_fails_the_comparison() {
-    let Some((r, w, t)) = run_to(HARD_OVER, 0.0) else {
+    let Some((mut r, w, t)) = run_to(HARD_OVER, 0.0) else {
         return;
     };
-    let draw = |fin_deg: f64| {
+    let mut draw = |fin_deg: f64| {
         let mut o = overlay(&w, &t);
         if let Some(v) = o.vehicle.as_mut() {
             v.fin_rad.iter_mut().for_each(|f| *f = fin_deg.to_radians());
         }
         let view =
-            dynasim_render::camera::parse_view(CLOSE_UP, r.default_view(CameraKind::Follow, 2.36))
+            dynasim_scene::camera::parse_view(CLOSE_UP, r.default_view(CameraKind::Follow, 2.36))
                 .unwrap();
         let cam = r.camera(CameraKind::Follow, view, &o);
         r.render(&o, &cam, SIZE.0, SIZE.1).unwrap()
     };
     let (zero, again, ten) = (draw(0.0), draw(0.0), draw(10.0));
     assert!(
-        !differs_beyond_tolerance(&zero, &again),
+        !differs_beyond(&zero, &again, SCENE),
         "same scene, same picture"
     );
     assert!(
-        differs_beyond_tolerance(&zero, &ten),
+        differs_beyond(&zero, &ten, SCENE),
         "a 10° fin must be caught"
     );
 }

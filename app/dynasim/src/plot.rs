@@ -116,8 +116,25 @@ pub fn draw(path: &Path, plot: &Plot, width: u32, height: u32) -> Result<()> {
         y0 = cy - 0.5 * per_px * plot_h;
         y1 = cy + 0.5 * per_px * plot_h;
     }
-    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
-    let err = |e: &dyn std::fmt::Display| anyhow!("{}: drawing the plot: {e}", path.display());
+    let mut rgb = vec![0u8; 3 * width as usize * height as usize];
+    draw_into(&mut rgb, plot, (x0, x1, y0, y1), width, height)
+        .map_err(|e| anyhow!("{}: drawing the plot: {e}", path.display()))?;
+    image::RgbImage::from_raw(width, height, rgb)
+        .ok_or_else(|| anyhow!("{}: the plot's buffer is short", path.display()))?
+        .save(path)
+        .map_err(|e| anyhow!("{}: writing the plot: {e}", path.display()))
+}
+
+/// Draws `plot` over the ranges `(x0, x1, y0, y1)` into an RGB buffer of `width × height`.
+fn draw_into(
+    rgb: &mut [u8],
+    plot: &Plot,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    width: u32,
+    height: u32,
+) -> Result<(), String> {
+    let root = BitMapBackend::with_buffer(rgb, (width, height)).into_drawing_area();
+    let err = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(plot.title, ("sans-serif", 24))

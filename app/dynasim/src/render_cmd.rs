@@ -2,8 +2,9 @@
 //! sequence): the headless side of the renderer.
 
 use anyhow::{bail, Context, Result};
-use dynasim_render::camera::parse_view;
-use dynasim_render::{overlay, CameraKind, Picture, SceneRenderer, Tracker};
+use dynasim_render::{Picture, SceneRenderer};
+use dynasim_scene::camera::parse_view;
+use dynasim_scene::{overlay, CameraKind, Tracker};
 use dynasim_sim::Scenario;
 use dynasim_world::{Terrain, WorldRun};
 use std::path::Path;
@@ -75,13 +76,18 @@ pub fn parse_camera(text: &str) -> Result<CameraKind> {
 /// The renderer for a scenario's world, printing the adapter it found.
 pub fn scene_renderer(scenario: &Scenario, terrain: Option<&Terrain>) -> Result<SceneRenderer> {
     let mut r = SceneRenderer::new(terrain, scenario.initial_state.position_ned_m)?;
-    r.obstacles = scenario.spec.obstacles.clone();
+    r.scenery.obstacles = scenario.spec.obstacles.clone();
     eprintln!("adapter   {}", r.adapter_name());
     Ok(r)
 }
 
 /// One picture of `w` as `shot` asks.
-pub fn picture(r: &SceneRenderer, w: &WorldRun, tracker: &Tracker, shot: &Shot) -> Result<Picture> {
+pub fn picture(
+    r: &mut SceneRenderer,
+    w: &WorldRun,
+    tracker: &Tracker,
+    shot: &Shot,
+) -> Result<Picture> {
     let o = overlay(w, tracker);
     let mut view = r.default_view(shot.camera, w.run.sim.model.spec.length_m);
     if let Some(v) = &shot.view {
@@ -98,7 +104,7 @@ pub fn render_at(
     at_s: f64,
     shot: &Shot,
 ) -> Result<Picture> {
-    let r = scene_renderer(scenario, terrain.as_ref())?;
+    let mut r = scene_renderer(scenario, terrain.as_ref())?;
     let mut w = WorldRun::new(scenario, terrain);
     let mut tracker = Tracker::new(0.2);
     tracker.observe(&w);
@@ -106,7 +112,7 @@ pub fn render_at(
         w.step();
         tracker.observe(&w);
     }
-    picture(&r, &w, &tracker, shot)
+    picture(&mut r, &w, &tracker, shot)
 }
 
 /// Writes `picture` as PNG.

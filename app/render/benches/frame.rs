@@ -4,7 +4,8 @@
 //! `cargo bench -p dynasim-render --bench frame`.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use dynasim_render::{overlay, CameraKind, SceneRenderer, Tracker};
+use dynasim_render::SceneRenderer;
+use dynasim_scene::{overlay, CameraKind, Tracker};
 use dynasim_sim::Scenario;
 use dynasim_world::{prepare, WorldRun};
 use std::path::Path;
@@ -13,7 +14,7 @@ use std::time::Instant;
 fn measure(name: &str, text: &str, at_s: f64) {
     let mut s = Scenario::from_toml(Path::new(name), text).unwrap();
     let t = prepare(&mut s).unwrap();
-    let r = match SceneRenderer::new(t.as_ref(), s.initial_state.position_ned_m) {
+    let mut r = match SceneRenderer::new(t.as_ref(), s.initial_state.position_ned_m) {
         Ok(r) => r,
         Err(e) => {
             println!("{name}: no adapter: {e}");

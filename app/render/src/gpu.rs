@@ -1,10 +1,11 @@
 //! The wgpu side: an adapter (Mesa's lavapipe or llvmpipe on a machine without a GPU), the
-//! pipelines of `shaders/scene.wgsl`, and offscreen frames read back as RGBA images,
-//! anti-aliased with 4× multisampling.
+//! pipelines of `shaders/scene.wgsl`, frames drawn into any texture view of the renderer's
+//! format (the window's surface), and offscreen frames read back as RGBA images. Offscreen
+//! pictures are anti-aliased with 4× multisampling; the window chooses its own sample count.
 
-use crate::camera::Camera;
-use crate::mesh::{Mesh, Vertex};
-use crate::scene::Style;
+use dynasim_scene::camera::Camera;
+use dynasim_scene::mesh::{Mesh, Vertex};
+use dynasim_scene::scene::Style;
 use wgpu::util::DeviceExt;
 
 /// Why nothing could be drawn.
@@ -45,8 +46,10 @@ struct FrameUniform {
     params: [f32; 4],
 }
 
-const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The offscreen pictures' format.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Offscreen pictures' multisampling.
 const SAMPLES: u32 = 4;
 
 /// A mesh on the GPU.
@@ -56,49 +59,44 @@ struct GpuMesh {
     count: u32,
 }
 
-/// The renderer: device, pipelines, and the static terrain once uploaded.
-pub struct Renderer {
-    device: wgpu::Device,
-    queue: wgpu::Queue,
+/// A device to draw with and what it is.
+#[derive(Debug, Clone)]
+pub struct Gpu {
+    /// The adapter the device is on.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
     /// What wgpu drew with, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
     pub adapter_name: String,
-    uniform: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
-    opaque: wgpu::RenderPipeline,
-    water: wgpu::RenderPipeline,
-    sky: wgpu::RenderPipeline,
-    terrain: Option<GpuMesh>,
+    /// Whether the adapter is a software rasterizer (lavapipe, llvmpipe): the window then
+    /// spares multisampling.
+    pub software: bool,
 }
 
-impl std::fmt::Debug for Renderer {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Renderer")
-            .field("adapter", &self.adapter_name)
-            .finish()
-    }
-}
-
-/// An RGBA8 picture (sRGB), rows top to bottom.
-pub type Picture = image::RgbaImage;
-
-impl Renderer {
-    /// A renderer on the first adapter wgpu offers: Vulkan first (lavapipe), then GL (llvmpipe
-    /// through EGL). `WGPU_BACKEND` (vulkan, gl) overrides the choice.
-    pub fn new() -> Result<Renderer, RenderError> {
-        pollster::block_on(Self::new_async())
-    }
-
-    async fn new_async() -> Result<Renderer, RenderError> {
+impl Gpu {
+    /// The first adapter wgpu offers, with no surface: Vulkan first (lavapipe), then GL
+    /// (llvmpipe through EGL). `WGPU_BACKEND` (vulkan, gl) overrides the choice.
+    pub fn offscreen() -> Result<Gpu, RenderError> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if std::env::var_os("WGPU_BACKEND").is_none() {
             desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::GL;
         }
         let instance = wgpu::Instance::new(desc);
+        pollster::block_on(Gpu::request(&instance, None))
+    }
+
+    /// A device on an adapter of `instance` that can present to `surface`, if given.
+    pub async fn request(
+        instance: &wgpu::Instance,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Gpu, RenderError> {
         let adapter = instance
             .request_adapter(&wgpu::RequestAdapterOptions {
                 power_preference: wgpu::PowerPreference::HighPerformance,
                 force_fallback_adapter: false,
-                compatible_surface: None,
+                compatible_surface: surface,
                 apply_limit_buckets: false,
             })
             .await
@@ -117,6 +115,67 @@ impl Renderer {
                 adapter: adapter_name.clone(),
                 message: e.to_string(),
             })?;
+        Ok(Gpu {
+            adapter,
+            device,
+            queue,
+            adapter_name,
+            software: info.device_type == wgpu::DeviceType::Cpu,
+        })
+    }
+}
+
+/// The multisampled colour and the depth targets of one frame size.
+struct Targets {
+    size: (u32, u32),
+    msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+}
+
+/// The renderer: pipelines for one target format and sample count, and the static meshes
+/// (terrain, water) once uploaded.
+pub struct Renderer {
+    gpu: Gpu,
+    /// What wgpu drew with, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
+    pub adapter_name: String,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    uniform: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    opaque: wgpu::RenderPipeline,
+    water_pipeline: wgpu::RenderPipeline,
+    sky: wgpu::RenderPipeline,
+    terrain: Option<GpuMesh>,
+    water: Option<GpuMesh>,
+    targets: Option<Targets>,
+}
+
+impl std::fmt::Debug for Renderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Renderer")
+            .field("adapter", &self.adapter_name)
+            .finish()
+    }
+}
+
+/// An RGBA8 picture (sRGB), rows top to bottom.
+pub type Picture = image::RgbaImage;
+
+impl Renderer {
+    /// An offscreen renderer on the first adapter wgpu offers ([`Gpu::offscreen`]), drawing
+    /// 4× multisampled pictures.
+    pub fn new() -> Result<Renderer, RenderError> {
+        Ok(Renderer::on_device(
+            Gpu::offscreen()?,
+            COLOR_FORMAT,
+            SAMPLES,
+        ))
+    }
+
+    /// A renderer on `gpu` drawing into textures of `format` with `samples` per pixel (1 for
+    /// none, 4).
+    pub fn on_device(gpu: Gpu, format: wgpu::TextureFormat, samples: u32) -> Renderer {
+        let device = &gpu.device;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/scene.wgsl").into()),
@@ -190,14 +249,14 @@ impl Renderer {
                     bias: Default::default(),
                 }),
                 multisample: wgpu::MultisampleState {
-                    count: SAMPLES,
+                    count: samples,
                     ..Default::default()
                 },
                 fragment: Some(wgpu::FragmentState {
                     module: &shader,
                     entry_point: Some(fs),
                     targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
+                        format,
                         blend,
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
@@ -235,17 +294,30 @@ impl Renderer {
             false,
             wgpu::CompareFunction::LessEqual,
         );
-        Ok(Renderer {
-            device,
-            queue,
-            adapter_name,
+        Renderer {
+            adapter_name: gpu.adapter_name.clone(),
+            gpu,
+            format,
+            samples,
             uniform,
             bind_group,
             opaque,
-            water,
+            water_pipeline: water,
             sky,
             terrain: None,
-        })
+            water: None,
+            targets: None,
+        }
+    }
+
+    /// The device drawn with.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// Samples per pixel.
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
     fn upload(&self, mesh: &Mesh) -> Option<GpuMesh> {
@@ -253,6 +325,7 @@ impl Renderer {
             return None;
         }
         let vertices = self
+            .gpu
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("vertices"),
@@ -260,6 +333,7 @@ impl Renderer {
                 usage: wgpu::BufferUsages::VERTEX,
             });
         let indices = self
+            .gpu
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("indices"),
@@ -273,28 +347,29 @@ impl Renderer {
         })
     }
 
-    /// Uploads the static terrain mesh, drawn in every later frame.
-    pub fn set_terrain(&mut self, mesh: &Mesh) {
-        self.terrain = self.upload(mesh);
+    /// Uploads the static meshes drawn in every later frame: the terrain (opaque) and the
+    /// water (translucent).
+    pub fn set_scenery(&mut self, terrain: &Mesh, water: &Mesh) {
+        self.terrain = self.upload(terrain);
+        self.water = self.upload(water);
     }
 
-    /// Draws the terrain, `overlay` (opaque) and `water` (translucent) seen by `camera` into a
-    /// `width` × `height` picture.
-    pub fn render(
-        &self,
+    /// Draws the scenery and `overlay` (opaque) seen by `camera` into `target`, a view of a
+    /// `size` texture of the renderer's format, with `encoder`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
         camera: &Camera,
         style: &Style,
         overlay: &Mesh,
-        water: &Mesh,
-        width: u32,
-        height: u32,
-    ) -> Result<Picture, RenderError> {
-        if !(16..=8192).contains(&width) || !(16..=8192).contains(&height) {
-            return Err(RenderError::Size(width, height));
-        }
-        let vp = camera.view_proj(f64::from(width) / f64::from(height));
+    ) {
+        let (width, height) = size;
+        let vp = camera.view_proj(f64::from(width.max(1)) / f64::from(height.max(1)));
         let sun = glam::DVec3::new(-0.3, 0.4, -1.0).normalize();
-        let water_rgb = crate::mesh::srgb(20, 90, 110);
+        let water_rgb = dynasim_scene::mesh::srgb(20, 90, 110);
         let u = FrameUniform {
             view_proj: vp.as_mat4().to_cols_array_2d(),
             inv_view_proj: vp.inverse().as_mat4().to_cols_array_2d(),
@@ -308,143 +383,204 @@ impl Renderer {
             ],
             params: [style.contour_m as f32, 1.0, 0.0, 0.0],
         };
-        self.queue
+        self.gpu
+            .queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        self.ensure_targets(size);
+        let overlay = self.upload(overlay);
+        let Some(t) = self.targets.as_ref() else {
+            return;
+        };
+        let (view, resolve_target) = match &t.msaa {
+            Some(msaa) => (msaa, Some(target)),
+            None => (target, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: match t.msaa {
+                        Some(_) => wgpu::StoreOp::Discard,
+                        None => wgpu::StoreOp::Store,
+                    },
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        });
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_pipeline(&self.opaque);
+        for m in [self.terrain.as_ref(), overlay.as_ref()]
+            .into_iter()
+            .flatten()
+        {
+            pass.set_vertex_buffer(0, m.vertices.slice(..));
+            pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..m.count, 0, 0..1);
+        }
+        pass.set_pipeline(&self.sky);
+        pass.draw(0..3, 0..1);
+        if let Some(m) = self.water.as_ref() {
+            pass.set_pipeline(&self.water_pipeline);
+            pass.set_vertex_buffer(0, m.vertices.slice(..));
+            pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..m.count, 0, 0..1);
+        }
+    }
+
+    /// The multisampled colour and depth textures for frames of `size`, made when the size
+    /// changes.
+    fn ensure_targets(&mut self, size: (u32, u32)) {
+        if self.targets.as_ref().is_some_and(|t| t.size == size) {
+            return;
+        }
+        let texture = |label: &str, format, usage| {
+            self.gpu
+                .device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width: size.0.max(1),
+                        height: size.1.max(1),
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: self.samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        self.targets = Some(Targets {
+            size,
+            msaa: (self.samples > 1).then(|| texture("msaa", self.format, attachment)),
+            depth: texture("depth", DEPTH_FORMAT, attachment),
+        });
+    }
+
+    /// Draws the scenery and `overlay` seen by `camera` into a `width` × `height` picture
+    /// (an offscreen renderer's: its format must be [`COLOR_FORMAT`]).
+    pub fn render(
+        &mut self,
+        camera: &Camera,
+        style: &Style,
+        overlay: &Mesh,
+        width: u32,
+        height: u32,
+    ) -> Result<Picture, RenderError> {
+        if !(16..=8192).contains(&width) || !(16..=8192).contains(&height) {
+            return Err(RenderError::Size(width, height));
+        }
         let size = wgpu::Extent3d {
             width,
             height,
             depth_or_array_layers: 1,
         };
-        let texture = |label: &str, format, samples, usage| {
-            self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let msaa = texture(
-            "msaa",
-            COLOR_FORMAT,
-            SAMPLES,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let resolved = texture(
-            "frame",
-            COLOR_FORMAT,
-            1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
-        let depth = texture(
-            "depth",
-            DEPTH_FORMAT,
-            SAMPLES,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
-        let (msaa_view, resolved_view, depth_view) = (view(&msaa), view(&resolved), view(&depth));
-        let overlay = self.upload(overlay);
-        let water = self.upload(water);
+        let resolved = self.gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("frame"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: self.format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = resolved.create_view(&wgpu::TextureViewDescriptor::default());
         let mut encoder = self
+            .gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &msaa_view,
-                    depth_slice: None,
-                    resolve_target: Some(&resolved_view),
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Discard,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                ..Default::default()
-            });
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.set_pipeline(&self.opaque);
-            for m in [self.terrain.as_ref(), overlay.as_ref()]
-                .into_iter()
-                .flatten()
-            {
-                pass.set_vertex_buffer(0, m.vertices.slice(..));
-                pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..m.count, 0, 0..1);
-            }
-            pass.set_pipeline(&self.sky);
-            pass.draw(0..3, 0..1);
-            if let Some(m) = water.as_ref() {
-                pass.set_pipeline(&self.water);
-                pass.set_vertex_buffer(0, m.vertices.slice(..));
-                pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..m.count, 0, 0..1);
-            }
-        }
-        // Rows padded to 256 bytes for the copy.
-        let row = 4 * width;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: u64::from(padded) * u64::from(height),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &resolved,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(height),
-                },
-            },
-            size,
-        );
-        self.queue.submit([encoder.finish()]);
-        let slice = buffer.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let mut pixels = Vec::with_capacity((row * height) as usize);
-        for r in 0..height as usize {
-            let start = r * padded as usize;
-            pixels.extend_from_slice(&data[start..start + row as usize]);
-        }
-        drop(data);
-        buffer.unmap();
-        Picture::from_raw(width, height, pixels)
-            .ok_or_else(|| RenderError::Readback("short frame buffer".into()))
+        self.draw(&mut encoder, &view, (width, height), camera, style, overlay);
+        read_back(&self.gpu, encoder, &resolved)
     }
+}
+
+/// Copies `texture` (RGBA8 or BGRA8, one sample) into a picture, after `encoder`'s work.
+pub fn read_back(
+    gpu: &Gpu,
+    mut encoder: wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+) -> Result<Picture, RenderError> {
+    let (width, height) = (texture.width(), texture.height());
+    let size = wgpu::Extent3d {
+        width,
+        height,
+        depth_or_array_layers: 1,
+    };
+    // Rows padded to 256 bytes for the copy.
+    let row = 4 * width;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: u64::from(padded) * u64::from(height),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(height),
+            },
+        },
+        size,
+    );
+    gpu.queue.submit([encoder.finish()]);
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| RenderError::Readback(e.to_string()))?
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let mut pixels = Vec::with_capacity((row * height) as usize);
+    for r in 0..height as usize {
+        let start = r * padded as usize;
+        pixels.extend_from_slice(&data[start..start + row as usize]);
+    }
+    drop(data);
+    buffer.unmap();
+    if matches!(
+        texture.format(),
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    ) {
+        for px in pixels.chunks_exact_mut(4) {
+            px.swap(0, 2);
+        }
+    }
+    Picture::from_raw(width, height, pixels)
+        .ok_or_else(|| RenderError::Readback("short frame buffer".into()))
 }

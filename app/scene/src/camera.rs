@@ -1,4 +1,4 @@
-//! DYNASIM's cameras (seed 000 App. C F, G, O–R): the external view set by its five dials
+//! DYNASIM's cameras (Magrino 1991, App. C §F, G, O–R): the external view set by its five dials
 //! (inclination, azimuth, near and far distance, twist), the cockpit view from the nose, and
 //! the AUV-centred mode in which the camera follows the vehicle instead of standing still.
 //!

@@ -436,8 +436,21 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
     for &c in &o.contacts {
         m.sphere(c, 3.0 * r, srgb(255, 30, 30), unlit);
     }
+    obstacles_mesh(&mut m, &o.obstacles);
+    if let Some(v) = &o.vehicle {
+        vehicle_mesh(&mut m, v);
+        // Too small to see at this distance: a beacon round it.
+        if v.spec.length_m < 10.0 * r {
+            m.sphere(v.position_ned_m, 4.0 * r, srgb(255, 120, 0), unlit);
+        }
+    }
+    m
+}
+
+/// The obstacles' solids, added to `m`.
+pub fn obstacles_mesh(m: &mut Mesh, obstacles: &[ObstacleSpec]) {
     let obstacle = srgb(200, 90, 40);
-    for ob in &o.obstacles {
+    for ob in obstacles {
         let c = DVec3::from_array(ob.centre_ned_m());
         match *ob {
             ObstacleSpec::Box {
@@ -462,14 +475,6 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
             ObstacleSpec::Sphere { radius_m, .. } => m.sphere(c, radius_m, obstacle, Material::Lit),
         }
     }
-    if let Some(v) = &o.vehicle {
-        vehicle_mesh(&mut m, v);
-        // Too small to see at this distance: a beacon round it.
-        if v.spec.length_m < 10.0 * r {
-            m.sphere(v.position_ned_m, 4.0 * r, srgb(255, 120, 0), unlit);
-        }
-    }
-    m
 }
 
 /// Fin `i` of `s` as a plate at deflection `delta` (rad), placed by `q` at `p`: chord along

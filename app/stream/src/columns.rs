@@ -3,8 +3,8 @@
 //! The simulation's thread writes a frame's numbers in one flat row ([`Frames`]); the stream's
 //! worker splits each row among the entities ([`Feed`]) and sends their columns.
 
+use crate::rerun::{self, RecordingStream, TimeColumn};
 use crate::StreamError;
-use rerun::{RecordingStream, TimeColumn};
 
 /// What an entity's rows are, and how they are sent.
 #[derive(Debug, Clone, Copy)]

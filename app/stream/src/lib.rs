@@ -32,8 +32,8 @@
 //! entity its value at any time.
 
 use columns::{Feed, Frames, Kind, Track};
-use dynasim_render::mesh::Mesh;
-use dynasim_render::scene::{
+use dynasim_scene::mesh::Mesh;
+use dynasim_scene::scene::{
     fin_plate, overlay_mesh, sample_segment, terrain_mesh, vehicle_mesh, Overlay, Style,
     VehicleView,
 };
@@ -46,6 +46,7 @@ use rerun::RecordingStream;
 use worker::{Batch, Strip, Worker};
 
 mod columns;
+pub mod rerun;
 mod worker;
 
 /// Where the stream goes.
@@ -164,6 +165,11 @@ pub struct RerunStream {
     flushed_frames: u64,
     /// Frames logged so far.
     pub frames: u64,
+    /// Added to the run's simulated time (s) and step count on the stream's timelines: after
+    /// a restart of the session they go on from where they were.
+    offset: (f64, i64),
+    /// The timelines' time and tick at the last frame.
+    last: (f64, i64),
 }
 
 impl std::fmt::Debug for RerunStream {
@@ -172,6 +178,92 @@ impl std::fmt::Debug for RerunStream {
             .field("url", &self.url)
             .field("frames", &self.frames)
             .finish()
+    }
+}
+
+/// What each frame sends for a run as it is configured: the entities fed every frame and the
+/// actuators and sonars behind them.
+struct Layout {
+    feed: Feed,
+    width: usize,
+    fins: Vec<usize>,
+    props: Vec<usize>,
+    guided: bool,
+    sonars_on: Vec<usize>,
+    beams_body: Vec<(DVec3, DVec3)>,
+}
+
+impl Layout {
+    fn of(w: &WorldRun) -> Layout {
+        let sim = &w.run.sim;
+        let model = &sim.model;
+        let fins: Vec<usize> = (0..model.actuators.len())
+            .filter(|&i| model.actuators[i].kind == ActuatorKind::Fin)
+            .collect();
+        let props: Vec<usize> = (0..model.actuators.len())
+            .filter(|&i| model.actuators[i].kind == ActuatorKind::Propeller)
+            .collect();
+        // The entities fed every frame, in the order `frame` writes their values.
+        let mut tracks = vec![Track::new("world/vehicle", Kind::Pose, 7)];
+        for f in &model.spec.fins {
+            let axis = DVec3::from_array(f.span_axis).normalize_or_zero();
+            tracks.push(Track::new(
+                format!("world/vehicle/fins/{}", f.name),
+                Kind::Turn { axis: f3(axis) },
+                1,
+            ));
+        }
+        for &i in &fins {
+            let path = format!("plots/fins/{}", model.actuators[i].name);
+            tracks.push(Track::scalars(path, 2));
+        }
+        for &i in &props {
+            let path = format!("plots/rpm/{}", model.actuators[i].name);
+            tracks.push(Track::scalars(path, 2));
+        }
+        tracks.push(Track::scalars("plots/velocity", 6));
+        tracks.push(Track::scalars("plots/acceleration", 6));
+        let guided = w.run.mission.is_some();
+        if guided {
+            tracks.push(Track::scalars("plots/errors", 3));
+            for name in ["image_point", "los_point", "forerunner"] {
+                tracks.push(Track::new(format!("world/guidance/{name}"), Kind::Point, 3));
+            }
+        }
+        let sonars_on: Vec<usize> = (0..w.sensors.spec.sonar.len())
+            .filter(|&k| w.sensors.spec.sonar[k].enabled)
+            .collect();
+        if !sonars_on.is_empty() {
+            tracks.push(Track::new(
+                "world/vehicle/sonar",
+                Kind::Beams,
+                6 * sonars_on.len(),
+            ));
+        }
+        for s in &w.sensors.spec.sonar {
+            tracks.push(Track::scalars(format!("plots/sonar/{}", s.name), 1));
+        }
+        let feed = Feed { tracks };
+        let beams_body = sonars_on
+            .iter()
+            .map(|&k| {
+                let s = &w.sensors.spec.sonar[k];
+                let axis = beam_axis_body(s.bearing_deg.to_radians(), s.elevation_deg.to_radians());
+                (
+                    s.position_body_m.map_or(DVec3::ZERO, DVec3::from_array),
+                    axis,
+                )
+            })
+            .collect();
+        Layout {
+            width: feed.width(),
+            feed,
+            fins,
+            props,
+            guided,
+            sonars_on,
+            beams_body,
+        }
     }
 }
 
@@ -225,58 +317,9 @@ impl RerunStream {
                 rec
             }
         };
-        let sim = &w.run.sim;
-        let model = &sim.model;
-        let fins: Vec<usize> = (0..model.actuators.len())
-            .filter(|&i| model.actuators[i].kind == ActuatorKind::Fin)
-            .collect();
-        let props: Vec<usize> = (0..model.actuators.len())
-            .filter(|&i| model.actuators[i].kind == ActuatorKind::Propeller)
-            .collect();
-        // The entities fed every frame, in the order `frame` writes their values.
-        let mut tracks = vec![Track::new("world/vehicle", Kind::Pose, 7)];
-        for f in &model.spec.fins {
-            let axis = DVec3::from_array(f.span_axis).normalize_or_zero();
-            tracks.push(Track::new(
-                format!("world/vehicle/fins/{}", f.name),
-                Kind::Turn { axis: f3(axis) },
-                1,
-            ));
-        }
-        for &i in &fins {
-            let path = format!("plots/fins/{}", model.actuators[i].name);
-            tracks.push(Track::scalars(path, 2));
-        }
-        for &i in &props {
-            let path = format!("plots/rpm/{}", model.actuators[i].name);
-            tracks.push(Track::scalars(path, 2));
-        }
-        tracks.push(Track::scalars("plots/velocity", 6));
-        tracks.push(Track::scalars("plots/acceleration", 6));
-        let guided = w.run.mission.is_some();
-        if guided {
-            tracks.push(Track::scalars("plots/errors", 3));
-            for name in ["image_point", "los_point", "forerunner"] {
-                tracks.push(Track::new(format!("world/guidance/{name}"), Kind::Point, 3));
-            }
-        }
-        let sonars_on: Vec<usize> = (0..w.sensors.spec.sonar.len())
-            .filter(|&k| w.sensors.spec.sonar[k].enabled)
-            .collect();
-        if !sonars_on.is_empty() {
-            tracks.push(Track::new(
-                "world/vehicle/sonar",
-                Kind::Beams,
-                6 * sonars_on.len(),
-            ));
-        }
-        for s in &w.sensors.spec.sonar {
-            tracks.push(Track::scalars(format!("plots/sonar/{}", s.name), 1));
-        }
-        let feed = Feed { tracks };
-        let width = feed.width();
+        let layout = Layout::of(w);
         let mut stream = RerunStream {
-            worker: Worker::start(rec.clone(), feed)?,
+            worker: Worker::start(rec.clone(), layout.feed)?,
             rec,
             url,
             _web: web,
@@ -288,23 +331,12 @@ impl RerunStream {
             trail: Vec::new(),
             trail_piece: 0,
             pending: Frames::default(),
-            width,
-            fins,
-            props,
-            guided,
-            beams_body: sonars_on
-                .iter()
-                .map(|&k| {
-                    let s = &w.sensors.spec.sonar[k];
-                    let axis =
-                        beam_axis_body(s.bearing_deg.to_radians(), s.elevation_deg.to_radians());
-                    (
-                        s.position_body_m.map_or(DVec3::ZERO, DVec3::from_array),
-                        axis,
-                    )
-                })
-                .collect(),
-            sonars_on,
+            width: layout.width,
+            fins: layout.fins,
+            props: layout.props,
+            guided: layout.guided,
+            beams_body: layout.beams_body,
+            sonars_on: layout.sonars_on,
             logged_events: 0,
             path_shown: Vec::new(),
             emergency_shown: Vec::new(),
@@ -312,12 +344,97 @@ impl RerunStream {
             last_flush: std::time::Instant::now(),
             flushed_frames: 0,
             frames: 0,
+            offset: (0.0, 0),
+            last: (0.0, 0),
         };
-        stream.log_static(w, obstacles)?;
+        stream.log_scene(w, obstacles)?;
+        stream.log_names(w)?;
+        stream.send_layout()?;
         Ok(stream)
     }
 
-    fn log_static(
+    /// The run's configuration changed (a mission started or stopped, a sonar was switched):
+    /// what is sent each frame is laid out anew, from the next frame on.
+    fn reconfigure(&mut self, w: &WorldRun) -> Result<(), StreamError> {
+        self.flush()?;
+        self.worker.finish()?;
+        let layout = Layout::of(w);
+        self.worker = Worker::start(self.rec.clone(), layout.feed)?;
+        self.pending = Frames::default();
+        self.width = layout.width;
+        self.fins = layout.fins;
+        self.props = layout.props;
+        self.guided = layout.guided;
+        self.sonars_on = layout.sonars_on;
+        self.beams_body = layout.beams_body;
+        self.log_names(w)
+    }
+
+    /// Whether `w` has what the present layout was made for.
+    fn laid_out_for(&self, w: &WorldRun) -> bool {
+        let mut on = w
+            .sensors
+            .spec
+            .sonar
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.enabled)
+            .map(|(k, _)| k);
+        self.guided == w.run.mission.is_some() && on.by_ref().eq(self.sonars_on.iter().copied())
+    }
+
+    /// The session started again (a reset, another terrain): `w` is the new run at its start,
+    /// among `obstacles`. The timelines go on one second after the last frame; what belonged
+    /// to the old run (trail, path, waypoints, guidance points, contacts) is cleared there,
+    /// and the scene is logged anew.
+    pub fn restart(
+        &mut self,
+        w: &WorldRun,
+        obstacles: &[dynasim_sim::obstacle::ObstacleSpec],
+    ) -> Result<(), StreamError> {
+        self.flush()?;
+        let sim = &w.run.sim;
+        self.offset = (
+            self.last.0 + 1.0 - sim.time_s(),
+            self.last.1 + (1.0 / sim.dt_s).round() as i64 - sim.step_index() as i64,
+        );
+        let (t, tick) = (
+            sim.time_s() + self.offset.0,
+            sim.step_index() as i64 + self.offset.1,
+        );
+        self.rec.set_duration_secs("sim_time", t);
+        self.rec.set_time_sequence("tick", tick);
+        for path in [
+            "world/trail",
+            "world/path",
+            "world/waypoints",
+            "world/emergency",
+            "world/guidance",
+            "world/contacts",
+        ] {
+            self.rec.log(path, &rerun::Clear::recursive())?;
+        }
+        self.rec.log(
+            "log",
+            &rerun::TextLog::new("the session started again (reset or another terrain)")
+                .with_level(rerun::TextLogLevel::INFO),
+        )?;
+        self.next_s = t;
+        self.next_trail_s = t;
+        self.trail.clear();
+        self.trail_at = None;
+        self.trail_piece += 1;
+        self.path_shown.clear();
+        self.emergency_shown.clear();
+        self.last_leg = None;
+        self.logged_events = 0;
+        self.log_scene(w, obstacles)?;
+        self.reconfigure(w)
+    }
+
+    /// What never changes during a run: the view coordinates, the terrain, the obstacles, the
+    /// vehicle's meshes.
+    fn log_scene(
         &mut self,
         w: &WorldRun,
         obstacles: &[dynasim_sim::obstacle::ObstacleSpec],
@@ -364,7 +481,12 @@ impl RerunStream {
                 &rerun::Transform3D::update_fields().with_translation(f3(hinge)),
             )?;
         }
-        // Series names and colours.
+        Ok(())
+    }
+
+    /// The names of the plotted series and of the sonar beams, for the present layout.
+    fn log_names(&mut self, w: &WorldRun) -> Result<(), StreamError> {
+        let rec = &self.rec;
         let pair = |a: &str, b: &str| rerun::SeriesLines::new().with_names([a, b]);
         let model = &w.run.sim.model;
         for &i in &self.fins {
@@ -416,7 +538,6 @@ impl RerunStream {
                 &triple("along-track (m)", "cross-track (m)", "vertical (m)"),
             )?;
         }
-        self.send_layout()?;
         Ok(())
     }
 
@@ -438,21 +559,27 @@ impl RerunStream {
             plots.into(),
         ])
         .with_column_shares([0.6, 0.4]);
-        Blueprint::new(layout).send(
-            &self.rec,
-            rerun::blueprint::BlueprintActivation {
-                make_active: true,
-                make_default: true,
-            },
-        )?;
+        // Simulated seconds as the timeline the viewer opens on (not the tick counter).
+        Blueprint::new(layout)
+            .with_time_panel(rerun::blueprint::TimePanel::new().with_timeline("sim_time"))
+            .send(
+                &self.rec,
+                rerun::blueprint::BlueprintActivation {
+                    make_active: true,
+                    make_default: true,
+                },
+            )?;
         Ok(())
     }
 
     /// Takes note of the run after a step; logs a frame when one is due.
     pub fn observe(&mut self, w: &WorldRun) -> Result<(), StreamError> {
+        if !self.laid_out_for(w) {
+            self.reconfigure(w)?;
+        }
         self.log_events(w)?;
         let sim = &w.run.sim;
-        let t = sim.time_s();
+        let t = sim.time_s() + self.offset.0;
         if t + 0.5 * sim.dt_s < self.next_s {
             return Ok(());
         }
@@ -473,7 +600,11 @@ impl RerunStream {
     /// Copies a frame's numbers for the worker, in the feed's order (see `new`).
     fn frame(&mut self, w: &WorldRun) -> Result<(), StreamError> {
         let sim = &w.run.sim;
-        let (t, tick) = (sim.time_s(), sim.step_index() as i64);
+        let (t, tick) = (
+            sim.time_s() + self.offset.0,
+            sim.step_index() as i64 + self.offset.1,
+        );
+        self.last = (t, tick);
         let s = &sim.state;
         self.frames += 1;
         let f = &mut self.pending;
@@ -569,7 +700,8 @@ impl RerunStream {
                 rec.log(
                     "log",
                     &rerun::TextLog::new(format!(
-                        "t = {t:.2} s: leg {leg} of {}, towards ({:.2}, {:.2}, {:.2}) m NED",
+                        "t = {:.2} s: leg {leg} of {}, towards ({:.2}, {:.2}, {:.2}) m NED",
+                        w.run.sim.time_s(),
                         m.mission.follower.segments.len(),
                         end.x,
                         end.y,
@@ -657,9 +789,9 @@ impl RerunStream {
                 WorldEvent::Contact(c) => (c.t_s, rerun::TextLogLevel::WARN),
                 WorldEvent::Avoider { t_s, .. } => (*t_s, rerun::TextLogLevel::INFO),
             };
-            self.rec.set_duration_secs("sim_time", t);
+            self.rec.set_duration_secs("sim_time", t + self.offset.0);
             self.rec
-                .set_time_sequence("tick", w.run.sim.step_index() as i64);
+                .set_time_sequence("tick", w.run.sim.step_index() as i64 + self.offset.1);
             self.rec
                 .log("log", &rerun::TextLog::new(e.to_string()).with_level(level))?;
         }

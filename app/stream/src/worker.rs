@@ -2,8 +2,8 @@
 //! them, so that the simulation's thread only copies numbers.
 
 use crate::columns::{Feed, Frames};
+use crate::rerun::{self, RecordingStream, TimeColumn};
 use crate::StreamError;
-use rerun::{RecordingStream, TimeColumn};
 use std::sync::mpsc;
 
 /// A line logged whole (a piece of the trail), at a frame.

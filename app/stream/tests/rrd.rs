@@ -1,13 +1,13 @@
-//! A short run saved to `.rrd` and read back with rerun's own decoder (its chunk store): the
+//! A short run saved to `.rrd` and read back with rerun's own decoder (its chunks): the
 //! entity paths are there, the pose has one row a frame, a fin's series draws the fin's actual
 //! and commanded angles at each frame, and a held rpm is not repeated.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use dynasim_sim::Scenario;
+use dynasim_stream::rerun::{self, log::Chunk, log::LogMsg, StoreKind};
 use dynasim_stream::{RerunStream, Sink};
 use dynasim_world::{prepare, WorldRun};
-use rerun::dataframe::external::re_chunk_store::{ChunkStore, ChunkStoreConfig};
-use rerun::dataframe::StoreKind;
+use re_log_encoding::DecoderApp;
 use std::path::Path;
 
 fn pool_box() -> Scenario {
@@ -59,11 +59,9 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
     st.finish().unwrap();
 
     let store = read_back(&file);
-    let entities: Vec<String> = store
-        .all_entities_sorted()
-        .iter()
-        .map(ToString::to_string)
-        .collect();
+    let mut entities: Vec<String> = store.iter().map(|c| c.entity_path().to_string()).collect();
+    entities.sort();
+    entities.dedup();
     for e in [
         "/world/vehicle",
         "/world/vehicle/fins/rudder_stern_top",
@@ -109,11 +107,11 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
 }
 
 /// An entity's scalar rows `(tick, first, second)`, in tick order.
-fn series(store: &ChunkStore, entity: &str) -> Vec<(i64, f64, f64)> {
+fn series(store: &[Chunk], entity: &str) -> Vec<(i64, f64, f64)> {
     let scalars = rerun::Scalars::descriptor_scalars().component;
     let mut got = Vec::new();
     for c in store
-        .iter_physical_chunks()
+        .iter()
         .filter(|c| c.entity_path().to_string() == entity && !c.is_static())
     {
         let ticks = c
@@ -175,23 +173,27 @@ fn a_stream_dropped_without_finish_keeps_its_frames() {
     assert_eq!(pose_rows as u64, frames);
 }
 
-/// The recording saved in `file` (then removed), read with rerun's own decoder.
-fn read_back(file: &Path) -> ChunkStore {
-    let mut reader = std::fs::File::open(file).unwrap();
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut reader).unwrap();
+/// The chunks of the recording saved in `file` (then removed), read with rerun's own decoder.
+fn read_back(file: &Path) -> Vec<Chunk> {
+    let reader = std::io::BufReader::new(std::fs::File::open(file).unwrap());
+    let mut chunks = Vec::new();
+    for msg in DecoderApp::decode_lazy(reader) {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() {
+            if store.kind() == StoreKind::Recording {
+                chunks.push(Chunk::from_arrow_msg(&arrow).unwrap());
+            }
+        }
+    }
     let _ = std::fs::remove_file(file);
-    stores
-        .into_iter()
-        .find(|(id, _)| id.kind() == StoreKind::Recording)
-        .map(|(_, s)| s)
-        .expect("a recording")
+    assert!(!chunks.is_empty(), "a recording");
+    chunks
 }
 
 /// Rows of the vehicle's pose.
-fn pose_rows(store: &ChunkStore) -> usize {
+fn pose_rows(store: &[Chunk]) -> usize {
     let translation = rerun::Transform3D::descriptor_translation().component;
     store
-        .iter_physical_chunks()
+        .iter()
         .filter(|c| c.entity_path().to_string() == "/world/vehicle" && !c.is_static())
         .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
         .sum()
