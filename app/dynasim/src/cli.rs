@@ -1,4 +1,5 @@
-//! The command line: `dynasim run`, `render`, `check`, `vehicles`, `path-report`, `figures`.
+//! The command line: `dynasim` (the window, or the embedded default headless where there is
+//! no display), `window`, `run`, `render`, `check`, `vehicles`, `path-report`, `figures`.
 
 use crate::headless::{run, run_with, RunOptions};
 use crate::render_cmd::{
@@ -6,7 +7,7 @@ use crate::render_cmd::{
 };
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
-use dynasim_render::Tracker;
+use dynasim_scene::Tracker;
 use dynasim_sim::catalog;
 use dynasim_sim::environment::Water;
 use dynasim_sim::{Scenario, VehicleModel};
@@ -17,14 +18,90 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Parser)]
 #[command(name = "dynasim", version, about, long_about = None)]
 pub struct Cli {
-    /// What to do.
+    /// What to do; without one, the window (or, with no display, the embedded default run
+    /// headless).
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+}
+
+/// Streaming to rerun, for `run` and `window`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RerunArgs {
+    /// Stream to rerun: `save FILE.rrd`, `serve` (rerun's web viewer, from this process),
+    /// `connect [ADDR]` (a running viewer; default rerun+http://127.0.0.1:9876/proxy) or
+    /// `spawn` (start the native viewer).
+    #[arg(long, num_args = 1..=2, value_names = ["MODE", "TARGET"])]
+    pub rerun: Vec<String>,
+    /// Frames per simulated second sent to rerun.
+    #[arg(long, default_value_t = 30.0)]
+    pub rerun_hz: f64,
+    /// Address `--rerun serve` binds to.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub rerun_bind: String,
+    /// HTTP port of `--rerun serve`'s web viewer.
+    #[arg(long, default_value_t = 9090)]
+    pub rerun_web_port: u16,
+    /// gRPC port of `--rerun serve`'s data.
+    #[arg(long, default_value_t = 9876)]
+    pub rerun_grpc_port: u16,
+}
+
+impl RerunArgs {
+    /// The sink asked for, if any, and the rate checked.
+    pub fn sink(&self) -> Result<Option<dynasim_stream::Sink>> {
+        if !(self.rerun_hz.is_finite() && self.rerun_hz > 0.0) {
+            bail!("--rerun-hz: expected a rate > 0, got {}", self.rerun_hz);
+        }
+        rerun_sink(
+            &self.rerun,
+            &self.rerun_bind,
+            self.rerun_web_port,
+            self.rerun_grpc_port,
+        )
+    }
 }
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Open the interactive window: the 3-D scene and DYNASIM's console (the default when a
+    /// display is present).
+    Window {
+        /// Scenario file; the embedded session (the NPS AUV III at rest in the NPS pool) when
+        /// omitted.
+        scenario: Option<PathBuf>,
+        /// A script of timed operator actions in simulated time (see `dynasim_ui::script`):
+        /// `[[action]] at_s = 1.0 press = "Box"`.
+        #[arg(long)]
+        script: Option<PathBuf>,
+        /// End the session after this much simulated time (30, 30s, 2m).
+        #[arg(long)]
+        exit_after: Option<String>,
+        /// Write the last presented frame, console included, to this PNG at the end.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Window size in pixels.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// Measure this many frames at 1× (after 30 to warm up), print p50/p95 frame time and
+        /// the real-time factor, and end.
+        #[arg(long)]
+        bench_frames: Option<u32>,
+        /// Samples per pixel of the 3-D view (1 or 4); by default 4, or 1 on a software
+        /// rasterizer.
+        #[arg(long)]
+        msaa: Option<u32>,
+        /// The time warp to start at (0.25 to 200).
+        #[arg(long, default_value_t = 1.0)]
+        warp: f64,
+        /// After the session ends, keep the window open this many seconds showing its last
+        /// frame (for a capture of the screen).
+        #[arg(long, default_value_t = 0.0)]
+        linger_s: f64,
+        /// Streaming to rerun.
+        #[command(flatten)]
+        rerun: RerunArgs,
+    },
     /// Run a scenario headless, as fast as possible, and print a summary.
     Run {
         /// Scenario file; the embedded default scenario when omitted.
@@ -53,23 +130,9 @@ pub enum Command {
         /// Frame size.
         #[arg(long, default_value = "1280x720")]
         size: String,
-        /// Stream to rerun: `save FILE.rrd`, `serve` (rerun's web viewer, from this process),
-        /// `connect [ADDR]` (a running viewer; default rerun+http://127.0.0.1:9876/proxy) or
-        /// `spawn` (start the native viewer).
-        #[arg(long, num_args = 1..=2, value_names = ["MODE", "TARGET"])]
-        rerun: Vec<String>,
-        /// Frames per simulated second sent to rerun.
-        #[arg(long, default_value_t = 30.0)]
-        rerun_hz: f64,
-        /// Address `--rerun serve` binds to.
-        #[arg(long, default_value = "127.0.0.1")]
-        rerun_bind: String,
-        /// HTTP port of `--rerun serve`'s web viewer.
-        #[arg(long, default_value_t = 9090)]
-        rerun_web_port: u16,
-        /// gRPC port of `--rerun serve`'s data.
-        #[arg(long, default_value_t = 9876)]
-        rerun_grpc_port: u16,
+        /// Streaming to rerun.
+        #[command(flatten)]
+        rerun: RerunArgs,
         /// With `--rerun serve`: stop serving this many seconds after the run (default: serve
         /// until stopped with Ctrl-C).
         #[arg(long)]
@@ -104,7 +167,7 @@ pub enum Command {
     },
     /// List the vehicles available to scenarios.
     Vehicles,
-    /// Report on a waypoint mission's path by seed 002 §3.2's criteria: length, G0/G1/G2 at
+    /// Report on a waypoint mission's path by Lekkas & Fossen's criteria (§3.2): length, G0/G1/G2 at
     /// each joint, curvature against the vehicle's limit, interpolating or approximating,
     /// local or global control.
     PathReport {
@@ -114,7 +177,7 @@ pub enum Command {
         #[arg(long)]
         all: bool,
     },
-    /// Write the seeds' guidance figures as PNG plots.
+    /// Write the sources' guidance figures as PNG plots.
     Figures {
         /// Directory to write them into.
         #[arg(long, default_value = "figures")]
@@ -164,7 +227,38 @@ fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 
 /// Runs a parsed command line.
 pub fn execute(cli: Cli) -> Result<()> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        return crate::session::default();
+    };
+    match command {
+        Command::Window {
+            scenario,
+            script,
+            exit_after,
+            screenshot,
+            size,
+            bench_frames,
+            msaa,
+            warp,
+            linger_s,
+            rerun,
+        } => {
+            let opts = crate::session::SessionOptions {
+                scenario,
+                script,
+                exit_after_s: exit_after.as_deref().map(parse_time_s).transpose()?,
+                warp,
+                rerun,
+                window: crate::window::WindowOptions {
+                    size: parse_size(&size)?,
+                    screenshot,
+                    bench_frames,
+                    msaa,
+                    linger_s,
+                },
+            };
+            crate::session::open(opts)
+        }
         Command::Render {
             scenario,
             at,
@@ -203,17 +297,11 @@ pub fn execute(cli: Cli) -> Result<()> {
             view,
             size,
             rerun,
-            rerun_hz,
-            rerun_bind,
-            rerun_web_port,
-            rerun_grpc_port,
             rerun_linger_s,
         } => {
             let mut scenario = load_scenario(scenario.as_deref())?;
-            let sink = rerun_sink(&rerun, &rerun_bind, rerun_web_port, rerun_grpc_port)?;
-            if !(rerun_hz.is_finite() && rerun_hz > 0.0) {
-                bail!("--rerun-hz: expected a rate > 0, got {rerun_hz}");
-            }
+            let sink = rerun.sink()?;
+            let rerun_hz = rerun.rerun_hz;
             let hz = log_hz.or(scenario.spec.log_hz).unwrap_or(10.0);
             if !(hz.is_finite() && hz > 0.0) {
                 bail!("--log-hz: expected a rate > 0, got {hz}");
@@ -261,14 +349,14 @@ pub fn execute(cli: Cli) -> Result<()> {
                     }
                     std::fs::create_dir_all(dir)
                         .with_context(|| format!("{}: cannot create", dir.display()))?;
-                    let r = scene_renderer(&scenario, terrain.as_ref())?;
+                    let mut r = scene_renderer(&scenario, terrain.as_ref())?;
                     let mut tracker = Tracker::new(0.2);
                     let (mut next_s, mut k) = (0.0, 0u32);
                     let summary = run_with(&scenario, terrain, &opts, &mut |w| {
                         observe_stream(w)?;
                         tracker.observe(w);
                         if w.run.sim.time_s() + 0.5 * w.run.sim.dt_s >= next_s {
-                            let p = picture(&r, w, &tracker, &shot)?;
+                            let p = picture(&mut r, w, &tracker, &shot)?;
                             save(&p, &dir.join(format!("frame_{k:05}.png")))?;
                             k += 1;
                             next_s += every_s;

@@ -1,6 +1,6 @@
-//! The `dynasim` application: command-line entry points over the simulation core (headless
-//! runs, file checks, vehicle listing). The interactive window, renderer and rerun stream
-//! build on the same calls.
+//! The `dynasim` application: the interactive window ([`window`], [`session`]) and the
+//! command-line entry points over the simulation core (headless runs, offscreen pictures, file
+//! checks, vehicle listing, path reports, figures).
 
 pub mod cli;
 pub mod figures;
@@ -8,6 +8,8 @@ pub mod headless;
 pub mod path_report;
 pub mod plot;
 pub mod render_cmd;
+pub mod session;
+pub mod window;
 
 /// The embedded default scenario, run by `dynasim run` without a file.
 pub const DEFAULT_SCENARIO: &str = include_str!("../../../assets/scenarios/default.toml");

@@ -1,4 +1,4 @@
-//! DYNASIM's Control Panel (seed 000 App. C §J): the Box, Snake and Figure 8 buttons, the
+//! DYNASIM's Control Panel (Magrino 1991, App. C §J): the Box, Snake and Figure 8 buttons, the
 //! rudder and plane bars, the six RPM bars, the Sep Ruds / Sep Planes / Sep RPM pairings,
 //! Neutral, and Auto Depth / Course / Speed.
 //!
@@ -11,7 +11,7 @@
 //! The bars' ranges are the vehicle's limits (DYNASIM's ±40° and ±1000 rpm were the NPS AUV
 //! III's). While a mission flies, the bars show its commands and do not take input.
 
-use crate::Action;
+use crate::{help, Action};
 use dynasim_sim::mission::MissionKind;
 use dynasim_sim::ScenarioRun;
 use dynasim_sim::VehicleModel;
@@ -187,12 +187,18 @@ impl ControlPanel {
                 ("Snake", MissionKind::Snake),
                 ("Figure 8", MissionKind::Figure8),
             ] {
-                if ui.button(label).clicked() {
+                if ui
+                    .button(label)
+                    .on_hover_text(help::pattern(kind))
+                    .clicked()
+                {
                     out.push(Action::Mission(kind));
                 }
             }
             if ui
                 .add_enabled(self.flying, egui::Button::new("Manual"))
+                .on_hover_text(help::MANUAL)
+                .on_disabled_hover_text(help::MANUAL)
                 .clicked()
             {
                 out.push(Action::Manual);
@@ -200,88 +206,131 @@ impl ControlPanel {
         });
         ui.separator();
         egui::Grid::new("fins").num_columns(2).show(ui, |ui| {
-            for k in 0..4 {
-                let bar = FinBar::ALL[k];
+            for (k, bar) in FinBar::ALL.into_iter().enumerate() {
                 let b = self.fins[k];
                 let mut v = b.value;
-                let enabled = b.present && !self.flying;
-                let r = ui.add_enabled(
-                    enabled,
-                    Slider::new(&mut v, -b.limit..=b.limit)
-                        .fixed_decimals(1)
-                        .suffix("°")
-                        .text(bar.label()),
-                );
+                let r = ui
+                    .add_enabled(
+                        b.present && !self.flying,
+                        Slider::new(&mut v, -b.limit..=b.limit)
+                            .fixed_decimals(1)
+                            .suffix("°")
+                            .text(bar.label()),
+                    )
+                    .on_hover_text(help::fin_bar(bar))
+                    .on_disabled_hover_text(help::BAR_WHILE_FLYING);
                 ui.end_row();
                 if r.changed() {
-                    self.fins[k].value = v;
-                    out.push(fin_action(bar, v));
-                    let sep = if k < 2 {
-                        self.sep_ruds
-                    } else {
-                        self.sep_planes
-                    };
-                    let partner = bar.partner() as usize;
-                    if !sep && self.fins[partner].present {
-                        let p = v.clamp(-self.fins[partner].limit, self.fins[partner].limit);
-                        self.fins[partner].value = p;
-                        out.push(fin_action(bar.partner(), p));
-                    }
+                    out.extend(self.set_fin(bar, v));
                 }
             }
         });
         ui.horizontal(|ui| {
-            ui.checkbox(&mut self.sep_ruds, "Sep Ruds");
-            ui.checkbox(&mut self.sep_planes, "Sep Planes");
-            ui.checkbox(&mut self.sep_rpm, "Sep RPM");
+            ui.checkbox(&mut self.sep_ruds, "Sep Ruds")
+                .on_hover_text(help::SEP_RUDS);
+            ui.checkbox(&mut self.sep_planes, "Sep Planes")
+                .on_hover_text(help::SEP_PLANES);
+            ui.checkbox(&mut self.sep_rpm, "Sep RPM")
+                .on_hover_text(help::SEP_RPM);
         });
         ui.separator();
         egui::Grid::new("rpm").num_columns(2).show(ui, |ui| {
             for k in 0..6 {
                 let b = self.rpm[k];
                 let mut v = b.value;
-                let r = ui.add_enabled(
-                    b.present && !self.flying,
-                    Slider::new(&mut v, -b.limit..=b.limit)
-                        .fixed_decimals(1)
-                        .text(RPM_BARS[k].0),
-                );
+                let r = ui
+                    .add_enabled(
+                        b.present && !self.flying,
+                        Slider::new(&mut v, -b.limit..=b.limit)
+                            .fixed_decimals(1)
+                            .text(RPM_BARS[k].0),
+                    )
+                    .on_hover_text(help::rpm_bar(k))
+                    .on_disabled_hover_text(help::BAR_WHILE_FLYING);
                 ui.end_row();
                 if r.changed() {
-                    self.rpm[k].value = v;
-                    out.push(Action::Rpm { bar: k, rpm: v });
-                    let partner = k ^ 1;
-                    if !self.sep_rpm && self.rpm[partner].present {
-                        let p = v.clamp(-self.rpm[partner].limit, self.rpm[partner].limit);
-                        self.rpm[partner].value = p;
-                        out.push(Action::Rpm {
-                            bar: partner,
-                            rpm: p,
-                        });
-                    }
+                    out.extend(self.set_rpm(k, v));
                 }
             }
         });
         ui.separator();
         ui.horizontal(|ui| {
-            if ui.button("Neutral").clicked() {
-                for b in self.fins.iter_mut().chain(&mut self.rpm) {
-                    b.value = 0.0;
-                }
-                out.push(Action::Neutral);
+            if ui.button("Neutral").on_hover_text(help::NEUTRAL).clicked() {
+                out.push(self.neutral());
             }
             let holds = [
-                (&mut self.auto_depth, "Auto Depth", Hold::Depth),
-                (&mut self.auto_course, "Auto Course", Hold::Course),
-                (&mut self.auto_speed, "Auto Speed", Hold::Speed),
+                (&mut self.auto_depth, Hold::Depth),
+                (&mut self.auto_course, Hold::Course),
+                (&mut self.auto_speed, Hold::Speed),
             ];
-            for (on, label, hold) in holds {
-                if ui.checkbox(on, label).changed() {
+            for (on, hold) in holds {
+                if ui
+                    .checkbox(on, hold.label())
+                    .on_hover_text(help::hold(hold))
+                    .changed()
+                {
                     out.push(Action::Hold { hold, on: *on });
                 }
             }
         });
         out
+    }
+
+    /// Moves fin bar `bar` to `deg` (clamped to its range) as the operator would, and its
+    /// partner with it unless Sep Ruds / Sep Planes: the actions that carry it out. Nothing
+    /// while a mission flies or for a bar the vehicle does not have.
+    pub fn set_fin(&mut self, bar: FinBar, deg: f64) -> Vec<Action> {
+        let k = bar as usize;
+        let b = self.fins[k];
+        if !b.present || self.flying {
+            return Vec::new();
+        }
+        let v = deg.clamp(-b.limit, b.limit);
+        self.fins[k].value = v;
+        let mut out = vec![fin_action(bar, v)];
+        let sep = match bar {
+            FinBar::BowRudder | FinBar::SternRudder => self.sep_ruds,
+            FinBar::BowPlane | FinBar::SternPlane => self.sep_planes,
+        };
+        let partner = bar.partner() as usize;
+        if !sep && self.fins[partner].present {
+            let p = v.clamp(-self.fins[partner].limit, self.fins[partner].limit);
+            self.fins[partner].value = p;
+            out.push(fin_action(bar.partner(), p));
+        }
+        out
+    }
+
+    /// Moves RPM bar `k` (0–5, [`RPM_BARS`]) to `rpm` (clamped), and its pair with it unless
+    /// Sep RPM: the actions that carry it out.
+    pub fn set_rpm(&mut self, k: usize, rpm: f64) -> Vec<Action> {
+        let Some(b) = self.rpm.get(k).copied() else {
+            return Vec::new();
+        };
+        if !b.present || self.flying {
+            return Vec::new();
+        }
+        let v = rpm.clamp(-b.limit, b.limit);
+        self.rpm[k].value = v;
+        let mut out = vec![Action::Rpm { bar: k, rpm: v }];
+        let partner = k ^ 1;
+        if !self.sep_rpm && self.rpm[partner].present {
+            let p = v.clamp(-self.rpm[partner].limit, self.rpm[partner].limit);
+            self.rpm[partner].value = p;
+            out.push(Action::Rpm {
+                bar: partner,
+                rpm: p,
+            });
+        }
+        out
+    }
+
+    /// Neutral: every bar to zero.
+    pub fn neutral(&mut self) -> Action {
+        for b in self.fins.iter_mut().chain(&mut self.rpm) {
+            b.value = 0.0;
+        }
+        Action::Neutral
     }
 }
 
@@ -301,4 +350,15 @@ pub enum Hold {
     Course,
     /// Auto Speed: the speed when switched on.
     Speed,
+}
+
+impl Hold {
+    /// The box's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Hold::Depth => "Auto Depth",
+            Hold::Course => "Auto Course",
+            Hold::Speed => "Auto Speed",
+        }
+    }
 }

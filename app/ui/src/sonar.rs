@@ -1,4 +1,4 @@
-//! DYNASIM's Sonar panel (seed 000 App. C §H): the five sonar boxes, speed and heading, the
+//! DYNASIM's Sonar panel (Magrino 1991, App. C §H): the five sonar boxes, speed and heading, the
 //! floor and depth bars, and the bottom contour (the floor in blue, the vehicle's depth in red)
 //! drawn while the panel is open and cleared when it closes.
 

@@ -1,4 +1,4 @@
-//! DYNASIM's Velocities panel (seed 000 App. C §A): six strip charts, surge, sway, heave,
+//! DYNASIM's Velocities panel (Magrino 1991, App. C §A): six strip charts, surge, sway, heave,
 //! roll, pitch, yaw, each the history of that acceleration (black) over a red zero line, the
 //! acceleration above it and the velocity below.
 

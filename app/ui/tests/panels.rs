@@ -33,18 +33,19 @@ fn bench() -> Bench {
 }
 
 fn harness(b: Bench) -> Harness<'static, Bench> {
-    let mut h = Harness::new_ui_state(
-        |ui, b: &mut Bench| {
-            b.console.observe(&b.world);
-            for a in b.console.show(ui.ctx(), &b.world) {
-                if !apply(&a, &mut b.world).unwrap() {
-                    b.host.push(a);
+    let mut h = Harness::builder()
+        .with_size(egui::Vec2::new(1400.0, 1000.0))
+        .build_ui_state(
+            |ui, b: &mut Bench| {
+                b.console.observe(&b.world);
+                for a in b.console.show(ui.ctx(), &b.world) {
+                    if !apply(&a, &mut b.world).unwrap() {
+                        b.host.push(a);
+                    }
                 }
-            }
-        },
-        b,
-    );
-    h.set_size(egui::Vec2::new(1400.0, 1000.0));
+            },
+            b,
+        );
     h.run();
     h
 }

@@ -1,0 +1,156 @@
+//! `dynasim window` and `dynasim` with no arguments: an interactive session in the window, or,
+//! where there is no display, the embedded default run headless with a picture of its end.
+
+use crate::cli::RerunArgs;
+use crate::headless::{run, RunOptions};
+use crate::render_cmd::{render_at, save, Shot};
+use crate::window::{self, WindowOptions};
+use anyhow::{anyhow, Result};
+use dynasim_scene::CameraKind;
+use dynasim_sim::obstacle::ObstacleSpec;
+use dynasim_sim::Scenario;
+use dynasim_stream::RerunStream;
+use dynasim_ui::{App, Observer, Script, Session};
+use dynasim_world::WorldRun;
+use std::path::{Path, PathBuf};
+
+/// The embedded session the window opens without a scenario.
+pub const SESSION_SCENARIO: &str = include_str!("../../../assets/scenarios/session.toml");
+
+/// What `dynasim window` was asked.
+#[derive(Debug, Clone)]
+pub struct SessionOptions {
+    /// Scenario file, or the embedded session.
+    pub scenario: Option<PathBuf>,
+    /// Operator script.
+    pub script: Option<PathBuf>,
+    /// End after this much simulated time (s).
+    pub exit_after_s: Option<f64>,
+    /// Starting time warp.
+    pub warp: f64,
+    /// Streaming to rerun.
+    pub rerun: RerunArgs,
+    /// The window.
+    pub window: WindowOptions,
+}
+
+/// `dynasim` with no arguments: the window on the embedded session, or where there is no
+/// display, the embedded default run headless (its summary, and a PNG of its last frame).
+pub fn default() -> Result<()> {
+    let Some(why) = window::no_display() else {
+        return open(SessionOptions {
+            scenario: None,
+            script: None,
+            exit_after_s: None,
+            warp: 1.0,
+            rerun: RerunArgs {
+                rerun: Vec::new(),
+                rerun_hz: 30.0,
+                rerun_bind: "127.0.0.1".into(),
+                rerun_web_port: 9090,
+                rerun_grpc_port: 9876,
+            },
+            window: WindowOptions {
+                size: (1280, 720),
+                ..WindowOptions::default()
+            },
+        });
+    };
+    println!("{why}: running the embedded default scenario headless instead (`dynasim window` opens the window where there is a display)");
+    let path = Path::new("<embedded default scenario>");
+    let mut scenario = Scenario::from_toml(path, crate::DEFAULT_SCENARIO)?;
+    let terrain = dynasim_world::prepare(&mut scenario)?;
+    let opts = RunOptions {
+        csv: None,
+        log_hz: 10.0,
+        realtime: false,
+    };
+    let summary = run(&scenario, terrain.clone(), &opts)?;
+    print!("{}", summary.report(&scenario, None));
+    let png = std::env::temp_dir().join("dynasim-default-last-frame.png");
+    let shot = Shot {
+        camera: CameraKind::External,
+        view: None,
+        size: (1280, 720),
+    };
+    match render_at(&scenario, terrain, scenario.spec.duration_s, &shot)
+        .and_then(|p| save(&p, &png))
+    {
+        Ok(()) => println!("picture   {} (the last frame)", png.display()),
+        Err(e) => println!("picture   none: {e:#}"),
+    }
+    Ok(())
+}
+
+/// Opens the window on the session `opts` asks for and runs it until it ends.
+pub fn open(opts: SessionOptions) -> Result<()> {
+    let scenario = match &opts.scenario {
+        Some(p) => Scenario::load(p)?,
+        None => Scenario::from_toml(Path::new("<embedded session>"), SESSION_SCENARIO)?,
+    };
+    let session = Session::prepare(scenario).map_err(|e| anyhow!(e))?;
+    let mut app = App::new(session);
+    if let Some(p) = &opts.script {
+        app.script = Some(Script::load(p).map_err(|e| anyhow!(e))?);
+    }
+    if let Some(t) = opts.exit_after_s {
+        if !(t.is_finite() && t > 0.0) {
+            anyhow::bail!("--exit-after: expected a time above 0, got {t}");
+        }
+        app.exit_after_s = Some(t);
+    }
+    if !(opts.warp.is_finite() && opts.warp > 0.0) {
+        anyhow::bail!("--warp: expected a warp above 0, got {}", opts.warp);
+    }
+    app.clock.set_warp(opts.warp);
+    if let Some(sink) = opts.rerun.sink()? {
+        let stream = RerunStream::new(
+            &sink,
+            &app.world,
+            &app.start.scenario.spec.obstacles,
+            opts.rerun.rerun_hz,
+        )?;
+        if let Some(url) = &stream.url {
+            println!("rerun     open {url}");
+        }
+        app.set_observer(Box::new(Streamed {
+            stream: Some(stream),
+        }));
+    }
+    let report = window::run(app, opts.window.clone())?;
+    if let Some(r) = report {
+        println!("{r}");
+    }
+    if let Some(p) = &opts.window.screenshot {
+        println!("screenshot {}", p.display());
+    }
+    Ok(())
+}
+
+/// The rerun stream following a live session.
+struct Streamed {
+    stream: Option<RerunStream>,
+}
+
+impl Observer for Streamed {
+    fn observe(&mut self, w: &WorldRun) -> Result<(), String> {
+        match self.stream.as_mut() {
+            Some(s) => s.observe(w).map_err(|e| e.to_string()),
+            None => Ok(()),
+        }
+    }
+
+    fn restart(&mut self, w: &WorldRun, obstacles: &[ObstacleSpec]) -> Result<(), String> {
+        match self.stream.as_mut() {
+            Some(s) => s.restart(w, obstacles).map_err(|e| e.to_string()),
+            None => Ok(()),
+        }
+    }
+
+    fn finish(&mut self) -> Result<(), String> {
+        match self.stream.take() {
+            Some(s) => s.finish().map(|_| ()).map_err(|e| e.to_string()),
+            None => Ok(()),
+        }
+    }
+}

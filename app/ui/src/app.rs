@@ -1,0 +1,707 @@
+//! The live session ([`App`]): one value owns the run, the console, the camera, the clock, the
+//! operator's script and whatever observes the run (the rerun stream). The window feeds it
+//! egui's input and wall time and draws what it says; the tests drive the same value with
+//! egui_kittest. Nothing a user can do in the window is out of the tests' reach.
+//!
+//! A frame: [`App::advance`] runs the physics steps wall time × warp owes (a scripted action
+//! is carried out at the first step at or after its time), then [`App::ui`] draws the console,
+//! the status line and the help, takes the mouse in the 3-D view and the keys, and carries out
+//! what the operator did; [`App::view`] says what the 3-D view shows and from where.
+
+use crate::action::{apply, Action};
+use crate::clock::Clock;
+use crate::console::{Console, TERRAINS};
+use crate::control::{FinBar, Hold};
+use crate::script::{Dial, Operation, Press, Script, Setting, Toggle};
+use dynasim_scene::scene::Overlay;
+use dynasim_scene::{overlay, Camera, CameraKind, Scenery, Tracker};
+use dynasim_sim::obstacle::ObstacleSpec;
+use dynasim_sim::Scenario;
+use dynasim_world::{prepare, Terrain, WorldRun};
+use glam::DVec3;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Something that follows the run step by step (the rerun stream).
+pub trait Observer {
+    /// After every physics step.
+    fn observe(&mut self, w: &WorldRun) -> Result<(), String>;
+    /// The session started again (Reset, another terrain): `w` is the new run at its start,
+    /// among `obstacles`.
+    fn restart(&mut self, w: &WorldRun, obstacles: &[ObstacleSpec]) -> Result<(), String>;
+    /// The session ends: send what is buffered.
+    fn finish(&mut self) -> Result<(), String>;
+}
+
+/// Where a session starts: a scenario prepared in its terrain.
+#[derive(Debug, Clone)]
+pub struct Session {
+    /// The scenario, prepared ([`dynasim_world::prepare`]): the start pose is resolved.
+    pub scenario: Scenario,
+    /// Its terrain.
+    pub terrain: Option<Terrain>,
+}
+
+impl Session {
+    /// Prepares `scenario` in its terrain.
+    pub fn prepare(mut scenario: Scenario) -> Result<Session, String> {
+        let terrain = prepare(&mut scenario).map_err(|e| e.to_string())?;
+        Ok(Session { scenario, terrain })
+    }
+}
+
+/// A message on the status line: its text, whether it is an error, and when it was shown.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Notice {
+    /// What happened.
+    pub text: String,
+    /// An error (red) rather than an event.
+    pub error: bool,
+    /// When it was shown (wall clock).
+    pub at: Instant,
+}
+
+/// The panels sample the run this often (s of simulated time), so that what they show does not
+/// depend on the frame rate.
+pub const PANEL_SAMPLE_S: f64 = 0.05;
+
+/// How long a notice stays on the status line (s).
+const NOTICE_S: f64 = 8.0;
+/// Degrees of orbit per point of mouse drag.
+const ORBIT_DEG_PER_POINT: f64 = 0.3;
+
+/// The live session.
+pub struct App {
+    /// What Reset returns to: the scenario and terrain the session (or the last terrain
+    /// switch) started from.
+    pub start: Session,
+    /// The run.
+    pub world: WorldRun,
+    /// The console's panels.
+    pub console: Console,
+    /// The terrain's scenery and framing (the window uploads its meshes when
+    /// [`App::scenery_generation`] changes).
+    pub scenery: Scenery,
+    /// Counts scenery rebuilds (terrain switches).
+    pub scenery_generation: u64,
+    /// Trail and shaft angles for the 3-D view.
+    pub tracker: Tracker,
+    /// Pause, warp, steps per frame.
+    pub clock: Clock,
+    /// How far the mouse has moved the point the external camera looks at (m, NED).
+    pub pan_ned_m: DVec3,
+    /// The operator's script, if one plays.
+    pub script: Option<Script>,
+    /// End the session at this simulated time (s).
+    pub exit_after_s: Option<f64>,
+    /// Whether the session is to end (Exit, the script's end time, a closed window).
+    pub exit: bool,
+    /// A screenshot asked for (F12, or a script): the window writes it and clears this.
+    pub screenshot: Option<PathBuf>,
+    /// What the window says of its drawing (adapter, multisampling), for the status line.
+    pub render_note: String,
+    /// The last event or error, for the status line.
+    pub notice: Option<Notice>,
+    /// Physics steps the last frame ran.
+    pub steps_last_frame: u64,
+    /// The last frame's wall time (s).
+    pub frame_wall_s: f64,
+    observer: Option<Box<dyn Observer>>,
+    events_seen: usize,
+    screenshots: u32,
+    /// When the panels next sample the run (s).
+    next_sample_s: f64,
+}
+
+impl std::fmt::Debug for App {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("App")
+            .field("t_s", &self.world.run.sim.time_s())
+            .field("terrain", &self.console.terrain)
+            .field("clock", &self.clock)
+            .field("exit", &self.exit)
+            .finish()
+    }
+}
+
+/// The console's name for a scenario's terrain (`""` for a grid file or open water).
+fn terrain_name(s: &Scenario) -> &'static str {
+    let name = s.spec.terrain.as_deref().unwrap_or("");
+    TERRAINS
+        .iter()
+        .map(|(n, _)| *n)
+        .find(|n| *n == name)
+        .unwrap_or("")
+}
+
+impl App {
+    /// A session starting from `start`.
+    pub fn new(start: Session) -> App {
+        let world = App::world(&start);
+        let mut scenery = Scenery::new(
+            start.terrain.as_ref(),
+            start.scenario.initial_state.position_ned_m,
+        );
+        scenery.obstacles = start.scenario.spec.obstacles.clone();
+        let length_m = start.scenario.model.spec.length_m;
+        let distance = scenery
+            .default_view(CameraKind::External, length_m)
+            .distance_m();
+        let console = Console::new(&world, terrain_name(&start.scenario), distance);
+        let mut tracker = Tracker::new(0.2);
+        tracker.observe(&world);
+        App {
+            clock: Clock::new(start.scenario.spec.dt_s),
+            start,
+            world,
+            console,
+            scenery,
+            scenery_generation: 0,
+            tracker,
+            pan_ned_m: DVec3::ZERO,
+            script: None,
+            exit_after_s: None,
+            exit: false,
+            screenshot: None,
+            render_note: String::new(),
+            notice: None,
+            steps_last_frame: 0,
+            frame_wall_s: 0.0,
+            observer: None,
+            events_seen: 0,
+            screenshots: 0,
+            next_sample_s: PANEL_SAMPLE_S,
+        }
+    }
+
+    /// The run of `start`, without end.
+    fn world(start: &Session) -> WorldRun {
+        let mut w = WorldRun::new(&start.scenario, start.terrain.clone());
+        w.run.run_endlessly();
+        w
+    }
+
+    /// Follows the run with `observer` from now on.
+    pub fn set_observer(&mut self, observer: Box<dyn Observer>) {
+        self.observer = Some(observer);
+    }
+
+    /// Ends the observer (the stream sends what it buffered).
+    pub fn finish(&mut self) -> Result<(), String> {
+        match self.observer.take() {
+            Some(mut o) => o.finish(),
+            None => Ok(()),
+        }
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.world.run.sim.time_s()
+    }
+
+    /// Runs the physics steps a frame `wall_dt_s` after the last owes (none while paused),
+    /// within the clock's wall budget; returns how many ran.
+    pub fn advance(&mut self, wall_dt_s: f64) -> u64 {
+        let owed = self.clock.owed_steps(wall_dt_s);
+        let started = Instant::now();
+        let mut done = 0;
+        while done < owed && !self.exit {
+            self.step_once();
+            done += 1;
+            if done % 16 == 0 && started.elapsed().as_secs_f64() > self.clock.budget_s {
+                break;
+            }
+        }
+        self.clock.stepped(wall_dt_s, done, owed);
+        self.steps_last_frame = done;
+        self.frame_wall_s = wall_dt_s;
+        self.console.frames.frame(wall_dt_s);
+        done
+    }
+
+    /// One physics step, with the script's actions due before it.
+    fn step_once(&mut self) {
+        while let Some(op) = self.script.as_mut().and_then(|s| {
+            let (t, dt) = (self.world.run.sim.time_s(), self.world.run.sim.dt_s);
+            s.due(t, dt)
+        }) {
+            self.perform(op);
+            if self.exit {
+                return;
+            }
+        }
+        if let Some(end) = self.exit_after_s {
+            if self.time_s() + 0.5 * self.world.run.sim.dt_s >= end {
+                self.exit = true;
+                return;
+            }
+        }
+        self.world.step();
+        self.tracker.observe(&self.world);
+        let sim = &self.world.run.sim;
+        if sim.time_s() + 0.5 * sim.dt_s >= self.next_sample_s {
+            self.console.observe(&self.world);
+            self.next_sample_s += PANEL_SAMPLE_S;
+        }
+        if let Some(o) = self.observer.as_mut() {
+            if let Err(e) = o.observe(&self.world) {
+                self.observer = None;
+                self.say(format!("rerun stream stopped: {e}"), true);
+            }
+        }
+        if self.world.events.len() > self.events_seen {
+            if let Some(e) = self.world.events.last() {
+                let text = e.to_string();
+                self.say(text, false);
+            }
+            self.events_seen = self.world.events.len();
+        }
+    }
+
+    /// One physics step while paused (the `.` key).
+    pub fn single_step(&mut self) {
+        if self.clock.paused {
+            self.step_once();
+            self.console.observe(&self.world);
+        }
+    }
+
+    /// Shows `text` on the status line.
+    pub fn say(&mut self, text: String, error: bool) {
+        self.notice = Some(Notice {
+            text,
+            error,
+            at: Instant::now(),
+        });
+    }
+
+    /// Carries out a console action: on the run, or here (terrain, reset, exit).
+    pub fn act(&mut self, action: Action) {
+        match apply(&action, &mut self.world) {
+            Ok(true) => {}
+            Ok(false) => match action {
+                Action::Terrain(name) => self.switch_terrain(name),
+                Action::Reset => self.reset(),
+                Action::Exit => self.exit = true,
+                _ => {}
+            },
+            Err(e) => {
+                self.say(e, true);
+                // The box shows what the run does, not what was asked.
+                self.console.dynamic = self.world.run.sim.mode == dynasim_sim::Mode::Dynamic;
+            }
+        }
+    }
+
+    /// Carries out an operator's operation (from a script) through the console's state and
+    /// actions, as the click it stands for would.
+    pub fn perform(&mut self, op: Operation) {
+        match op {
+            Operation::Press(p) => match p {
+                Press::Mission(kind) => self.act(Action::Mission(kind)),
+                Press::Manual => self.act(Action::Manual),
+                Press::Neutral => {
+                    let a = self.console.control.neutral();
+                    self.act(a);
+                }
+                Press::Reset => self.act(Action::Reset),
+                Press::Exit => self.act(Action::Exit),
+                Press::Terrain(name) => {
+                    self.console.terrain = name;
+                    self.act(Action::Terrain(name));
+                }
+                Press::Screenshot => self.ask_screenshot(),
+            },
+            Operation::Check(t, on) => self.check(t, on),
+            Operation::Set(s, v) => match s {
+                Setting::Fin(bar) => {
+                    for a in self.console.control.set_fin(bar, v) {
+                        self.act(a);
+                    }
+                }
+                Setting::Rpm(k) => {
+                    for a in self.console.control.set_rpm(k, v) {
+                        self.act(a);
+                    }
+                }
+                Setting::Dial(d) => {
+                    let view = &mut self.console.view;
+                    match d {
+                        Dial::Inclination => view.inclination_deg = v.clamp(-180.0, 180.0),
+                        Dial::Azimuth => view.azimuth_deg = v.clamp(-180.0, 180.0),
+                        Dial::Twist => view.twist_deg = v.clamp(-180.0, 180.0),
+                        Dial::Near => {
+                            let far = view.far_m;
+                            view.set_distance(v);
+                            view.far_m = far;
+                        }
+                        Dial::Far => view.far_m = v.max(0.0),
+                        Dial::Distance => view.set_distance(v),
+                    }
+                }
+                Setting::Warp => self.clock.set_warp(v),
+            },
+        }
+    }
+
+    /// Ticks or unticks a box.
+    fn check(&mut self, t: Toggle, on: bool) {
+        let c = &mut self.console;
+        let action = match t {
+            Toggle::Panel(name) => {
+                let open = &mut c.open;
+                match name {
+                    "Velocities" => open.velocities = on,
+                    "Frames" => open.frames = on,
+                    "Sonar" => {
+                        if open.sonar && !on {
+                            c.sonar.clear();
+                        }
+                        open.sonar = on;
+                    }
+                    "Control Panel" => open.control = on,
+                    _ => open.help = on,
+                }
+                None
+            }
+            Toggle::Dynamics => {
+                c.dynamic = on;
+                Some(Action::Dynamics(on))
+            }
+            Toggle::CockpitView => {
+                c.view.cockpit = on;
+                None
+            }
+            Toggle::AuvCenter => {
+                c.view.auv_center = on;
+                None
+            }
+            Toggle::SepRuds => {
+                c.control.sep_ruds = on;
+                None
+            }
+            Toggle::SepPlanes => {
+                c.control.sep_planes = on;
+                None
+            }
+            Toggle::SepRpm => {
+                c.control.sep_rpm = on;
+                None
+            }
+            Toggle::Hold(hold) => {
+                match hold {
+                    Hold::Depth => c.control.auto_depth = on,
+                    Hold::Course => c.control.auto_course = on,
+                    Hold::Speed => c.control.auto_speed = on,
+                }
+                Some(Action::Hold { hold, on })
+            }
+            Toggle::Sonar(index) => Some(Action::Sonar { index, on }),
+            Toggle::Pause => {
+                self.clock.set_paused(on);
+                None
+            }
+        };
+        if let Some(a) = action {
+            self.act(a);
+        }
+    }
+
+    /// Asks the window for a screenshot, named by the simulated time.
+    pub fn ask_screenshot(&mut self) {
+        self.screenshots += 1;
+        self.screenshot = Some(PathBuf::from(format!(
+            "dynasim-{:08.2}s-{}.png",
+            self.time_s(),
+            self.screenshots
+        )));
+    }
+
+    /// Back to the start: the run, the panels and the speeds; the dials, the open panels,
+    /// the warp and the pan stay.
+    pub fn reset(&mut self) {
+        self.world = App::world(&self.start);
+        let (view, open, terrain) = (self.console.view, self.console.open, self.console.terrain);
+        self.console = Console::new(&self.world, terrain, view.distance_m());
+        self.console.view = view;
+        self.console.open = open;
+        self.tracker = Tracker::new(0.2);
+        self.tracker.observe(&self.world);
+        self.events_seen = 0;
+        self.next_sample_s = PANEL_SAMPLE_S;
+        self.restart_observer();
+    }
+
+    /// The world rebuilt on terrain `name` ("pool", "harbor", "bay") at its default start
+    /// pose, with the session's vehicle, step, seed and sensors (the scenario's mission,
+    /// commands and obstacles belong to its own terrain and are left behind).
+    pub fn switch_terrain(&mut self, name: &'static str) {
+        let mut spec = self.start.scenario.spec.clone();
+        spec.terrain = Some(name.to_string());
+        spec.initial.x_m = None;
+        spec.initial.y_m = None;
+        spec.initial.z_m = None;
+        spec.initial.yaw_deg = None;
+        spec.mission = None;
+        spec.commands.clear();
+        spec.obstacles.clear();
+        spec.avoider = None;
+        let session = Scenario::from_spec(&self.start.scenario.path, spec)
+            .map_err(|e| e.to_string())
+            .and_then(Session::prepare);
+        let session = match session {
+            Ok(s) => s,
+            Err(e) => {
+                self.say(format!("cannot switch to {name}: {e}"), true);
+                self.console.terrain = terrain_name(&self.start.scenario);
+                return;
+            }
+        };
+        self.start = session;
+        self.scenery = Scenery::new(
+            self.start.terrain.as_ref(),
+            self.start.scenario.initial_state.position_ned_m,
+        );
+        self.scenery_generation += 1;
+        self.pan_ned_m = DVec3::ZERO;
+        let d = self
+            .scenery
+            .default_view(
+                CameraKind::External,
+                self.start.scenario.model.spec.length_m,
+            )
+            .distance_m();
+        self.reset();
+        self.console.terrain = name;
+        self.console.view.set_distance(d);
+    }
+
+    fn restart_observer(&mut self) {
+        let obstacles = self.start.scenario.spec.obstacles.clone();
+        if let Some(o) = self.observer.as_mut() {
+            if let Err(e) = o.restart(&self.world, &obstacles) {
+                self.observer = None;
+                self.say(format!("rerun stream stopped: {e}"), true);
+            }
+        }
+    }
+
+    /// What the 3-D view shows, and the camera the dials, the boxes and the pan choose.
+    pub fn view(&self) -> (Overlay, Camera) {
+        let o = overlay(&self.world, &self.tracker);
+        let camera = self
+            .scenery
+            .camera_for(self.console.view.mode(), self.pan_ned_m, &o);
+        (o, camera)
+    }
+
+    /// Draws the console, the status line and the help; takes the mouse in the 3-D view and
+    /// the keys; carries out what the operator did.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+
+        self.status_line(ui);
+        self.mouse(ui);
+        self.keys(&ctx);
+        let actions = self.console.show(&ctx, &self.world);
+        for a in actions {
+            self.act(a);
+        }
+    }
+
+    /// The line at the bottom: time, warp and real-time factor, frame rate, terrain,
+    /// vehicle, mission leg, the last event.
+    fn status_line(&mut self, ui: &mut egui::Ui) {
+        let line = self.status_text();
+        let notice = self
+            .notice
+            .as_ref()
+            .filter(|n| n.at.elapsed().as_secs_f64() < NOTICE_S)
+            .cloned();
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(egui::RichText::new(line).monospace());
+                if let Some(n) = notice {
+                    let color = if n.error {
+                        egui::Color32::from_rgb(230, 60, 60)
+                    } else {
+                        egui::Color32::from_rgb(240, 190, 60)
+                    };
+                    ui.separator();
+                    ui.colored_label(color, n.text);
+                }
+            });
+        });
+    }
+
+    /// The status line's fixed part.
+    pub fn status_text(&self) -> String {
+        let run = &self.world.run;
+        let mut parts = vec![format!("t = {:.2} s", run.sim.time_s())];
+        let warp = self.clock.warp;
+        let mut w = if self.clock.paused {
+            "PAUSED".to_string()
+        } else {
+            format!("{warp}×")
+        };
+        if let Some(rtf) = self.clock.real_time_factor().filter(|_| !self.clock.paused) {
+            w.push_str(&format!(" (real time ×{rtf:.2})"));
+            if rtf < 0.95 * warp {
+                w.push_str(": this machine cannot keep up");
+            }
+        }
+        parts.push(w);
+        if self.frame_wall_s > 0.0 {
+            parts.push(format!("{:4.0} fps", 1.0 / self.frame_wall_s));
+        }
+        let terrain = TERRAINS
+            .iter()
+            .find(|(n, _)| *n == self.console.terrain)
+            .map_or_else(
+                || {
+                    self.start
+                        .scenario
+                        .spec
+                        .terrain
+                        .clone()
+                        .unwrap_or("open water".into())
+                },
+                |(_, l)| l.to_string(),
+            );
+        parts.push(terrain);
+        parts.push(run.sim.model.spec.name.clone());
+        if run.sim.mode == dynasim_sim::Mode::Kinematic {
+            parts.push("kinematic".into());
+        }
+        match &run.mission {
+            Some(m) => {
+                let f = &m.mission.follower;
+                parts.push(format!("leg {}/{}", f.active() + 1, f.segments.len()));
+            }
+            None if run.holds.any() => parts.push("holds".into()),
+            None => parts.push("manual".into()),
+        }
+        if self.world.avoider.as_ref().is_some_and(|a| a.avoiding()) {
+            parts.push("avoiding".into());
+        }
+        if !self.render_note.is_empty() {
+            parts.push(self.render_note.clone());
+        }
+        parts.join("  │  ")
+    }
+
+    /// The mouse in the 3-D view (the area no panel covers): left-drag orbits (azimuth and
+    /// inclination dials), right- or middle-drag pans, the wheel zooms (the distance dials),
+    /// a double click puts the pan back.
+    fn mouse(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        let r = egui::CentralPanel::no_frame()
+            .show(ui, |ui| {
+                ui.allocate_rect(ui.max_rect(), egui::Sense::click_and_drag())
+            })
+            .inner;
+        let view = &mut self.console.view;
+        if view.cockpit {
+            return;
+        }
+        let d = r.drag_delta();
+        if r.dragged_by(egui::PointerButton::Primary) {
+            view.azimuth_deg = wrap_deg(view.azimuth_deg + f64::from(d.x) * ORBIT_DEG_PER_POINT);
+            view.inclination_deg =
+                (view.inclination_deg + f64::from(d.y) * ORBIT_DEG_PER_POINT).clamp(-89.0, 89.0);
+        }
+        if r.dragged_by(egui::PointerButton::Secondary) || r.dragged_by(egui::PointerButton::Middle)
+        {
+            // The point looked at moves with the pointer: a drag across the whole view moves
+            // it about the width of what the view shows at that distance.
+            let (_, camera) = self.view();
+            let per_point = 2.0 * (0.5 * camera.fov_y_rad).tan() * self.console.view.distance_m()
+                / f64::from(r.rect.height().max(1.0));
+            let right = camera.forward.cross(camera.up).normalize_or_zero();
+            self.pan_ned_m += (-right * f64::from(d.x) + camera.up * f64::from(d.y)) * per_point;
+        }
+        if r.double_clicked() {
+            self.pan_ned_m = DVec3::ZERO;
+        }
+        if r.hovered() {
+            let (scroll, zoom) = ctx.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            let factor = (-f64::from(scroll) * 0.003).exp() / f64::from(zoom);
+            if factor != 1.0 {
+                let view = &mut self.console.view;
+                view.set_distance(view.distance_m() * factor);
+            }
+        }
+    }
+
+    /// The keys (F1 shows them): pause, single step, warp, fin and rpm nudges, screenshot,
+    /// panels.
+    fn keys(&mut self, ctx: &egui::Context) {
+        use egui::Key;
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let focused = ctx.memory(|m| m.focused().is_some());
+        let pressed = |k: Key| ctx.input(|i| i.key_pressed(k));
+        if pressed(Key::Space) {
+            let paused = !self.clock.paused;
+            self.clock.set_paused(paused);
+        }
+        if pressed(Key::Period) {
+            self.single_step();
+        }
+        if pressed(Key::Plus) || pressed(Key::Equals) {
+            self.clock.step_warp(true);
+        }
+        if pressed(Key::Minus) {
+            self.clock.step_warp(false);
+        }
+        if pressed(Key::Num1) {
+            self.clock.set_warp(1.0);
+        }
+        if !focused {
+            let fin = |app: &App, bar: FinBar| app.console.control.fins[bar as usize].value;
+            let nudges = [
+                (Key::ArrowLeft, FinBar::SternRudder, 2.0),
+                (Key::ArrowRight, FinBar::SternRudder, -2.0),
+                (Key::ArrowUp, FinBar::SternPlane, -2.0),
+                (Key::ArrowDown, FinBar::SternPlane, 2.0),
+            ];
+            for (key, bar, by) in nudges {
+                if pressed(key) {
+                    let v = fin(self, bar) + by;
+                    self.perform(Operation::Set(Setting::Fin(bar), v));
+                }
+            }
+        }
+        for (key, by) in [(Key::PageUp, 50.0), (Key::PageDown, -50.0)] {
+            if pressed(key) {
+                let v = self.console.control.rpm[0].value + by;
+                self.perform(Operation::Set(Setting::Rpm(0), v));
+            }
+        }
+        if pressed(Key::N) {
+            self.perform(Operation::Press(Press::Neutral));
+        }
+        if pressed(Key::C) {
+            self.console.view.cockpit = !self.console.view.cockpit;
+        }
+        if pressed(Key::A) {
+            self.console.view.auv_center = !self.console.view.auv_center;
+        }
+        if pressed(Key::F12) {
+            self.ask_screenshot();
+        }
+        if pressed(Key::Escape) {
+            self.console.open = crate::console::Open::default();
+            self.console.sonar.clear();
+        }
+        if pressed(Key::F1) || pressed(Key::H) {
+            self.console.open.help = !self.console.open.help;
+        }
+    }
+}
+
+/// `deg` wrapped into −180…180.
+fn wrap_deg(deg: f64) -> f64 {
+    (deg + 180.0).rem_euclid(360.0) - 180.0
+}

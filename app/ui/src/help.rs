@@ -1,0 +1,144 @@
+//! The console's on-line help: what each control does, shown when the pointer rests on it (the
+//! manual's right-mouse help, Magrino 1991, App. C §I, in our own words), and the keys, shown
+//! in the Help panel (F1).
+
+use crate::control::{FinBar, Hold};
+use dynasim_sim::mission::MissionKind;
+
+/// The keys of the window, as `(key, what it does)`.
+pub const KEYS: [(&str, &str); 14] = [
+    ("Space", "pause or resume the simulation"),
+    (".", "one physics step while paused"),
+    ("+ / -", "time warp up or down (0.25× to 200×)"),
+    ("1", "time warp back to 1×"),
+    ("← / →", "rudders 2° to port / starboard"),
+    ("↑ / ↓", "planes 2°: nose up / nose down"),
+    ("Page Up / Down", "main screws ±50 rpm"),
+    ("N", "Neutral: every fin and rpm to zero"),
+    ("C", "Cockpit View on or off"),
+    ("A", "AUV Center on or off"),
+    (
+        "F12",
+        "screenshot of the window (PNG in the working directory)",
+    ),
+    ("Esc", "close every panel"),
+    ("F1 / H", "this help"),
+    (
+        "mouse",
+        "left-drag orbits, right- or middle-drag pans, wheel zooms, double-click re-centres",
+    ),
+];
+
+/// Help for a fin bar.
+pub fn fin_bar(bar: FinBar) -> &'static str {
+    match bar {
+        FinBar::BowRudder => {
+            "Bow rudders (deg). Click anywhere on the bar to snap there, or drag. Unless Sep \
+             Ruds is ticked the stern rudders move with it, so both turn the vehicle the same \
+             way. Positive turns to port."
+        }
+        FinBar::SternRudder => {
+            "Stern rudders (deg); on a vehicle with one set of rudders, all of them. Unless Sep \
+             Ruds is ticked the bow rudders move with it. Positive turns to port."
+        }
+        FinBar::BowPlane => {
+            "Bow planes (deg). Unless Sep Planes is ticked the stern planes move with it. \
+             Positive pushes the bow up."
+        }
+        FinBar::SternPlane => {
+            "Stern planes (deg). Unless Sep Planes is ticked the bow planes move with it. \
+             Positive pitches the nose down."
+        }
+    }
+}
+
+/// Help for RPM bar `k` (the order of [`crate::control::RPM_BARS`]).
+pub fn rpm_bar(k: usize) -> &'static str {
+    match k {
+        0 | 1 => {
+            "Main screw speed (rpm), port (L. M.) or starboard (R. M.). Unless Sep RPM is \
+             ticked the pair move together."
+        }
+        2 | 3 => {
+            "Lateral tunnel thruster (rpm), forward (F. H.) or rear (R. H.): pushes the vehicle \
+             sideways or turns it on the spot. Paired unless Sep RPM."
+        }
+        _ => {
+            "Vertical tunnel thruster (rpm), forward (F. V.) or rear (R. V.): heaves or pitches \
+             the vehicle at rest. Paired unless Sep RPM."
+        }
+    }
+}
+
+/// Shown on a bar that a mission is moving.
+pub const BAR_WHILE_FLYING: &str =
+    "A mission is flying and moves this bar; press Manual to take control back.";
+
+/// Help for a preprogrammed pattern button.
+pub fn pattern(kind: MissionKind) -> &'static str {
+    match kind {
+        MissionKind::Box => {
+            "Fly DYNASIM's box round the pool from where the vehicle is, at its present depth \
+             and speed, with Kanayama's spatial tracking. The bars follow the mission."
+        }
+        MissionKind::Snake => {
+            "Fly DYNASIM's snake (back and forth along the pool) from where the vehicle is, \
+             with spatial tracking."
+        }
+        _ => "Fly DYNASIM's figure 8 in the pool from where the vehicle is, with spatial tracking.",
+    }
+}
+
+/// Manual.
+pub const MANUAL: &str =
+    "Stop the mission and take the bars back; the fins and screws stay where the mission left them.";
+/// Neutral.
+pub const NEUTRAL: &str = "Every fin and screw to zero, the Auto boxes off, any mission stopped.";
+/// Sep Ruds.
+pub const SEP_RUDS: &str = "Move the bow and stern rudders separately.";
+/// Sep Planes.
+pub const SEP_PLANES: &str = "Move the bow and stern planes separately.";
+/// Sep RPM.
+pub const SEP_RPM: &str =
+    "Move each of the six RPM bars alone; otherwise they move in pairs (main, lateral, vertical).";
+
+/// Help for an Auto box.
+pub fn hold(h: Hold) -> &'static str {
+    match h {
+        Hold::Depth => "Hold the depth the vehicle is at now with the planes; the plane bars then have no effect.",
+        Hold::Course => "Hold the present heading with the rudders; the rudder bars then have no effect.",
+        Hold::Speed => "Hold the present speed with the main screws; the RPM bars then have no effect on speed.",
+    }
+}
+
+/// The main menu's boxes and buttons, by label.
+pub fn menu(label: &str) -> &'static str {
+    match label {
+        "Velocities" => "The six body velocities and their accelerations as strip charts (upper left).",
+        "Frames" => "Time between drawn frames and the frame rate, as strip charts.",
+        "Sonar" => "The five sonars, their ranges, speed and heading, floor and depth, and the bottom contour (upper right).",
+        "Control Panel" => "Rudders, planes, the six RPM bars, the preprogrammed missions and the Auto boxes.",
+        "Dynamics" => "Ticked: the full 6-DOF hydrodynamic model. Unticked: kinematic mode, the commands move the vehicle directly (DYNASIM's Dynamics toggle).",
+        "Pool" => "The NPS swimming pool (35.84 m × 18.40 m, 1.07 to 2.29 m deep). Rebuilds the world at its start pose.",
+        "Harbor" => "Monterey Harbor's boat basin (synthetic). Rebuilds the world at its start pose.",
+        "Bay" => "Monterey Bay (synthetic, 200 m grid). Rebuilds the world at its start pose.",
+        "Reset" => "Back to the start: vehicle, speeds and panels; the view dials stay.",
+        "Exit" => "End the session (a stream being written is finished first).",
+        "Help" => "The keys and the mouse in the 3-D view.",
+        _ => "",
+    }
+}
+
+/// The view dials, by label.
+pub fn dial(label: &str) -> &'static str {
+    match label {
+        "Inclination" => "How far the camera looks down (deg); DYNASIM starts at 17.2°. Vertical mouse drags in the 3-D view turn it.",
+        "Azimuth" => "The compass bearing the camera looks towards (deg); DYNASIM starts at −51.6°. Horizontal drags turn it.",
+        "Near Distance" => "Fine distance from what the camera looks at (m; 7 to 400 ft). The mouse wheel turns both distance dials.",
+        "Far Distance" => "Coarse distance added to the near dial (m; 0 to 2000 ft).",
+        "Twist" => "Roll of the picture about the line of sight (deg).",
+        "Cockpit View" => "Look ahead from the vehicle's nose (the dials then rest).",
+        "AUV Center" => "Keep the vehicle in the middle of the picture; the terrain moves past.",
+        _ => "",
+    }
+}

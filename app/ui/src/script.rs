@@ -1,0 +1,370 @@
+//! Operator scripts: a small TOML file of timed actions in simulated time, each naming a
+//! control by its label on screen, carried out through the same paths as a click.
+//!
+//! ```toml
+//! [[action]]
+//! at_s = 1.0
+//! press = "Box"              # a button: Box, Snake, Figure 8, Manual, Neutral, Reset, Exit,
+//!                            # Pool, Harbor, Bay, Screenshot
+//! [[action]]
+//! at_s = 3.0
+//! set = "Stern rudders"      # a bar or dial: Bow rudders, Stern rudders, Bow planes, Stern
+//! value = 20.0               # planes (deg), L. M. RPM ... R. V. RPM, Inclination, Azimuth,
+//!                            # Twist (deg), Near Distance, Far Distance, Distance (m), Warp (×)
+//! [[action]]
+//! at_s = 4.0
+//! check = "Sonar"            # a box: Velocities, Frames, Sonar, Control Panel, Help,
+//! on = true                  # Dynamics, Cockpit View, AUV Center, Sep Ruds, Sep Planes,
+//!                            # Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1–5, Pause
+//! ```
+//!
+//! An action is carried out at the first physics step at or after its time, so a script gives
+//! the same run whatever the frame rate.
+
+use crate::control::{FinBar, Hold, RPM_BARS};
+use dynasim_sim::mission::MissionKind;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A button.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Press {
+    /// Box, Snake or Figure 8.
+    Mission(MissionKind),
+    /// Manual.
+    Manual,
+    /// Neutral.
+    Neutral,
+    /// Reset.
+    Reset,
+    /// Exit.
+    Exit,
+    /// Pool, Harbor or Bay.
+    Terrain(&'static str),
+    /// A screenshot of the window (F12).
+    Screenshot,
+}
+
+/// A box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Toggle {
+    /// A panel of the main menu, by label.
+    Panel(&'static str),
+    /// The Dynamics box.
+    Dynamics,
+    /// Cockpit View.
+    CockpitView,
+    /// AUV Center.
+    AuvCenter,
+    /// Sep Ruds.
+    SepRuds,
+    /// Sep Planes.
+    SepPlanes,
+    /// Sep RPM.
+    SepRpm,
+    /// An Auto box.
+    Hold(Hold),
+    /// Sonar box 1–5 (index 0–4).
+    Sonar(usize),
+    /// Pause (Space).
+    Pause,
+}
+
+/// A view dial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dial {
+    /// Inclination (deg).
+    Inclination,
+    /// Azimuth (deg).
+    Azimuth,
+    /// Near Distance (m).
+    Near,
+    /// Far Distance (m).
+    Far,
+    /// Both distance dials together (m), as the mouse wheel turns them.
+    Distance,
+    /// Twist (deg).
+    Twist,
+}
+
+/// A bar or dial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// A fin bar (deg).
+    Fin(FinBar),
+    /// RPM bar 0–5 (rpm).
+    Rpm(usize),
+    /// A view dial.
+    Dial(Dial),
+    /// The time warp (×).
+    Warp,
+}
+
+/// One thing the operator does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Operation {
+    /// Press a button.
+    Press(Press),
+    /// Tick (true) or untick a box.
+    Check(Toggle, bool),
+    /// Move a bar or dial to a value.
+    Set(Setting, f64),
+}
+
+/// A script being played.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Script {
+    /// Where it came from.
+    pub path: PathBuf,
+    /// The actions in time order: simulated time (s) and what.
+    pub actions: Vec<(f64, Operation)>,
+    next: usize,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScriptFile {
+    #[serde(default)]
+    action: Vec<ActionSpec>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ActionSpec {
+    at_s: f64,
+    press: Option<String>,
+    check: Option<String>,
+    on: Option<bool>,
+    set: Option<String>,
+    value: Option<f64>,
+}
+
+const PRESSES: &str =
+    "Box, Snake, Figure 8, Manual, Neutral, Reset, Exit, Pool, Harbor, Bay, Screenshot";
+const CHECKS: &str = "Velocities, Frames, Sonar, Control Panel, Help, Dynamics, Cockpit View, AUV Center, \
+                      Sep Ruds, Sep Planes, Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1 to Sonar 5, Pause";
+const SETS: &str = "Bow rudders, Stern rudders, Bow planes, Stern planes, L. M. RPM, R. M. RPM, F. H. RPM, \
+                    R. H. RPM, F. V. RPM, R. V. RPM, Inclination, Azimuth, Near Distance, Far Distance, \
+                    Distance, Twist, Warp";
+
+fn same(a: &str, b: &str) -> bool {
+    a.trim().eq_ignore_ascii_case(b)
+}
+
+fn press(name: &str) -> Option<Press> {
+    let found = [
+        ("Box", Press::Mission(MissionKind::Box)),
+        ("Snake", Press::Mission(MissionKind::Snake)),
+        ("Figure 8", Press::Mission(MissionKind::Figure8)),
+        ("Manual", Press::Manual),
+        ("Neutral", Press::Neutral),
+        ("Reset", Press::Reset),
+        ("Exit", Press::Exit),
+        ("Pool", Press::Terrain("pool")),
+        ("Harbor", Press::Terrain("harbor")),
+        ("Bay", Press::Terrain("bay")),
+        ("Screenshot", Press::Screenshot),
+    ];
+    found
+        .into_iter()
+        .find(|(l, _)| same(name, l))
+        .map(|(_, p)| p)
+}
+
+fn check(name: &str) -> Option<Toggle> {
+    for panel in ["Velocities", "Frames", "Sonar", "Control Panel", "Help"] {
+        if same(name, panel) {
+            return Some(Toggle::Panel(panel));
+        }
+    }
+    let found = [
+        ("Dynamics", Toggle::Dynamics),
+        ("Cockpit View", Toggle::CockpitView),
+        ("AUV Center", Toggle::AuvCenter),
+        ("Sep Ruds", Toggle::SepRuds),
+        ("Sep Planes", Toggle::SepPlanes),
+        ("Sep RPM", Toggle::SepRpm),
+        ("Auto Depth", Toggle::Hold(Hold::Depth)),
+        ("Auto Course", Toggle::Hold(Hold::Course)),
+        ("Auto Speed", Toggle::Hold(Hold::Speed)),
+        ("Pause", Toggle::Pause),
+    ];
+    if let Some((_, t)) = found.into_iter().find(|(l, _)| same(name, l)) {
+        return Some(t);
+    }
+    let n = name.trim();
+    let k: usize = n
+        .get(..6)
+        .filter(|p| p.eq_ignore_ascii_case("Sonar "))?
+        .len();
+    let i: usize = n[k..].trim().parse().ok()?;
+    (1..=5).contains(&i).then_some(Toggle::Sonar(i - 1))
+}
+
+fn setting(name: &str) -> Option<Setting> {
+    if let Some(bar) = FinBar::ALL.into_iter().find(|b| same(name, b.label())) {
+        return Some(Setting::Fin(bar));
+    }
+    if let Some(k) = RPM_BARS.iter().position(|(l, _, _)| same(name, l)) {
+        return Some(Setting::Rpm(k));
+    }
+    let found = [
+        ("Inclination", Setting::Dial(Dial::Inclination)),
+        ("Azimuth", Setting::Dial(Dial::Azimuth)),
+        ("Near Distance", Setting::Dial(Dial::Near)),
+        ("Far Distance", Setting::Dial(Dial::Far)),
+        ("Distance", Setting::Dial(Dial::Distance)),
+        ("Twist", Setting::Dial(Dial::Twist)),
+        ("Warp", Setting::Warp),
+    ];
+    found
+        .into_iter()
+        .find(|(l, _)| same(name, l))
+        .map(|(_, s)| s)
+}
+
+impl Script {
+    /// Reads a script file.
+    pub fn load(path: &Path) -> Result<Script, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        Script::from_toml(path, &text)
+    }
+
+    /// Parses a script; `path` names it in errors.
+    pub fn from_toml(path: &Path, text: &str) -> Result<Script, String> {
+        let file: ScriptFile =
+            toml::from_str(text).map_err(|e| format!("{}: {}", path.display(), e.message()))?;
+        let mut actions = Vec::with_capacity(file.action.len());
+        for (k, a) in file.action.iter().enumerate() {
+            let at = |what: String| {
+                format!(
+                    "{}: action {} (at_s = {}): {what}",
+                    path.display(),
+                    k + 1,
+                    a.at_s
+                )
+            };
+            if !a.at_s.is_finite() || a.at_s < 0.0 {
+                return Err(at("at_s: expected a time of 0 s or later".into()));
+            }
+            let op = match (&a.press, &a.check, &a.set) {
+                (Some(p), None, None) => Operation::Press(
+                    press(p)
+                        .ok_or_else(|| at(format!("press = \"{p}\": expected one of {PRESSES}")))?,
+                ),
+                (None, Some(c), None) => {
+                    let t = check(c)
+                        .ok_or_else(|| at(format!("check = \"{c}\": expected one of {CHECKS}")))?;
+                    let on = a
+                        .on
+                        .ok_or_else(|| at(format!("check = \"{c}\" needs on = true or false")))?;
+                    Operation::Check(t, on)
+                }
+                (None, None, Some(s)) => {
+                    let set = setting(s)
+                        .ok_or_else(|| at(format!("set = \"{s}\": expected one of {SETS}")))?;
+                    let v = a
+                        .value
+                        .filter(|v| v.is_finite())
+                        .ok_or_else(|| at(format!("set = \"{s}\" needs a finite value")))?;
+                    Operation::Set(set, v)
+                }
+                _ => {
+                    return Err(at(
+                        "expected exactly one of press, check (with on) or set (with value)".into(),
+                    ))
+                }
+            };
+            let stray = match op {
+                Operation::Press(_) => a.on.is_some() || a.value.is_some(),
+                Operation::Check(..) => a.value.is_some(),
+                Operation::Set(..) => a.on.is_some(),
+            };
+            if stray {
+                return Err(at("on goes with check, value with set".into()));
+            }
+            actions.push((a.at_s, op));
+        }
+        actions.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(Script {
+            path: path.to_path_buf(),
+            actions,
+            next: 0,
+        })
+    }
+
+    /// The next action due at simulated time `t_s` with steps of `dt_s`, if any.
+    pub fn due(&mut self, t_s: f64, dt_s: f64) -> Option<Operation> {
+        let &(at, op) = self.actions.get(self.next)?;
+        (at <= t_s + 0.5 * dt_s).then(|| {
+            self.next += 1;
+            op
+        })
+    }
+
+    /// Starts again from the first action (after a reset of the session).
+    pub fn rewind(&mut self) {
+        self.next = 0;
+    }
+
+    /// Whether every action has been carried out.
+    pub fn done(&self) -> bool {
+        self.next >= self.actions.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Script, String> {
+        Script::from_toml(Path::new("s.toml"), text)
+    }
+
+    #[test]
+    fn actions_read_by_their_labels_in_time_order() {
+        let s = parse(
+            "[[action]]\nat_s = 3\nset = \"stern rudders\"\nvalue = 20\n\
+             [[action]]\nat_s = 1\npress = \"Box\"\n\
+             [[action]]\nat_s = 2\ncheck = \"Sonar 3\"\non = false\n",
+        )
+        .unwrap();
+        assert_eq!(
+            s.actions,
+            vec![
+                (1.0, Operation::Press(Press::Mission(MissionKind::Box))),
+                (2.0, Operation::Check(Toggle::Sonar(2), false)),
+                (3.0, Operation::Set(Setting::Fin(FinBar::SternRudder), 20.0)),
+            ]
+        );
+    }
+
+    #[test]
+    fn an_action_is_due_at_the_first_step_at_or_after_its_time() {
+        let mut s = parse("[[action]]\nat_s = 0.015\npress = \"Neutral\"\n").unwrap();
+        assert_eq!(s.due(0.0, 0.01), None);
+        assert_eq!(s.due(0.01, 0.01), Some(Operation::Press(Press::Neutral)));
+        assert_eq!(s.due(0.02, 0.01), None);
+        assert!(s.done());
+    }
+
+    #[test]
+    fn bad_actions_name_the_file_the_action_and_what_was_expected() {
+        let e = parse("[[action]]\nat_s = 1\npress = \"Boxx\"\n").unwrap_err();
+        assert!(
+            e.starts_with("s.toml: action 1 (at_s = 1): press = \"Boxx\": expected one of Box"),
+            "{e}"
+        );
+        let e = parse("[[action]]\nat_s = 1\ncheck = \"Sonar\"\n").unwrap_err();
+        assert!(e.contains("needs on = true or false"), "{e}");
+        let e = parse("[[action]]\nat_s = 1\nset = \"Warp\"\nvalue = 2\non = true\n").unwrap_err();
+        assert!(e.contains("on goes with check"), "{e}");
+        let e = parse("[[action]]\nat_s = -1\npress = \"Box\"\n").unwrap_err();
+        assert!(e.contains("at_s: expected a time of 0 s or later"), "{e}");
+        let e = parse("[[action]]\nat_s = 1\npress = \"Box\"\nset = \"Warp\"\n").unwrap_err();
+        assert!(e.contains("exactly one of"), "{e}");
+        let e = parse("[[action]]\nat_s = 1\npres = \"Box\"\n").unwrap_err();
+        assert!(e.starts_with("s.toml: unknown field `pres`"), "{e}");
+    }
+}
