@@ -198,3 +198,69 @@ fn pose_rows(store: &[Chunk]) -> usize {
         .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
         .sum()
 }
+
+/// A live session: a mission started mid-run gets its guidance plots, and a restarted session
+/// (the window's Reset) goes on along the timelines instead of writing over the first one.
+#[test]
+fn a_live_session_gets_plots_for_a_late_mission_and_restarts_along_the_timelines() {
+    let text = "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 60.0\n\
+                [initial]\nu_mps = 0.5\nrpm = 500.0\n";
+    let mut s = Scenario::from_toml(Path::new("live.toml"), text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let file = std::env::temp_dir().join(format!("dynasim-test-live-{}.rrd", std::process::id()));
+    let mut w = WorldRun::new(&s, terrain.clone());
+    let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &[], 30.0).unwrap();
+    let mut steps = |w: &mut WorldRun, st: &mut RerunStream, n: usize| {
+        for _ in 0..n {
+            w.step();
+            st.observe(w).unwrap();
+        }
+    };
+    steps(&mut w, &mut st, 100);
+    let spec = dynasim_sim::mission::MissionSpec::pattern(
+        dynasim_sim::mission::MissionKind::Box,
+        0.5,
+        1.0,
+    );
+    w.run.start_mission(&spec, Path::new("test")).unwrap();
+    steps(&mut w, &mut st, 100);
+    let mut again = WorldRun::new(&s, terrain);
+    st.restart(&again, &[]).unwrap();
+    steps(&mut again, &mut st, 100);
+    let frames = st.frames;
+    st.finish().unwrap();
+
+    let store = read_back(&file);
+    assert!(
+        store
+            .iter()
+            .any(|c| c.entity_path().to_string() == "/plots/errors" && !c.is_static()),
+        "the mission started mid-run is plotted"
+    );
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    let mut times: Vec<i64> = Vec::new();
+    for c in store
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/world/vehicle" && !c.is_static())
+    {
+        let t = c.timelines().get(&"sim_time".into()).unwrap().times_raw();
+        let n = c.iter_slices::<[f32; 3]>(translation).count();
+        assert_eq!(n, t.len());
+        times.extend_from_slice(t);
+    }
+    assert_eq!(times.len() as u64, frames, "a pose row a frame");
+    times.sort_unstable();
+    let unique = {
+        let mut u = times.clone();
+        u.dedup();
+        u.len()
+    };
+    assert_eq!(
+        unique,
+        times.len(),
+        "the restarted session does not overwrite the first"
+    );
+    // 2 s, then one more second of gap, then the new session's first second.
+    let last_s = *times.last().unwrap() as f64 * 1e-9;
+    assert!((last_s - 4.0).abs() < 0.05, "{last_s}");
+}
