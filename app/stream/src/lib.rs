@@ -45,6 +45,7 @@ use glam::{DQuat, DVec3};
 use rerun::RecordingStream;
 use worker::{Batch, Strip, Worker};
 
+mod blueprint;
 mod columns;
 pub mod rerun;
 mod worker;
@@ -560,15 +561,11 @@ impl RerunStream {
         ])
         .with_column_shares([0.6, 0.4]);
         // Simulated seconds as the timeline the viewer opens on (not the tick counter).
-        Blueprint::new(layout)
-            .with_time_panel(rerun::blueprint::TimePanel::new().with_timeline("sim_time"))
-            .send(
-                &self.rec,
-                rerun::blueprint::BlueprintActivation {
-                    make_active: true,
-                    make_default: true,
-                },
-            )?;
+        let blueprint = Blueprint::new(layout)
+            .with_time_panel(rerun::blueprint::TimePanel::new().with_timeline("sim_time"));
+        let mut msgs = blueprint::messages(&blueprint)?;
+        blueprint::whole_run_in_plots(&mut msgs.0, "sim_time")?;
+        self.rec.send_blueprint(msgs.0, msgs.1);
         Ok(())
     }
 
