@@ -31,6 +31,60 @@ fn run_without_a_file_runs_the_embedded_default_and_says_what_it_did() {
     assert!(s.contains("6000 steps, 60.0 s simulated"), "{s}");
 }
 
+/// `dynasim` alone where there is no display: one line says so, the embedded default runs
+/// headless and a PNG of its last frame is written where the last line says.
+#[test]
+fn no_arguments_without_a_display_runs_the_default_headless_with_a_picture() {
+    let out = Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("DYNASIM_VEHICLE_PATH")
+        .output()
+        .expect("runs");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    let first = s.lines().next().unwrap_or("");
+    assert!(
+        first.starts_with(
+            "no display: neither DISPLAY nor WAYLAND_DISPLAY is set: running the embedded default"
+        ),
+        "{first}"
+    );
+    assert!(s.contains("6000 steps, 60.0 s simulated"), "{s}");
+    let picture = s
+        .lines()
+        .find_map(|l| l.strip_prefix("picture   "))
+        .expect("a picture line");
+    match picture.strip_suffix(" (the last frame)") {
+        Some(path) => {
+            let img = image::open(path).unwrap();
+            assert_eq!((img.width(), img.height()), (1280, 720));
+        }
+        None => assert!(
+            !adapter_or_skip(picture),
+            "no picture although there is an adapter: {picture}"
+        ),
+    }
+}
+
+/// `dynasim window` where there is no display: one line naming what is missing, what to
+/// install and the headless commands that still work; a failure status.
+#[test]
+fn window_without_a_display_says_what_to_install_and_what_still_works() {
+    let out = Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .arg("window")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("runs");
+    assert!(!out.status.success());
+    let e = text(&out.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    for part in ["no display", "mesa-vulkan-drivers", "xvfb", "dynasim run"] {
+        assert!(e.contains(part), "{part:?} missing from {e}");
+    }
+}
+
 #[test]
 fn run_writes_the_csv_contract_at_the_log_rate() {
     let scenario = tmp("contract.toml");

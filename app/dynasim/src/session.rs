@@ -68,9 +68,10 @@ pub fn default() -> Result<()> {
     let summary = run(&scenario, terrain.clone(), &opts)?;
     print!("{}", summary.report(&scenario, None));
     let png = std::env::temp_dir().join("dynasim-default-last-frame.png");
+    // The vehicle in the middle of the picture (DYNASIM's AUV Center), with its trail.
     let shot = Shot {
-        camera: CameraKind::External,
-        view: None,
+        camera: CameraKind::Follow,
+        view: Some("dist=8".into()),
         size: (1280, 720),
     };
     match render_at(&scenario, terrain, scenario.spec.duration_s, &shot)

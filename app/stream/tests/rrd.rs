@@ -210,7 +210,7 @@ fn a_live_session_gets_plots_for_a_late_mission_and_restarts_along_the_timelines
     let file = std::env::temp_dir().join(format!("dynasim-test-live-{}.rrd", std::process::id()));
     let mut w = WorldRun::new(&s, terrain.clone());
     let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &[], 30.0).unwrap();
-    let mut steps = |w: &mut WorldRun, st: &mut RerunStream, n: usize| {
+    let steps = |w: &mut WorldRun, st: &mut RerunStream, n: usize| {
         for _ in 0..n {
             w.step();
             st.observe(w).unwrap();
