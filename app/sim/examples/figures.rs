@@ -1,8 +1,10 @@
-//! Prints standard manoeuvre figures for a vehicle: `cargo run -p dynasim-sim --example figures -- nps-auv 1500 20`.
+//! Prints standard manoeuvre figures for a vehicle, and how long they and a coefficient edit
+//! take: `cargo run -p dynasim-sim --example figures -- nps-auv 1500 20`.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::environment::Water;
 use dynasim_sim::manoeuvres::*;
+use dynasim_sim::vehicle::tuning::{CoefficientTable, Tuning};
 use dynasim_sim::VehicleModel;
 use std::path::Path;
 
@@ -14,6 +16,22 @@ fn main() -> Result<(), String> {
     let text = builtin_text(name).ok_or("unknown")?;
     let m = VehicleModel::from_toml(Path::new(name), text, Water::default())
         .map_err(|e| e.to_string())?;
+    let started = std::time::Instant::now();
+    let f = standard_figures(&m, rudder, rpm)?;
+    let took = started.elapsed();
+    println!("standard figures (from trim) in {took:?}: {f:#?}");
+    let mut tuning =
+        Tuning::from_text(Path::new(name), text, Water::default()).map_err(|e| e.to_string())?;
+    let c = tuning
+        .table(CoefficientTable::Yaw)
+        .next()
+        .ok_or("no yaw terms")?
+        .clone();
+    let started = std::time::Instant::now();
+    tuning
+        .set(&c.key, 1.1 * c.base)
+        .map_err(|e| e.to_string())?;
+    println!("Tuning::set({}) in {:?}", c.key, started.elapsed());
     let u = steady_speed(&m, rpm, 1.0, 400.0)?;
     println!("steady speed at {rpm} rpm: {u:.5} m/s");
     let t = turning_circle(&m, rpm, u, rudder.to_radians(), 400.0, 100.0)?;

@@ -46,6 +46,15 @@ impl Actuator {
         }
     }
 
+    /// Takes new limits and dynamics (a recompiled vehicle) keeping the command, the actual
+    /// value and any casualty; a new time constant's lag factor is computed at the next step.
+    pub fn set_spec(&mut self, spec: ActuatorSpec) {
+        if spec.time_constant_s != self.spec.time_constant_s {
+            self.lag_dt_s = 0.0;
+        }
+        self.spec = spec;
+    }
+
     /// Advances the actual value by `dt_s` towards the saturated command.
     pub fn advance(&mut self, dt_s: f64) {
         let limit = self.spec.limit;

@@ -83,6 +83,25 @@ pub fn mat6_inverse(m: &Mat6) -> Option<Mat6> {
     Some(inv)
 }
 
+/// The Cholesky factor `L` (lower triangular, `m = L Lᵀ`) of the symmetric matrix `m`, read from
+/// its lower triangle; or, when `m` is not positive definite, the first pivot `k` (0-based) whose
+/// value `m[k][k] − Σ L[k][j]²` is not positive, and that value.
+pub fn mat6_cholesky(m: &Mat6) -> Result<Mat6, (usize, f64)> {
+    let mut l = MAT6_ZERO;
+    for k in 0..6 {
+        let pivot = m[k][k] - (0..k).map(|j| l[k][j] * l[k][j]).sum::<f64>();
+        if pivot.is_nan() || pivot <= 0.0 {
+            return Err((k, pivot));
+        }
+        l[k][k] = pivot.sqrt();
+        for i in k + 1..6 {
+            let s = m[i][k] - (0..k).map(|j| l[i][j] * l[k][j]).sum::<f64>();
+            l[i][k] = s / l[k][k];
+        }
+    }
+    Ok(l)
+}
+
 /// Splits a 6-vector into its linear and angular 3-vectors.
 #[inline]
 pub fn split6(v: &Vec6) -> (DVec3, DVec3) {
@@ -161,6 +180,35 @@ mod tests {
             row[i] = 1.0;
         }
         assert_eq!(mat6_inverse(&m), None);
+    }
+
+    #[test]
+    fn cholesky_factors_a_positive_definite_matrix_and_names_the_failing_pivot() {
+        let mut m = MAT6_ZERO;
+        for i in 0..6 {
+            m[i][i] = 4.0 + i as f64;
+        }
+        m[1][4] = 1.5;
+        m[4][1] = 1.5;
+        let l = mat6_cholesky(&m).expect("positive definite");
+        for i in 0..6 {
+            for j in 0..6 {
+                let llt: f64 = (0..6).map(|k| l[i][k] * l[j][k]).sum();
+                assert!((llt - m[i][j]).abs() < 1e-12, "({i}, {j})");
+                if j > i {
+                    assert_eq!(l[i][j], 0.0);
+                }
+            }
+        }
+        // A coupling larger than the geometric mean of its diagonal entries: the 2×2 minor of
+        // rows 1 and 4 is 5 · 8 − 7² < 0, so the pivot of row 4 fails (all diagonals positive).
+        m[1][4] = 7.0;
+        m[4][1] = 7.0;
+        let (k, pivot) = mat6_cholesky(&m).unwrap_err();
+        assert_eq!(k, 4);
+        assert!((pivot - (8.0 - 49.0 / 5.0)).abs() < 1e-12, "{pivot}");
+        m[2][2] = f64::NAN;
+        assert_eq!(mat6_cholesky(&m).unwrap_err().0, 2);
     }
 
     proptest! {

@@ -361,6 +361,18 @@ impl Sensors {
         sigma * z
     }
 
+    /// Switches sonar `index` (scenario order) on or off, as the Sonar panel's boxes do; it
+    /// pings (or reads nothing) from its next ping on. `false` if there is no such sonar.
+    pub fn switch_sonar(&mut self, index: usize, on: bool) -> bool {
+        match self.spec.sonar.get_mut(index) {
+            Some(s) => {
+                s.enabled = on;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Takes the readings due at `t_s` (within half a step `dt_s`) for a vehicle in `state`.
     pub fn update(&mut self, t_s: f64, dt_s: f64, state: &VehicleState, world: &dyn RayCaster) {
         let due = t_s + 0.5 * dt_s;

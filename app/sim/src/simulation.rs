@@ -15,6 +15,29 @@ use crate::vehicle::VehicleModel;
 use glam::DVec3;
 use std::path::Path;
 
+/// Why [`Simulation::set_model`] refused a model.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ModelSwapError {
+    /// The new model has another number of actuators.
+    #[error("the new vehicle model has {new} actuators where the running one has {old}; a model swap keeps the actuators")]
+    ActuatorCount {
+        /// Actuators of the running model.
+        old: usize,
+        /// Actuators of the new model.
+        new: usize,
+    },
+    /// An actuator differs in name or kind.
+    #[error("actuator {index} is {old} in the running vehicle model but {new} in the new one; a model swap keeps the actuators")]
+    Actuator {
+        /// Its index (fins first, then propellers).
+        index: usize,
+        /// Name and kind in the running model.
+        old: String,
+        /// Name and kind in the new model.
+        new: String,
+    },
+}
+
 /// A vehicle, its actuators and its water, stepped at a fixed dt.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -57,6 +80,36 @@ impl Simulation {
             last_values,
             step_acceleration: [0.0; 6],
         }
+    }
+
+    /// Swaps in a recompiled vehicle (the Coefficients panel's tuning, Magrino 1991 App. C): the
+    /// next physics step uses `model`, and nothing of the motion jumps. Position, attitude,
+    /// velocities, every actuator's command, actual value and casualty, the current, the step
+    /// count and the last step's acceleration are kept; each actuator takes the new file's
+    /// limits and dynamics. The new model must have the same actuators in the same order (name
+    /// and kind), or it is refused and the simulation keeps its model.
+    pub fn set_model(&mut self, model: VehicleModel) -> Result<(), ModelSwapError> {
+        let (old, new) = (&self.model.actuators, &model.actuators);
+        if old.len() != new.len() {
+            return Err(ModelSwapError::ActuatorCount {
+                old: old.len(),
+                new: new.len(),
+            });
+        }
+        for (index, (a, b)) in old.iter().zip(new).enumerate() {
+            if a.name != b.name || a.kind != b.kind {
+                return Err(ModelSwapError::Actuator {
+                    index,
+                    old: format!("{} ({:?})", a.name, a.kind),
+                    new: format!("{} ({:?})", b.name, b.kind),
+                });
+            }
+        }
+        for (a, spec) in self.actuators.actuators.iter_mut().zip(&model.actuators) {
+            a.set_spec(spec.clone());
+        }
+        self.model = model;
+        Ok(())
     }
 
     /// Steps taken.
@@ -207,6 +260,8 @@ pub struct ScenarioRun {
     casualties: Vec<TimedCasualty>,
     next_command: usize,
     next_casualty: usize,
+    /// Sonar switches the commands made, for the world (which owns the sensors) to take.
+    pub(crate) pending_sonars: Vec<(usize, bool)>,
 }
 
 impl ScenarioRun {
@@ -249,6 +304,7 @@ impl ScenarioRun {
             casualties: scenario.casualties.clone(),
             next_command: 0,
             next_casualty: 0,
+            pending_sonars: Vec::new(),
         }
     }
 
@@ -305,17 +361,20 @@ impl ScenarioRun {
         }
     }
 
-    /// Applies what is due now (commands at or before the current time, within half a step),
+    /// Applies what is due now (commands and casualties at or before the current time, within
+    /// half a step: [`crate::scenario::is_due`]; each command through [`ScenarioRun::apply`]),
     /// runs guidance and the autopilots, then takes one step.
     pub fn step(&mut self) {
-        let t = self.sim.time_s() + 0.5 * self.sim.dt_s;
-        while let Some(c) = self.commands.get(self.next_command).filter(|c| c.at_s <= t) {
-            for &(i, v) in &c.settings {
-                self.sim.actuators.command(i, v);
-            }
-            let holds = c.holds;
+        let (now, dt) = (self.sim.time_s(), self.sim.dt_s);
+        let t = now + 0.5 * dt;
+        while let Some(c) = self
+            .commands
+            .get(self.next_command)
+            .filter(|c| crate::scenario::is_due(c.at_s, now, dt))
+            .cloned()
+        {
             self.next_command += 1;
-            self.switch_holds(&holds);
+            self.apply(&c);
         }
         while let Some(c) = self
             .casualties

@@ -217,3 +217,31 @@ fn zero_direction_vector_is_rejected() {
         "{e}"
     );
 }
+
+/// An added-mass pair that breaks the symmetry of M_RB + M_A is named with both halves.
+#[test]
+fn asymmetric_added_mass_is_rejected() {
+    let e = vehicle_error(|t| t.replace("Nvdot = 4.3698e-04", "Nvdot = 5.0e-04"));
+    assert!(
+        e.contains("boat.toml: added_mass.derivatives: Yrdot and Nvdot must be equal (the mass matrix M_RB + M_A must be symmetric)"),
+        "{e}"
+    );
+}
+
+/// A centre of gravity a metre below the origin puts m·zG² = 175 kg·m² against an Ixx of
+/// 3.36 kg·m²: the rigid body's inertia about its centre of gravity is no longer positive, and
+/// M_RB + M_A is not positive definite although every diagonal entry is.
+#[test]
+fn mass_matrix_that_is_not_positive_definite_is_rejected() {
+    let e = vehicle_error(|t| t.replace("cg_m = [0.0, 0.0, 0.0254]", "cg_m = [0.0, 0.0, 1.0]"));
+    assert!(
+        e.contains("boat.toml: added_mass: the mass matrix M_RB + M_A is not positive definite (Cholesky pivot 3 is"),
+        "{e}"
+    );
+    // A positive Xudot is caught by the diagonal check, with its own message.
+    let e = vehicle_error(|t| t.replace("Xudot = -2.7676e-03", "Xudot = 1.0"));
+    assert!(
+        e.contains("added_mass.derivatives: diagonal 0 of M_RB + M_A is"),
+        "{e}"
+    );
+}

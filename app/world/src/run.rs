@@ -199,7 +199,7 @@ impl WorldRun {
     }
 
     /// One tick: guidance, autopilots and the hydrodynamic step (the scenario run), then
-    /// contacts, then sensors and the avoider.
+    /// contacts, then the sonar switches of the step's commands, sensors and the avoider.
     pub fn step(&mut self) {
         let before = self.run.sim.state.position_ned_m;
         self.run.step();
@@ -216,6 +216,11 @@ impl WorldRun {
             s.nu[1] = v_new.y;
             s.nu[2] = v_new.z;
             self.note_contact(c);
+        }
+        // Sonar switches the step's commands made act on this step's readings, as a switch
+        // made live before the step does.
+        for (i, on) in self.run.take_sonar_switches() {
+            self.sensors.switch_sonar(i, on);
         }
         self.sense();
     }

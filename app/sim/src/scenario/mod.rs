@@ -15,11 +15,18 @@
 //! at_s = 0.0
 //! rudder_deg = 10.0
 //! ```
+//!
+//! A `[[commands]]` entry ([`CommandSpec`]) sets actuators, switches holds, and does what the
+//! console does: `mission_start`, `mission_stop`, `neutral`, `mode`, `sonars`. It acts at the
+//! first step `k` with `at_s <= k · dt + dt / 2` ([`is_due`]), before that step's guidance and
+//! hydrodynamics, where the live app applies an operator's change; so `at_s = k · dt` acts at
+//! step `k`. A recording of a live session ([`crate::recording`]) is a file of this format.
 
+mod operator;
 mod schedule;
 mod spec;
 
-pub use schedule::{TimedCasualty, TimedCommand, GROUP_KEYS};
+pub use schedule::{due_step, is_due, MissionChange, TimedCasualty, TimedCommand, GROUP_KEYS};
 pub use spec::{
     CasualtyKind, CasualtySpec, CommandSpec, CurrentSpec, InitialSpec, Mode, ScenarioSpec,
     WaterSpec,
@@ -109,7 +116,7 @@ impl Scenario {
             None => Current::none(),
             Some(c) => current(&f.table("current"), c, spec.seed)?,
         };
-        let commands = commands(&f, &spec, &model)?;
+        let commands = commands(&f, &spec, &model, initial_state.position_ned_m)?;
         if let Some(m) = &spec.mission {
             check_mission(&f, m, &model, initial_state.position_ned_m)?;
         }
@@ -258,12 +265,21 @@ fn current(f: &Fields, c: &CurrentSpec, seed: u64) -> Result<Current, InputError
     ))
 }
 
-/// `[[commands]]`, in time order within the run, resolved against `model`.
+/// `[[commands]]`, in time order within the run, resolved against `model` and the sensors; a
+/// `mission_start` is checked as if started at `start`.
 fn commands(
     f: &Fields,
     spec: &ScenarioSpec,
     model: &VehicleModel,
+    start: DVec3,
 ) -> Result<Vec<TimedCommand>, InputError> {
+    let sonar_names: Vec<String> = match &spec.sensors {
+        Some(s) => s.sonar.iter().map(|s| s.name.clone()).collect(),
+        None => crate::sensors::default_sonars()
+            .into_iter()
+            .map(|s| s.name)
+            .collect(),
+    };
     let mut commands = Vec::new();
     let mut last_at = f64::NEG_INFINITY;
     for (k, c) in spec.commands.iter().enumerate() {
@@ -288,10 +304,15 @@ fn commands(
             ));
         }
         last_at = c.at_s;
+        let holds = resolve_holds(&cf, c, model)?;
         commands.push(TimedCommand {
             at_s: c.at_s,
+            neutral: c.neutral,
+            mission: operator::resolve_mission(&cf, c, &holds, model, start)?,
+            mode: operator::resolve_mode(&cf, c, model)?,
             settings: resolve_command(&cf, c, model)?,
-            holds: resolve_holds(&cf, c, model)?,
+            holds,
+            sonars: operator::resolve_sonars(&cf, c, &sonar_names)?,
         });
     }
     Ok(commands)

@@ -2,21 +2,62 @@
 //! actuator settings and hold changes, each `[[casualties]]` entry into the actuators it
 //! strikes.
 
-use super::{CasualtyKind, CasualtySpec, CommandSpec};
+use super::{CasualtyKind, CasualtySpec, CommandSpec, Mode};
 use crate::actuators::Casualty;
 use crate::error::{Fields, InputError};
 use crate::holds::{HoldChange, HoldChanges};
+use crate::mission::MissionSpec;
 use crate::vehicle::{ActuatorKind, VehicleModel};
 
-/// A resolved command: set these actuators to this value (rad or rpm).
-#[derive(Debug, Clone, PartialEq)]
+/// A resolved command: what changes at `at_s`, in the order [`crate::ScenarioRun::apply`]
+/// carries it out.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct TimedCommand {
     /// When (s).
     pub at_s: f64,
+    /// Neutral first.
+    pub neutral: bool,
+    /// A mission stopped (before the settings) or started (after the holds).
+    pub mission: Option<MissionChange>,
+    /// The Dynamics box.
+    pub mode: Option<Mode>,
     /// (actuator index, value).
     pub settings: Vec<(usize, f64)>,
     /// Hold modes switched at this time.
     pub holds: HoldChanges,
+    /// Sonars switched, as (index in `[[sensors.sonar]]`, on); the world carries them out.
+    pub sonars: Vec<(usize, bool)>,
+}
+
+/// A mission started or stopped by a command.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MissionChange {
+    /// Fly this from where the vehicle is.
+    Start(Box<MissionSpec>),
+    /// Stop the mission.
+    Stop,
+}
+
+/// Whether something timed `at_s` is due at the step that starts at `time_s` (steps of
+/// `dt_s`): at or before it, within half a step. The schedule, the sensors and the console's
+/// script all use this rule, so a time that is a step's [`crate::Simulation::time_s`] falls on
+/// that step.
+pub fn is_due(at_s: f64, time_s: f64, dt_s: f64) -> bool {
+    at_s <= time_s + 0.5 * dt_s
+}
+
+/// The index of the first step (starting at `k · dt_s`) at which something timed `at_s` is
+/// due ([`is_due`]); 0 for times before the first step.
+pub fn due_step(at_s: f64, dt_s: f64) -> u64 {
+    // A guess from the division, then moved by the rule itself so rounding cannot misplace it.
+    let mut k = (at_s / dt_s - 0.5).ceil().max(0.0) as u64;
+    while k > 0 && is_due(at_s, (k - 1) as f64 * dt_s, dt_s) {
+        k -= 1;
+    }
+    while !is_due(at_s, k as f64 * dt_s, dt_s) {
+        k += 1;
+    }
+    k
 }
 
 /// A resolved casualty.

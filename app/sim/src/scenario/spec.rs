@@ -48,11 +48,11 @@ pub struct ScenarioSpec {
     /// Ocean current.
     #[serde(default)]
     pub current: Option<CurrentSpec>,
-    /// Open-loop command schedule.
-    #[serde(default)]
+    /// The command schedule (open-loop settings and the console's operations).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub commands: Vec<CommandSpec>,
     /// Actuator casualties.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub casualties: Vec<CasualtySpec>,
     /// A mission flown by guidance and autopilots.
     #[serde(default)]
@@ -63,7 +63,7 @@ pub struct ScenarioSpec {
     #[serde(default)]
     pub terrain: Option<String>,
     /// User obstacles.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<ObstacleSpec>,
     /// Sonars, altimeter and depth sensor; DYNASIM's set if omitted.
     #[serde(default)]
@@ -158,58 +158,111 @@ pub struct CurrentSpec {
     pub time_constant_s: Option<f64>,
 }
 
-/// A step change of commands at `at_s`; fields not named keep their previous command.
+/// One `[[commands]]` entry: what changes at `at_s`; fields not named keep their previous
+/// command. Besides open-loop actuator settings and the holds it carries out what DYNASIM's
+/// console can do (Magrino 1991, App. C): start or stop a mission, Neutral, the Dynamics box,
+/// the sonar boxes, each through the same function the console calls. A recording of a live
+/// session ([`crate::recording`]) is a scenario whose operator changes are such entries.
+///
+/// **When it acts.** The run takes it at the first physics step `k` whose start time
+/// `t = k · dt` satisfies `at_s <= t + dt / 2` ([`crate::scenario::is_due`]), before that step's
+/// casualties, guidance, autopilots and hydrodynamics, and before the sensor readings that end
+/// the step: exactly where the live app applies an operator's change, between two steps. So
+/// `at_s = k · dt` (the [`crate::Simulation::time_s`] of the step) acts at step `k`, as the
+/// change made live at that time did. Entries due at the same step act in file order, and
+/// within one entry in this order: `neutral`, `mission_stop`, `mode`, the actuator settings,
+/// the holds, `mission_start`, `sonars`.
+///
+/// ```toml
+/// [[commands]]
+/// at_s = 12.5
+/// fins_deg = { rudder_stern_top = -10.0, rudder_stern_bottom = -10.0 }
+/// rpms = { screw_port = 600.0 }
+/// sonars = { "1" = false }
+/// [[commands]]
+/// at_s = 20.0
+/// mission_start = { kind = "box", law = "spatial-tracking", speed_mps = 0.3, depth_m = 1.0, s0_m = 4.0 }
+/// [[commands]]
+/// at_s = 80.0
+/// neutral = true
+/// mode = "kinematic"
+/// ```
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CommandSpec {
     /// When (s).
     pub at_s: f64,
     /// All rudders (group `rudder`), deg; positive turns to port (MSS/Fossen).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rudder_deg: Option<f64>,
     /// Stern planes (group `stern_plane`), deg; positive pitches nose down.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stern_plane_deg: Option<f64>,
     /// Bow planes (group `bow_plane`), deg.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bow_plane_deg: Option<f64>,
     /// Main screws (group `main`), rpm.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rpm: Option<f64>,
     /// Lateral tunnel thrusters (group `lateral`), rpm.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lateral_rpm: Option<f64>,
     /// Vertical tunnel thrusters (group `vertical`), rpm.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vertical_rpm: Option<f64>,
-    /// Individual fins by name, deg.
-    #[serde(default)]
+    /// Individual fins by name, deg (each converted with [`f64::to_radians`], as the console's
+    /// fin bars convert theirs).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub fins_deg: BTreeMap<String, f64>,
     /// Individual propellers and thrusters by name, rpm.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub rpms: BTreeMap<String, f64>,
     /// Auto Depth: hold the depth of this moment (true) or stop (false).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub auto_depth: Option<bool>,
     /// Auto Course: hold the heading of this moment, or stop.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub auto_course: Option<bool>,
     /// Auto Speed: hold the speed of this moment, or stop.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub auto_speed: Option<bool>,
     /// Hold this depth (m).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub depth_m: Option<f64>,
     /// Hold this heading (deg).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading_deg: Option<f64>,
     /// Hold this speed through the water (m/s).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_mps: Option<f64>,
     /// Hover: keep the present point, depth and heading with the tunnel thrusters (true), or
     /// stop (false).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hover: Option<bool>,
+    /// Start this mission from where the vehicle is now, as the Control Panel's Box, Snake and
+    /// Figure 8 and the planner's Execute Mission do ([`crate::ScenarioRun::start_mission`]): a
+    /// whole `[mission]` table, validated as `[mission]` is. The holds end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mission_start: Option<MissionSpec>,
+    /// Stop the mission (the Manual button): the actuators keep its last commands.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub mission_stop: bool,
+    /// Neutral: the mission stops, every hold and hover ends, every fin and screw is commanded
+    /// to zero ([`crate::ScenarioRun::neutral`]).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub neutral: bool,
+    /// The Dynamics box: the full model (`"dynamic"`) or kinematic mode (`"kinematic"`, for a
+    /// vehicle with a `[kinematic]` table) from now on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<Mode>,
+    /// Sonars switched on (true) or off (false), by name (`[[sensors.sonar]]` names; DYNASIM's
+    /// five are `"1"` to `"5"`).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub sonars: BTreeMap<String, bool>,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// Kinds of casualty.

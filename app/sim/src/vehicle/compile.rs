@@ -9,7 +9,7 @@ use super::terms::{parse_monomial, Polynomial, Term, MAX_FINS};
 use super::{Kinematic, Strip, VehicleModel, MAX_PROPELLERS};
 use crate::environment::Water;
 use crate::error::{Fields, InputError};
-use crate::math::{mat6_add, mat6_inverse, Mat6, MAT6_ZERO};
+use crate::math::{mat6_add, mat6_cholesky, mat6_inverse, Mat6, MAT6_ZERO};
 use glam::DVec3;
 use std::path::Path;
 
@@ -168,7 +168,7 @@ fn added_mass(f: &Fields, am: &AddedMassSpec, half_rho: f64, len: f64) -> Result
 }
 
 /// `"Yrdot"` → (1, 5).
-fn parse_added_mass_name(name: &str) -> Option<(usize, usize)> {
+pub(crate) fn parse_added_mass_name(name: &str) -> Option<(usize, usize)> {
     let mut chars = name.chars();
     let f = chars.next()?;
     let a = chars.next()?;
@@ -180,7 +180,13 @@ fn parse_added_mass_name(name: &str) -> Option<(usize, usize)> {
     Some((row, col))
 }
 
-/// `(M_RB + M_A)⁻¹`, for a mass matrix that is regular with a positive diagonal.
+/// `(M_RB + M_A)⁻¹`, for a mass matrix that is regular with a positive diagonal, symmetric and
+/// positive definite: the kinetic energy `½ νᵀ M ν` of the body and the water it carries must be
+/// positive for every motion, or the equations of motion have no physical solution (Fossen 2021:
+/// `M_RB = M_RBᵀ > 0`, and `M_A = M_Aᵀ > 0` for a body at rest in an ideal fluid).
+/// `M_RB` is symmetric by construction, so an asymmetry comes from an added-mass pair such as
+/// `Yrdot`/`Nvdot`; a rigid body alone fails when its inertia about the centre of gravity is not
+/// positive definite (a centre of gravity far from the origin for the inertia given).
 fn mass_inverse(f: &Fields, m_rb: &Mat6, m_a: &Mat6) -> Result<Mat6, InputError> {
     let m = mat6_add(m_rb, m_a);
     let m_inv = mat6_inverse(&m).ok_or_else(|| {
@@ -197,7 +203,44 @@ fn mass_inverse(f: &Fields, m_rb: &Mat6, m_a: &Mat6) -> Result<Mat6, InputError>
             ));
         }
     }
+    check_symmetric(f, m_a, &m)?;
+    if let Err((k, pivot)) = mat6_cholesky(&m) {
+        return Err(f.invalid(
+            "added_mass",
+            format!(
+                "the mass matrix M_RB + M_A is not positive definite (Cholesky pivot {k} is {pivot}), so the kinetic energy ½ νᵀ M ν would not be positive for every motion; check the mass, inertia, centre of gravity and added mass derivatives"
+            ),
+        ));
+    }
     Ok(m_inv)
+}
+
+/// The SNAME name of the added-mass derivative at `(row, col)` of `M_A`: (1, 5) → `Yrdot`.
+pub(crate) fn added_mass_name(row: usize, col: usize) -> String {
+    let f = ['X', 'Y', 'Z', 'K', 'M', 'N'][row];
+    let a = ['u', 'v', 'w', 'p', 'q', 'r'][col];
+    format!("{f}{a}dot")
+}
+
+/// `M_A` symmetric (to `1e-9` of the largest diagonal of `m`): each pair such as `Yrdot` and
+/// `Nvdot` equal.
+fn check_symmetric(f: &Fields, m_a: &Mat6, m: &Mat6) -> Result<(), InputError> {
+    let scale = (0..6).fold(0.0_f64, |acc, i| acc.max(m[i][i].abs()));
+    for i in 0..6 {
+        for j in i + 1..6 {
+            if (m_a[i][j] - m_a[j][i]).abs() > 1e-9 * scale {
+                let (a, b) = (added_mass_name(i, j), added_mass_name(j, i));
+                return Err(f.invalid(
+                    "added_mass.derivatives",
+                    format!(
+                        "{a} and {b} must be equal (the mass matrix M_RB + M_A must be symmetric), got M_A[{i}][{j}] = {} and M_A[{j}][{i}] = {}",
+                        m_a[i][j], m_a[j][i]
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// At most [`MAX_FINS`] fins and [`MAX_PROPELLERS`] propellers.

@@ -1,11 +1,13 @@
 //! Vehicles as data: the file format ([`spec`]), its validation and compilation (the
-//! `compile` and `actuator_tables` modules, one function per table), and the compiled
-//! [`VehicleModel`] the hydrodynamic step evaluates.
+//! `compile` and `actuator_tables` modules, one function per table), the compiled
+//! [`VehicleModel`] the hydrodynamic step evaluates, and live tuning of a file's coefficients
+//! ([`tuning`]).
 
 mod actuator_tables;
 mod compile;
 pub mod spec;
 pub mod terms;
+pub mod tuning;
 
 use crate::environment::Water;
 use crate::error::{parse_toml, InputError};
@@ -116,7 +118,8 @@ pub struct Kinematic {
 }
 
 /// A vehicle ready to simulate: every coefficient in SI, every name resolved to an index.
-#[derive(Debug, Clone)]
+/// Two models are equal when every compiled number is (as `f64` compare).
+#[derive(Debug, Clone, PartialEq)]
 pub struct VehicleModel {
     /// The file it came from, for panels that show or edit coefficients.
     pub spec: VehicleSpec,

@@ -1,13 +1,29 @@
 //! Standard manoeuvres (ITTC style) run on a vehicle model: steady speed, turning circle,
 //! zig-zag and dive response. Used to validate vehicles against published figures and by a
 //! hydrodynamicist tuning coefficients.
+//!
+//! The figures follow ITTC's definitions ([`ittc`]). The functions here start from a given
+//! surge speed with everything else at rest, as MSS's reference runs of Healey & Lienard's NPS
+//! AUV do (`tests/data/mss_npsauv`); [`standard_figures`] starts from the vehicle's trim and
+//! gives the figures a tuner compares, cheap enough to recompute in the background
+//! ([`FiguresJob`]) after each edit of a [`crate::vehicle::tuning::Tuning`].
+
+pub mod ittc;
+mod standard;
+
+pub use standard::{
+    standard_figures, standard_figures_for, DiveFigures, FigureRequest, FiguresJob,
+    StandardFigures, TurningFigures, ZigZagFigures, DIVE_STERN_PLANE_DEG, DIVE_TIME_S,
+    ZIGZAG_SWITCH_DEG,
+};
 
 use crate::dynamics::VehicleState;
 use crate::environment::Current;
-use crate::math::{euler_zyx_from_quat, wrap_pi};
+use crate::math::euler_zyx_from_quat;
 use crate::scenario::Mode;
 use crate::simulation::Simulation;
 use crate::vehicle::VehicleModel;
+use ittc::{TrackPoint, TurnTracker, ZigZagLogic};
 
 /// Physics step of every manoeuvre (s).
 pub const DT_S: f64 = 0.01;
@@ -84,8 +100,21 @@ pub struct TurningCircle {
     pub depth_rate_mps: f64,
 }
 
+/// The track sample of `sim` now.
+fn track_point(sim: &Simulation) -> TrackPoint {
+    let p = sim.state.position_ned_m;
+    TrackPoint {
+        t_s: sim.time_s(),
+        north_m: p.x,
+        east_m: p.y,
+        yaw_rad: sim.euler_rad().2,
+    }
+}
+
 /// Turning circle: at `rpm` from the steady speed `u0_mps`, the `rudder` group is put to
-/// `rudder_rad` at t = 0 and held for `seconds`.
+/// `rudder_rad` at t = 0 and held for `seconds`. Advance, transfer and tactical diameter as ITTC
+/// defines them ([`TurnTracker`]; NaN when the heading never changed by 90° or 180°); the
+/// steady values at the end.
 pub fn turning_circle(
     model: &VehicleModel,
     rpm: f64,
@@ -96,24 +125,13 @@ pub fn turning_circle(
 ) -> Result<TurningCircle, String> {
     let mut sim = simulation(model, u0_mps, rpm)?;
     command_group(&mut sim, "rudder", rudder_rad)?;
-    let mut heading_change = 0.0;
-    let mut last_yaw = 0.0;
-    let (mut advance, mut transfer, mut tactical) = (f64::NAN, f64::NAN, f64::NAN);
+    let mut tracker = TurnTracker::new(track_point(&sim));
     let mut track: Vec<(f64, f64, f64)> = Vec::new();
     let fit_from = seconds - fit_window_s;
     run_for(&mut sim, seconds, |s| {
-        let (_, _, yaw) = euler_zyx_from_quat(s.state.world_from_body);
-        heading_change += wrap_pi(yaw - last_yaw);
-        last_yaw = yaw;
-        let p = s.state.position_ned_m;
-        if advance.is_nan() && heading_change.abs() >= std::f64::consts::FRAC_PI_2 {
-            advance = p.x;
-            transfer = p.y.abs();
-        }
-        if tactical.is_nan() && heading_change.abs() >= std::f64::consts::PI {
-            tactical = p.y.abs();
-        }
+        tracker.push(track_point(s));
         if s.time_s() >= fit_from {
+            let p = s.state.position_ned_m;
             track.push((p.x, p.y, p.z));
         }
     });
@@ -126,9 +144,9 @@ pub fn turning_circle(
         yaw_rate_radps: nu[5],
         radius_m: speed / nu[5].abs(),
         radius_fit_m: fit_circle(&track),
-        advance_m: advance,
-        transfer_m: transfer,
-        tactical_diameter_m: tactical,
+        advance_m: tracker.advance_m().unwrap_or(f64::NAN),
+        transfer_m: tracker.transfer_m().unwrap_or(f64::NAN),
+        tactical_diameter_m: tracker.tactical_diameter_m().unwrap_or(f64::NAN),
         drift_rad: nu[1].atan2(nu[0]),
         roll_rad: roll,
         pitch_rad: pitch,
@@ -176,9 +194,9 @@ pub struct ZigZag {
     pub switch_times_s: Vec<f64>,
 }
 
-/// Zig-zag `rudder_rad` / `switch_rad`: rudder to +δ (a turn to port, heading decreasing in
-/// Fossen's convention); when the heading change passes −ψ switch to −δ, when it passes +ψ
-/// switch back, for `seconds`.
+/// Zig-zag `rudder_rad` / `switch_rad` ([`ZigZagLogic`]): rudder to +δ (a turn to port,
+/// heading decreasing in Fossen's convention); when the heading change passes −ψ switch to −δ,
+/// when it passes +ψ switch back, for `seconds`.
 pub fn zigzag(
     model: &VehicleModel,
     rpm: f64,
@@ -189,46 +207,56 @@ pub fn zigzag(
 ) -> Result<ZigZag, String> {
     let mut sim = simulation(model, u0_mps, rpm)?;
     let rudder = model.group("rudder").ok_or("no `rudder` group")?.to_vec();
-    sim.actuators.command_all(&rudder, rudder_rad);
-    let mut sign = 1.0;
-    let mut heading = 0.0;
-    let mut last_yaw = 0.0;
-    let mut switch_times = Vec::new();
-    let mut overshoots = Vec::new();
-    let mut extreme = 0.0_f64;
-    let steps = (seconds / DT_S).round() as u64;
-    for _ in 0..steps {
+    let plan = ZigZagPlan {
+        rudder: &rudder,
+        centre_rad: 0.0,
+        rudder_rad,
+        switch_rad,
+        seconds,
+        overshoots: usize::MAX,
+    };
+    let z = fly_zigzag(&mut sim, &plan, &|| false);
+    Ok(ZigZag {
+        overshoots_rad: z.overshoots_rad().to_vec(),
+        switch_times_s: z.reversal_times_s().to_vec(),
+    })
+}
+
+/// A zig-zag to fly: the `rudder` actuators at `centre_rad ± rudder_rad`, reversing at heading
+/// changes of ±`switch_rad`, for at most `seconds` or until `overshoots` overshoots are known.
+struct ZigZagPlan<'a> {
+    rudder: &'a [usize],
+    centre_rad: f64,
+    rudder_rad: f64,
+    switch_rad: f64,
+    seconds: f64,
+    overshoots: usize,
+}
+
+/// Flies `plan` from where `sim` is (t = 0 now); `stop` is asked once a simulated second and
+/// ends the run when it says so.
+fn fly_zigzag(sim: &mut Simulation, plan: &ZigZagPlan, stop: &dyn Fn() -> bool) -> ZigZagLogic {
+    let start_time = sim.time_s();
+    let mut tracker = TurnTracker::new(track_point(sim));
+    let mut logic = ZigZagLogic::new(plan.switch_rad);
+    let command = |sim: &mut Simulation, sign: f64| {
+        sim.actuators
+            .command_all(plan.rudder, plan.centre_rad + sign * plan.rudder_rad);
+    };
+    command(sim, logic.rudder_sign());
+    let steps = (plan.seconds / sim.dt_s).round() as u64;
+    let per_second = (1.0 / sim.dt_s).round().max(1.0) as u64;
+    for k in 1..=steps {
         sim.step();
-        let (_, _, yaw) = euler_zyx_from_quat(sim.state.world_from_body);
-        heading += wrap_pi(yaw - last_yaw);
-        last_yaw = yaw;
-        // Positive rudder drives the heading negative.
-        let past = if sign > 0.0 {
-            heading <= -switch_rad
-        } else {
-            heading >= switch_rad
-        };
-        if !switch_times.is_empty() {
-            extreme = if sign > 0.0 {
-                extreme.max(heading)
-            } else {
-                extreme.min(heading)
-            };
+        tracker.push(track_point(sim));
+        if let Some(sign) = logic.update(sim.time_s() - start_time, tracker.heading_change_rad()) {
+            command(sim, sign);
         }
-        if past {
-            if !switch_times.is_empty() {
-                overshoots.push(extreme.abs() - switch_rad);
-            }
-            switch_times.push(sim.time_s());
-            sign = -sign;
-            extreme = heading;
-            sim.actuators.command_all(&rudder, sign * rudder_rad);
+        if logic.overshoots_rad().len() >= plan.overshoots || (k % per_second == 0 && stop()) {
+            break;
         }
     }
-    Ok(ZigZag {
-        overshoots_rad: overshoots,
-        switch_times_s: switch_times,
-    })
+    logic
 }
 
 /// Pitch (rad) and depth (m) samples of a dive response.
