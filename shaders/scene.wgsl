@@ -104,7 +104,8 @@ fn fs_main(i: VertexOut) -> @location(0) vec4<f32> {
         let diffuse = max(dot(facing, frame.sun.xyz), 0.0);
         lit = base * (0.35 + 0.75 * diffuse);
     }
-    return vec4<f32>(attenuate(lit, i.world), 1.0);
+    // Opaque meshes are drawn without blending; the ghost's alpha makes it see-through.
+    return vec4<f32>(attenuate(lit, i.world), i.color.a);
 }
 
 // The water surface: translucent, lighter seen from below (the bright ceiling of the pool).

@@ -421,3 +421,52 @@ fn rerun_save_writes_a_recording_and_bad_rerun_modes_say_why() {
         "{e}"
     );
 }
+
+#[test]
+fn manoeuvres_prints_the_ittc_figures_as_json_and_a_set_coefficient_changes_them() {
+    let out = dynasim(&["manoeuvres", "nps-auv", "--rpm", "1500", "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let base: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let tc = &base["turning_circle"];
+    for key in [
+        "rudder_deg",
+        "rpm",
+        "advance_m",
+        "transfer_m",
+        "tactical_diameter_m",
+        "steady_diameter_m",
+        "steady_speed_mps",
+    ] {
+        assert!(tc[key].is_number(), "turning_circle.{key} in {tc}");
+    }
+    // MSS's npsauv.m at 20° and 1500 rpm: tactical diameter 33.06 m (within 2 %).
+    let d = tc["tactical_diameter_m"].as_f64().unwrap();
+    assert!((d / 33.06 - 1.0).abs() < 0.02, "{d}");
+    assert!(base["zigzag"]["overshoots_deg"]
+        .as_array()
+        .is_some_and(|o| !o.is_empty()));
+    assert!(
+        base["dive"]["depth_at_60s_m"].is_number() && base["dive"]["pitch_at_60s_deg"].is_number()
+    );
+    // Twice the yaw damping: a wider circle.
+    let out = dynasim(&[
+        "manoeuvres",
+        "nps-auv",
+        "--rpm",
+        "1500",
+        "--json",
+        "--set",
+        "hydro.N.u*r=-0.032",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let tuned: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let d2 = tuned["turning_circle"]["tactical_diameter_m"]
+        .as_f64()
+        .unwrap();
+    assert!(d2 > 1.1 * d, "{d} -> {d2}");
+    let out = dynasim(&["manoeuvres", "nps-auv", "--set", "hydro.N.zz=1"]);
+    assert!(!out.status.success());
+    let e = text(&out.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("hydro.N.zz") && e.contains("--keys"), "{e}");
+}

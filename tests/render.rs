@@ -168,3 +168,53 @@ fn a_fin_at_ten_degrees_instead_of_zero_fails_the_comparison() {
         "a 10° fin must be caught"
     );
 }
+
+/// The tuner's ghost (the base vehicle flying beside the tuned one) is see-through: the
+/// vehicle behind it shows in the ghost's pixels, where an opaque ghost would hide it.
+#[test]
+fn the_ghost_is_drawn_see_through() {
+    let Some((mut r, w, t)) = run_to(HARD_OVER, 0.0) else {
+        return;
+    };
+    let o = overlay(&w, &t);
+    let vehicle = o.vehicle.clone().unwrap();
+    let view = dynasim_scene::camera::parse_view("incl=20,az=30,dist=6", {
+        r.default_view(CameraKind::Follow, 2.36)
+    })
+    .unwrap();
+    let cam = r.camera(CameraKind::Follow, view, &o);
+    // The ghost between the eye and the vehicle, on the line of sight to the vehicle's middle.
+    let p = vehicle.position_ned_m;
+    let mut ghost = vehicle.clone();
+    ghost.position_ned_m = p + 0.4 * (cam.eye - p);
+    let mut scene = |with_vehicle: bool, with_ghost: bool| {
+        let mut s = o.clone();
+        if !with_vehicle {
+            s.vehicle = None;
+        }
+        s.ghost = with_ghost.then(|| (ghost.clone(), Vec::new()));
+        r.render(&s, &cam, SIZE.0, SIZE.1).unwrap()
+    };
+    let (ghost_over_floor, ghost_over_vehicle, vehicle_alone) =
+        (scene(false, true), scene(true, true), scene(true, false));
+    let clip =
+        cam.view_proj(f64::from(SIZE.0) / f64::from(SIZE.1)) * ghost.position_ned_m.extend(1.0);
+    let (x, y) = (
+        ((clip.x / clip.w + 1.0) * 0.5 * f64::from(SIZE.0)) as u32,
+        ((1.0 - clip.y / clip.w) * 0.5 * f64::from(SIZE.1)) as u32,
+    );
+    let at = |p: &image::RgbaImage| p.get_pixel(x, y).0;
+    let far = |a: [u8; 4], b: [u8; 4]| a.iter().zip(b).any(|(a, b)| a.abs_diff(b) > 12);
+    assert!(
+        far(at(&ghost_over_vehicle), at(&vehicle_alone)),
+        "the ghost is drawn in front of the vehicle ({:?} vs {:?})",
+        at(&ghost_over_vehicle),
+        at(&vehicle_alone)
+    );
+    assert!(
+        far(at(&ghost_over_vehicle), at(&ghost_over_floor)),
+        "what is behind the ghost shows through it ({:?} over the vehicle, {:?} over the floor)",
+        at(&ghost_over_vehicle),
+        at(&ghost_over_floor)
+    );
+}

@@ -167,6 +167,34 @@ pub enum Command {
     },
     /// List the vehicles available to scenarios.
     Vehicles,
+    /// A vehicle's standard manoeuvres, from its trim at the rpm (ITTC definitions): the
+    /// turning circle (heading change measured from the rudder command at t = 0; advance and
+    /// transfer where it has turned 90°, tactical diameter = transfer at 180°, steady diameter
+    /// and speed once the turn is steady), the 20/20 zig-zag (the rudder reverses each time the
+    /// heading passes ±20° from the start; an overshoot is how far the heading goes beyond
+    /// ±20° after a reversal, first reversal first) and the dive (stern planes at 5°: depth
+    /// gained and pitch after 60 s).
+    Manoeuvres {
+        /// A vehicle name (`dynasim vehicles`) or a vehicle file.
+        vehicle: String,
+        /// List the vehicle's coefficient keys (with unit and value) instead.
+        #[arg(long)]
+        keys: bool,
+        /// Rudder angle of the turning circle and the zig-zag (deg).
+        #[arg(long, default_value_t = 20.0)]
+        rudder_deg: f64,
+        /// Main screw speed (rpm); default 1500, or the screws' limit if lower.
+        #[arg(long)]
+        rpm: Option<f64>,
+        /// A coefficient changed first, by its key in the vehicle file (repeatable):
+        /// `--set 'hydro.N."u*r"=-0.006'`, `--set added_mass.derivatives.Xudot=-0.001`,
+        /// `--set mass.mass_kg=180`.
+        #[arg(long, value_name = "TABLE.COEF=VALUE")]
+        set: Vec<String>,
+        /// Print one JSON object (turning_circle, zigzag, dive).
+        #[arg(long)]
+        json: bool,
+    },
     /// Report on a waypoint mission's path by Lekkas & Fossen's criteria (§3.2): length, G0/G1/G2 at
     /// each joint, curvature against the vehicle's limit, interpolating or approximating,
     /// local or global control.
@@ -403,6 +431,17 @@ pub fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Manoeuvres {
+            vehicle,
+            keys,
+            rudder_deg,
+            rpm,
+            set,
+            json,
+        } => match keys {
+            true => crate::manoeuvres::keys(&vehicle),
+            false => crate::manoeuvres::print(&vehicle, rudder_deg, rpm, &set, json),
+        },
         Command::Vehicles => {
             println!("{:<14} {:<10} description", "name", "source");
             for e in catalog::list() {

@@ -5,6 +5,7 @@
 pub mod cli;
 pub mod figures;
 pub mod headless;
+pub mod manoeuvres;
 pub mod path_report;
 pub mod plot;
 pub mod render_cmd;

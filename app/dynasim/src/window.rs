@@ -299,7 +299,7 @@ impl Live {
             pixels_per_point: ppp,
         };
         let (overlay, camera) = app.view();
-        let (style, mesh) = app.scenery.frame(&overlay, &camera);
+        let f = app.scenery.frame(&overlay, &camera);
         if let Some(frame) = self.acquire() {
             let mut encoder = gpu
                 .device
@@ -309,12 +309,7 @@ impl Live {
             let view = frame
                 .texture
                 .create_view(&wgpu::TextureViewDescriptor::default());
-            let extra =
-                self.egui
-                    .update_buffers(&gpu.device, &gpu.queue, &mut encoder, &jobs, &screen);
-            self.scene
-                .draw(&mut encoder, &view, size, &camera, &style, &mesh);
-            self.egui_pass(&mut encoder, &view, &jobs, &screen);
+            let extra = self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
             gpu.queue
                 .submit(extra.into_iter().chain([encoder.finish()]));
             self.window.pre_present_notify();
@@ -342,13 +337,8 @@ impl Live {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("screenshot"),
                 });
-            let extra =
-                self.egui
-                    .update_buffers(&gpu.device, &gpu.queue, &mut encoder, &jobs, &screen);
+            let extra = self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
             gpu.queue.submit(extra);
-            self.scene
-                .draw(&mut encoder, &view, size, &camera, &style, &mesh);
-            self.egui_pass(&mut encoder, &view, &jobs, &screen);
             self.last_picture = Some(read_back(&gpu, encoder, &texture)?);
         }
         self.free_textures(&mut out.textures_delta);
@@ -373,6 +363,35 @@ impl Live {
     }
 
     /// egui over what `view` holds.
+    /// Encodes the scene (`frame` seen from its camera) and the console over it into `view`;
+    /// returns egui's own command buffers, to be submitted before `encoder`'s.
+    fn encode(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        frame: (&dynasim_scene::Camera, &dynasim_scene::FrameMeshes),
+        jobs: &[egui::ClippedPrimitive],
+        screen: &egui_wgpu::ScreenDescriptor,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let gpu = self.gpu().clone();
+        let (camera, f) = frame;
+        let extra = self
+            .egui
+            .update_buffers(&gpu.device, &gpu.queue, encoder, jobs, screen);
+        let size = (screen.size_in_pixels[0], screen.size_in_pixels[1]);
+        self.scene.draw(
+            encoder,
+            view,
+            size,
+            camera,
+            &f.style,
+            &f.opaque,
+            &f.translucent,
+        );
+        self.egui_pass(encoder, view, jobs, screen);
+        extra
+    }
+
     fn egui_pass(
         &self,
         encoder: &mut wgpu::CommandEncoder,

@@ -74,8 +74,9 @@ impl SceneRenderer {
         width: u32,
         height: u32,
     ) -> Result<Picture, RenderError> {
-        let (style, mesh) = self.scenery.frame(overlay, camera);
-        self.renderer.render(camera, &style, &mesh, width, height)
+        let f = self.scenery.frame(overlay, camera);
+        self.renderer
+            .render(camera, &f.style, &f.opaque, &f.translucent, width, height)
     }
 
     /// Draws `overlay` from `camera` into `target` (a view of a `size` texture of the
@@ -88,8 +89,15 @@ impl SceneRenderer {
         overlay: &Overlay,
         camera: &Camera,
     ) {
-        let (style, mesh) = self.scenery.frame(overlay, camera);
-        self.renderer
-            .draw(encoder, target, size, camera, &style, &mesh);
+        let f = self.scenery.frame(overlay, camera);
+        self.renderer.draw(
+            encoder,
+            target,
+            size,
+            camera,
+            &f.style,
+            &f.opaque,
+            &f.translucent,
+        );
     }
 }

@@ -144,6 +144,7 @@ pub struct Renderer {
     bind_group: wgpu::BindGroup,
     opaque: wgpu::RenderPipeline,
     water_pipeline: wgpu::RenderPipeline,
+    glass: wgpu::RenderPipeline,
     sky: wgpu::RenderPipeline,
     terrain: Option<GpuMesh>,
     water: Option<GpuMesh>,
@@ -285,6 +286,15 @@ impl Renderer {
             false,
             less,
         );
+        let glass = make(
+            "glass",
+            "vs_main",
+            "fs_main",
+            &vertex_layout,
+            Some(wgpu::BlendState::ALPHA_BLENDING),
+            false,
+            less,
+        );
         let sky = make(
             "sky",
             "vs_sky",
@@ -303,6 +313,7 @@ impl Renderer {
             bind_group,
             opaque,
             water_pipeline: water,
+            glass,
             sky,
             terrain: None,
             water: None,
@@ -354,8 +365,9 @@ impl Renderer {
         self.water = self.upload(water);
     }
 
-    /// Draws the scenery and `overlay` (opaque) seen by `camera` into `target`, a view of a
-    /// `size` texture of the renderer's format, with `encoder`.
+    /// Draws the scenery and `overlay` (opaque) and `translucent` (blended, after the sky)
+    /// seen by `camera` into `target`, a view of a `size` texture of the renderer's format,
+    /// with `encoder`.
     #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &mut self,
@@ -365,6 +377,7 @@ impl Renderer {
         camera: &Camera,
         style: &Style,
         overlay: &Mesh,
+        translucent: &Mesh,
     ) {
         let (width, height) = size;
         let vp = camera.view_proj(f64::from(width.max(1)) / f64::from(height.max(1)));
@@ -388,6 +401,7 @@ impl Renderer {
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
         self.ensure_targets(size);
         let overlay = self.upload(overlay);
+        let translucent = self.upload(translucent);
         let Some(t) = self.targets.as_ref() else {
             return;
         };
@@ -431,6 +445,12 @@ impl Renderer {
         }
         pass.set_pipeline(&self.sky);
         pass.draw(0..3, 0..1);
+        if let Some(m) = translucent.as_ref() {
+            pass.set_pipeline(&self.glass);
+            pass.set_vertex_buffer(0, m.vertices.slice(..));
+            pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..m.count, 0, 0..1);
+        }
         if let Some(m) = self.water.as_ref() {
             pass.set_pipeline(&self.water_pipeline);
             pass.set_vertex_buffer(0, m.vertices.slice(..));
@@ -479,6 +499,7 @@ impl Renderer {
         camera: &Camera,
         style: &Style,
         overlay: &Mesh,
+        translucent: &Mesh,
         width: u32,
         height: u32,
     ) -> Result<Picture, RenderError> {
@@ -507,7 +528,15 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-        self.draw(&mut encoder, &view, (width, height), camera, style, overlay);
+        self.draw(
+            &mut encoder,
+            &view,
+            (width, height),
+            camera,
+            style,
+            overlay,
+            translucent,
+        );
         read_back(&self.gpu, encoder, &resolved)
     }
 }

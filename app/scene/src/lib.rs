@@ -13,5 +13,5 @@ pub mod scenery;
 pub mod track;
 
 pub use camera::{Camera, CameraMode, ExternalView};
-pub use scenery::Scenery;
+pub use scenery::{FrameMeshes, Scenery};
 pub use track::{overlay, CameraKind, Tracker};

@@ -51,6 +51,9 @@ pub struct Overlay {
     pub emergency: Vec<DVec3>,
     /// Leave out line parts within this distance (m) of this point (the cockpit's eye).
     pub hide_near: Option<(DVec3, f64)>,
+    /// The ghost: the vehicle with its base coefficients flying the same commands beside a
+    /// tuned one (drawn translucent), and its trail.
+    pub ghost: Option<(VehicleView, Vec<DVec3>)>,
 }
 
 /// Splits `pts` into runs that keep clear of `hide` (centre, radius).
@@ -419,6 +422,9 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
         }
     }
     m.tube(&o.trail, 0.8 * r, srgb(255, 200, 30), unlit);
+    if let Some((_, trail)) = &o.ghost {
+        m.tube(trail, 0.8 * r, srgb(80, 220, 255), unlit);
+    }
     if o.emergency.len() > 1 {
         m.tube(&o.emergency, 0.8 * r, srgb(60, 230, 90), unlit);
         for &w in &o.emergency[1..] {
@@ -446,6 +452,24 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
     }
     m
 }
+
+/// The translucent part of a frame: the ghost vehicle, pale and see-through (its trail, in
+/// cyan, is drawn with the opaque lines).
+pub fn translucent_mesh(o: &Overlay) -> Mesh {
+    let mut m = Mesh::default();
+    if let Some((v, _)) = &o.ghost {
+        vehicle_mesh(&mut m, v);
+        for vert in &mut m.vertices {
+            let c = vert.color;
+            let grey = 0.3 * c[0] + 0.6 * c[1] + 0.1 * c[2];
+            vert.color = [0.55 + 0.3 * grey, 0.8 + 0.15 * grey, 0.95, GHOST_ALPHA];
+        }
+    }
+    m
+}
+
+/// How opaque the ghost is.
+pub const GHOST_ALPHA: f32 = 0.4;
 
 /// The obstacles' solids, added to `m`.
 pub fn obstacles_mesh(m: &mut Mesh, obstacles: &[ObstacleSpec]) {

@@ -5,7 +5,9 @@
 
 use crate::camera::{Camera, CameraMode, ExternalView};
 use crate::mesh::{srgb, Material, Mesh};
-use crate::scene::{obstacles_mesh, overlay_mesh, terrain_mesh, Overlay, Style, TerrainMesh};
+use crate::scene::{
+    obstacles_mesh, overlay_mesh, terrain_mesh, translucent_mesh, Overlay, Style, TerrainMesh,
+};
 use crate::CameraKind;
 use dynasim_sim::obstacle::ObstacleSpec;
 use dynasim_world::Terrain;
@@ -13,6 +15,17 @@ use glam::{DQuat, DVec3};
 
 /// The cockpit camera's field of view is wider than this; lines and beams are drawn for it.
 const COCKPIT_FOV_MIN_RAD: f64 = 0.8726646259971648; // 50°
+
+/// One frame's meshes.
+#[derive(Debug, Clone)]
+pub struct FrameMeshes {
+    /// Line sizes and the water's look for the camera's distance.
+    pub style: Style,
+    /// Drawn first, with depth.
+    pub opaque: Mesh,
+    /// Drawn after the opaque meshes and the sky, blended (the ghost).
+    pub translucent: Mesh,
+}
 
 /// A terrain's meshes, built once.
 pub struct Scenery {
@@ -99,8 +112,9 @@ impl Scenery {
     }
 
     /// What one frame draws seen from `camera`: the style (line sizes for the camera's
-    /// distance, the water's attenuation) and the overlay's mesh with the obstacles.
-    pub fn frame(&self, overlay: &Overlay, camera: &Camera) -> (Style, Mesh) {
+    /// distance, the water's attenuation), the overlay's opaque mesh with the obstacles, and
+    /// its translucent mesh (the ghost).
+    pub fn frame(&self, overlay: &Overlay, camera: &Camera) -> FrameMeshes {
         let target = overlay
             .vehicle
             .as_ref()
@@ -130,6 +144,10 @@ impl Scenery {
             overlay_mesh(overlay, &style)
         };
         obstacles_mesh(&mut mesh, &self.obstacles);
-        (style, mesh)
+        FrameMeshes {
+            style,
+            opaque: mesh,
+            translucent: translucent_mesh(overlay),
+        }
     }
 }

@@ -110,6 +110,7 @@ pub fn overlay(w: &WorldRun, tracker: &Tracker) -> Overlay {
             .map(|a| a.waypoints_ned_m.clone())
             .unwrap_or_default(),
         hide_near: None,
+        ghost: None,
     }
 }
 

@@ -308,6 +308,12 @@ impl ScenarioRun {
         }
     }
 
+    /// Drops the scheduled commands that have not acted yet (a playback stopped: the session
+    /// goes on live from here).
+    pub fn clear_schedule(&mut self) {
+        self.commands.truncate(self.next_command);
+    }
+
     /// Runs on without end (an interactive session): `finished` stays false.
     pub fn run_endlessly(&mut self) {
         self.total_steps = u64::MAX;

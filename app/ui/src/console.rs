@@ -2,6 +2,7 @@
 
 use crate::action::Action;
 use crate::control::ControlPanel;
+use crate::planner::{Context, PlannerPanel};
 use crate::sonar::SonarPanel;
 use crate::velocities::VelocitiesPanel;
 use crate::view::ViewDials;
@@ -22,6 +23,21 @@ pub struct Open {
     pub control: bool,
     /// The help panel (keys and mouse).
     pub help: bool,
+    /// The Mission Planner.
+    pub planner: bool,
+    /// The Recorder.
+    pub recorder: bool,
+    /// The Coefficients panel.
+    pub coefficients: bool,
+}
+
+/// Height of the status line at the bottom of the window (points), which no panel covers.
+pub const STATUS_LINE_H: f32 = 26.0;
+
+/// Where the panels may go: the window less the status line.
+pub fn work_area(ctx: &egui::Context) -> egui::Rect {
+    let r = ctx.content_rect();
+    r.with_max_y(r.max.y - STATUS_LINE_H)
 }
 
 /// The Frames panel (§D): time between frames and frames per second, as strip charts.
@@ -84,6 +100,8 @@ pub struct Console {
     pub time_s: f64,
     /// The Dynamics box: the full model (true) or kinematic mode.
     pub dynamic: bool,
+    /// The Mission Planner.
+    pub planner: PlannerPanel,
 }
 
 /// The terrains on the menu.
@@ -104,6 +122,7 @@ impl Console {
             terrain,
             time_s: 0.0,
             dynamic: w.run.sim.mode == Mode::Dynamic,
+            planner: PlannerPanel::for_vehicle(w.run.sim.model.spec.length_m),
         }
     }
 
@@ -143,8 +162,10 @@ impl Console {
         let screen = ctx.content_rect();
         let gap = 8.0;
         let bottom_right = screen.right_bottom() - egui::vec2(gap, 34.0);
+        let area = work_area(ctx);
         // The main menu with the five dials above it, in the bottom right corner.
         let menu = egui::Window::new("Main menu")
+            .constrain_to(area)
             .pivot(egui::Align2::RIGHT_BOTTOM)
             .default_pos(bottom_right)
             .resizable(false)
@@ -157,28 +178,39 @@ impl Console {
         let mut open = self.open;
         // The Control Panel beside the main menu, on its left.
         egui::Window::new("Control Panel")
+            .constrain_to(area)
             .open(&mut open.control)
             .pivot(egui::Align2::RIGHT_BOTTOM)
             .default_pos(egui::pos2(menu_left - gap, bottom_right.y))
             .show(ctx, |ui| out.extend(self.control.ui(ui)));
         egui::Window::new("Velocities")
+            .constrain_to(area)
             .open(&mut open.velocities)
             .default_pos(screen.left_top() + egui::vec2(gap, gap))
             .show(ctx, |ui| self.velocities.ui(ui));
         egui::Window::new("Sonar")
+            .constrain_to(area)
             .open(&mut open.sonar)
             .pivot(egui::Align2::RIGHT_TOP)
             .default_pos(screen.right_top() + egui::vec2(-gap, gap))
             .show(ctx, |ui| out.extend(self.sonar.ui(ui, &w.sensors)));
         egui::Window::new("Frames")
+            .constrain_to(area)
             .open(&mut open.frames)
             .pivot(egui::Align2::LEFT_BOTTOM)
             .default_pos(screen.left_bottom() + egui::vec2(gap, -34.0))
             .show(ctx, |ui| self.frames.ui(ui));
         egui::Window::new("Help")
+            .constrain_to(area)
             .open(&mut open.help)
             .default_pos(screen.center() - egui::vec2(200.0, 150.0))
             .show(ctx, help_ui);
+        let cx = planner_context(w);
+        egui::Window::new("Mission Planner")
+            .constrain_to(area)
+            .open(&mut open.planner)
+            .default_pos(screen.center() - egui::vec2(400.0, 250.0))
+            .show(ctx, |ui| out.extend(self.planner.ui(ui, &cx)));
         if self.open.sonar && !open.sonar {
             self.sonar.clear();
         }
@@ -196,6 +228,9 @@ impl Console {
             (&mut self.open.frames, "Frames"),
             (&mut self.open.sonar, "Sonar"),
             (&mut self.open.control, "Control Panel"),
+            (&mut self.open.recorder, "Recorder"),
+            (&mut self.open.coefficients, "Coefficients"),
+            (&mut self.open.planner, "Mission Planner"),
             (&mut self.open.help, "Help"),
         ] {
             ui.checkbox(on, label).on_hover_text(help::menu(label));
@@ -225,6 +260,15 @@ impl Console {
             }
         });
         ui.separator();
+        let planned = !self.planner.waypoints.is_empty();
+        if ui
+            .add_enabled(planned, egui::Button::new("Execute Mission"))
+            .on_hover_text(help::menu("Execute Mission"))
+            .on_disabled_hover_text(help::menu("Execute Mission"))
+            .clicked()
+        {
+            out.push(Action::Plan(Box::new(self.planner.mission())));
+        }
         ui.horizontal(|ui| {
             if ui
                 .button("Reset")
@@ -259,4 +303,33 @@ fn help_ui(ui: &mut egui::Ui) {
                 ui.end_row();
             }
         });
+}
+
+/// What the Mission Planner needs of the run: the terrain, its extent, the vehicle.
+fn planner_context(w: &WorldRun) -> Context<'_> {
+    let sim = &w.run.sim;
+    let p = sim.state.position_ned_m;
+    let extent = match &w.terrain {
+        Some(dynasim_world::Terrain::Pool(_)) => (
+            0.0,
+            dynasim_sim::mission::POOL_WIDTH_M,
+            0.0,
+            dynasim_sim::mission::POOL_LENGTH_M,
+        ),
+        Some(dynasim_world::Terrain::Grid(g)) => {
+            (g.y0_m, g.y0_m + g.height_m(), g.x0_m, g.x0_m + g.width_m())
+        }
+        None => (p.x - 100.0, p.x + 100.0, p.y - 100.0, p.y + 100.0),
+    };
+    Context {
+        terrain: w.terrain.as_ref(),
+        extent,
+        vehicle_ned_m: p,
+        heading_rad: sim.euler_rad().2,
+        curvature_limit_per_m: sim
+            .model
+            .kinematic
+            .map(|k| k.curvature_per_m_at_full_rudder),
+        length_m: sim.model.spec.length_m,
+    }
 }

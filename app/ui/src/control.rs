@@ -335,10 +335,7 @@ impl ControlPanel {
 }
 
 fn fin_action(bar: FinBar, deg: f64) -> Action {
-    Action::Fin {
-        bar,
-        rad: deg.to_radians(),
-    }
+    Action::Fin { bar, deg }
 }
 
 /// DYNASIM's Auto boxes.

@@ -125,6 +125,10 @@ pub fn menu(label: &str) -> &'static str {
         "Reset" => "Back to the start: vehicle, speeds and panels; the view dials stay.",
         "Exit" => "End the session (a stream being written is finished first).",
         "Help" => "The keys and the mouse in the 3-D view.",
+        "Recorder" => "Record the session as a scenario file that replays it bit for bit, or play one back (bottom left).",
+        "Coefficients" => "Tune the vehicle's added mass, hydrodynamic derivatives, mass properties and actuator constants live, with the base vehicle as a ghost and the manoeuvre figures of both (bottom left).",
+        "Mission Planner" => "Plan a waypoint mission on a top view of the terrain: click adds a waypoint, drag moves it, right-click deletes it.",
+        "Execute Mission" => "Fly the Mission Planner's plan from where the vehicle is now.",
         _ => "",
     }
 }

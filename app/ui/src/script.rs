@@ -15,7 +15,12 @@
 //! at_s = 4.0
 //! check = "Sonar"            # a box: Velocities, Frames, Sonar, Control Panel, Help,
 //! on = true                  # Dynamics, Cockpit View, AUV Center, Sep Ruds, Sep Planes,
-//!                            # Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1–5, Pause
+//!                            # Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1–5, Pause,
+//!                            # Recorder, Coefficients, Mission Planner
+//! [[action]]
+//! at_s = 5.0
+//! tune = 'hydro.N."u*r"'     # a coefficient, as the Coefficients panel and
+//! value = -0.004             # `dynasim manoeuvres VEHICLE --keys` name it
 //! ```
 //!
 //! An action is carried out at the first physics step at or after its time, so a script gives
@@ -101,7 +106,7 @@ pub enum Setting {
 }
 
 /// One thing the operator does.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Operation {
     /// Press a button.
     Press(Press),
@@ -109,6 +114,8 @@ pub enum Operation {
     Check(Toggle, bool),
     /// Move a bar or dial to a value.
     Set(Setting, f64),
+    /// Set a coefficient of the vehicle (key as the Coefficients panel names it) to a value.
+    Tune(String, f64),
 }
 
 /// A script being played.
@@ -136,13 +143,15 @@ struct ActionSpec {
     check: Option<String>,
     on: Option<bool>,
     set: Option<String>,
+    tune: Option<String>,
     value: Option<f64>,
 }
 
 const PRESSES: &str =
     "Box, Snake, Figure 8, Manual, Neutral, Reset, Exit, Pool, Harbor, Bay, Screenshot";
 const CHECKS: &str = "Velocities, Frames, Sonar, Control Panel, Help, Dynamics, Cockpit View, AUV Center, \
-                      Sep Ruds, Sep Planes, Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1 to Sonar 5, Pause";
+                      Sep Ruds, Sep Planes, Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1 to Sonar 5, Pause, \
+                      Recorder, Coefficients, Mission Planner";
 const SETS: &str = "Bow rudders, Stern rudders, Bow planes, Stern planes, L. M. RPM, R. M. RPM, F. H. RPM, \
                     R. H. RPM, F. V. RPM, R. V. RPM, Inclination, Azimuth, Near Distance, Far Distance, \
                     Distance, Twist, Warp";
@@ -172,7 +181,16 @@ fn press(name: &str) -> Option<Press> {
 }
 
 fn check(name: &str) -> Option<Toggle> {
-    for panel in ["Velocities", "Frames", "Sonar", "Control Panel", "Help"] {
+    for panel in [
+        "Velocities",
+        "Frames",
+        "Sonar",
+        "Control Panel",
+        "Help",
+        "Recorder",
+        "Coefficients",
+        "Mission Planner",
+    ] {
         if same(name, panel) {
             return Some(Toggle::Panel(panel));
         }
@@ -248,41 +266,48 @@ impl Script {
             if !a.at_s.is_finite() || a.at_s < 0.0 {
                 return Err(at("at_s: expected a time of 0 s or later".into()));
             }
-            let op = match (&a.press, &a.check, &a.set) {
-                (Some(p), None, None) => Operation::Press(
-                    press(p)
-                        .ok_or_else(|| at(format!("press = \"{p}\": expected one of {PRESSES}")))?,
-                ),
-                (None, Some(c), None) => {
-                    let t = check(c)
-                        .ok_or_else(|| at(format!("check = \"{c}\": expected one of {CHECKS}")))?;
-                    let on = a
-                        .on
-                        .ok_or_else(|| at(format!("check = \"{c}\" needs on = true or false")))?;
-                    Operation::Check(t, on)
-                }
-                (None, None, Some(s)) => {
-                    let set = setting(s)
-                        .ok_or_else(|| at(format!("set = \"{s}\": expected one of {SETS}")))?;
-                    let v = a
-                        .value
-                        .filter(|v| v.is_finite())
-                        .ok_or_else(|| at(format!("set = \"{s}\" needs a finite value")))?;
-                    Operation::Set(set, v)
-                }
-                _ => {
-                    return Err(at(
-                        "expected exactly one of press, check (with on) or set (with value)".into(),
-                    ))
-                }
-            };
+            let op =
+                match (&a.press, &a.check, &a.set, &a.tune) {
+                    (Some(p), None, None, None) => Operation::Press(press(p).ok_or_else(|| {
+                        at(format!("press = \"{p}\": expected one of {PRESSES}"))
+                    })?),
+                    (None, Some(c), None, None) => {
+                        let t = check(c).ok_or_else(|| {
+                            at(format!("check = \"{c}\": expected one of {CHECKS}"))
+                        })?;
+                        let on = a.on.ok_or_else(|| {
+                            at(format!("check = \"{c}\" needs on = true or false"))
+                        })?;
+                        Operation::Check(t, on)
+                    }
+                    (None, None, Some(s), None) => {
+                        let set = setting(s)
+                            .ok_or_else(|| at(format!("set = \"{s}\": expected one of {SETS}")))?;
+                        let v = a
+                            .value
+                            .filter(|v| v.is_finite())
+                            .ok_or_else(|| at(format!("set = \"{s}\" needs a finite value")))?;
+                        Operation::Set(set, v)
+                    }
+                    (None, None, None, Some(key)) => {
+                        let v = a
+                            .value
+                            .filter(|v| v.is_finite())
+                            .ok_or_else(|| at(format!("tune = \"{key}\" needs a finite value")))?;
+                        Operation::Tune(key.trim().to_string(), v)
+                    }
+                    _ => return Err(at(
+                        "expected exactly one of press, check (with on), set or tune (with value)"
+                            .into(),
+                    )),
+                };
             let stray = match op {
                 Operation::Press(_) => a.on.is_some() || a.value.is_some(),
                 Operation::Check(..) => a.value.is_some(),
-                Operation::Set(..) => a.on.is_some(),
+                Operation::Set(..) | Operation::Tune(..) => a.on.is_some(),
             };
             if stray {
-                return Err(at("on goes with check, value with set".into()));
+                return Err(at("on goes with check, value with set and tune".into()));
             }
             actions.push((a.at_s, op));
         }
@@ -296,10 +321,10 @@ impl Script {
 
     /// The next action due at simulated time `t_s` with steps of `dt_s`, if any.
     pub fn due(&mut self, t_s: f64, dt_s: f64) -> Option<Operation> {
-        let &(at, op) = self.actions.get(self.next)?;
-        (at <= t_s + 0.5 * dt_s).then(|| {
+        let (at, op) = self.actions.get(self.next)?;
+        (*at <= t_s + 0.5 * dt_s).then(|| {
             self.next += 1;
-            op
+            op.clone()
         })
     }
 
@@ -327,7 +352,9 @@ mod tests {
         let s = parse(
             "[[action]]\nat_s = 3\nset = \"stern rudders\"\nvalue = 20\n\
              [[action]]\nat_s = 1\npress = \"Box\"\n\
-             [[action]]\nat_s = 2\ncheck = \"Sonar 3\"\non = false\n",
+             [[action]]\nat_s = 2\ncheck = \"Sonar 3\"\non = false\n\
+             [[action]]\nat_s = 4\ntune = \"yaw.N_r\"\nvalue = -0.02\n\
+             [[action]]\nat_s = 5\ncheck = \"mission planner\"\non = true\n",
         )
         .unwrap();
         assert_eq!(
@@ -336,6 +363,11 @@ mod tests {
                 (1.0, Operation::Press(Press::Mission(MissionKind::Box))),
                 (2.0, Operation::Check(Toggle::Sonar(2), false)),
                 (3.0, Operation::Set(Setting::Fin(FinBar::SternRudder), 20.0)),
+                (4.0, Operation::Tune("yaw.N_r".into(), -0.02)),
+                (
+                    5.0,
+                    Operation::Check(Toggle::Panel("Mission Planner"), true)
+                ),
             ]
         );
     }
@@ -360,6 +392,8 @@ mod tests {
         assert!(e.contains("needs on = true or false"), "{e}");
         let e = parse("[[action]]\nat_s = 1\nset = \"Warp\"\nvalue = 2\non = true\n").unwrap_err();
         assert!(e.contains("on goes with check"), "{e}");
+        let e = parse("[[action]]\nat_s = 1\ntune = \"yaw.N_r\"\n").unwrap_err();
+        assert!(e.contains("tune = \"yaw.N_r\" needs a finite value"), "{e}");
         let e = parse("[[action]]\nat_s = -1\npress = \"Box\"\n").unwrap_err();
         assert!(e.contains("at_s: expected a time of 0 s or later"), "{e}");
         let e = parse("[[action]]\nat_s = 1\npress = \"Box\"\nset = \"Warp\"\n").unwrap_err();

@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use dynasim_sim::Scenario;
-use dynasim_ui::{apply, Action, Console};
+use dynasim_ui::{apply, Action, Applied, Console};
 use dynasim_world::{prepare, WorldRun};
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
@@ -39,7 +39,7 @@ fn harness(b: Bench) -> Harness<'static, Bench> {
             |ui, b: &mut Bench| {
                 b.console.observe(&b.world);
                 for a in b.console.show(ui.ctx(), &b.world) {
-                    if !apply(&a, &mut b.world).unwrap() {
+                    if apply(&a, &mut b.world).unwrap() == Applied::Host {
                         b.host.push(a);
                     }
                 }

@@ -200,7 +200,7 @@ impl Tuning {
                 InputError::invalid(
                     &self.path,
                     key,
-                    "not a coefficient of this vehicle file (see Tuning::coefficients for the keys)",
+                    "not a coefficient of this vehicle file (`dynasim manoeuvres VEHICLE --keys` lists them)",
                 )
             })
     }

@@ -8,14 +8,23 @@
 //! the status line and the help, takes the mouse in the 3-D view and the keys, and carries out
 //! what the operator did; [`App::view`] says what the 3-D view shows and from where.
 
-use crate::action::{apply, Action};
+mod input;
+mod tools;
+
+pub use tools::Ghost;
+
+use crate::action::{apply, Action, Applied, HostAction};
 use crate::clock::Clock;
+use crate::coefficients::{CoefficientsPanel, Tuned};
 use crate::console::{Console, TERRAINS};
-use crate::control::{FinBar, Hold};
+use crate::control::Hold;
+use crate::recorder::RecorderPanel;
 use crate::script::{Dial, Operation, Press, Script, Setting, Toggle};
 use dynasim_scene::scene::Overlay;
 use dynasim_scene::{overlay, Camera, CameraKind, Scenery, Tracker};
 use dynasim_sim::obstacle::ObstacleSpec;
+use dynasim_sim::recording::RecordingWriter;
+use dynasim_sim::scenario::CommandSpec;
 use dynasim_sim::Scenario;
 use dynasim_world::{prepare, Terrain, WorldRun};
 use glam::DVec3;
@@ -66,9 +75,9 @@ pub struct Notice {
 pub const PANEL_SAMPLE_S: f64 = 0.05;
 
 /// How long a notice stays on the status line (s).
-const NOTICE_S: f64 = 8.0;
+pub(crate) const NOTICE_S: f64 = 8.0;
 /// Degrees of orbit per point of mouse drag.
-const ORBIT_DEG_PER_POINT: f64 = 0.3;
+pub(crate) const ORBIT_DEG_PER_POINT: f64 = 0.3;
 
 /// The live session.
 pub struct App {
@@ -106,6 +115,23 @@ pub struct App {
     pub steps_last_frame: u64,
     /// The last frame's wall time (s).
     pub frame_wall_s: f64,
+    /// Every change the operator made to the run since the session's start or last reset,
+    /// as the scenario commands that make it (what a recording holds).
+    pub changes: Vec<CommandSpec>,
+    /// The recording being written.
+    pub recorder: Option<RecordingWriter>,
+    /// The file being played back.
+    pub playing: Option<PathBuf>,
+    /// The Recorder panel.
+    pub recorder_panel: RecorderPanel,
+    /// The vehicle's coefficients, once the Coefficients panel has been opened.
+    pub tuned: Option<Tuned>,
+    /// Why the last coefficient edit was refused.
+    pub tuning_error: Option<String>,
+    /// The Coefficients panel.
+    pub coefficients_panel: CoefficientsPanel,
+    /// The base vehicle flying beside the tuned one.
+    pub ghost: Option<Ghost>,
     observer: Option<Box<dyn Observer>>,
     events_seen: usize,
     screenshots: u32,
@@ -167,6 +193,14 @@ impl App {
             notice: None,
             steps_last_frame: 0,
             frame_wall_s: 0.0,
+            changes: Vec::new(),
+            recorder: None,
+            playing: None,
+            recorder_panel: RecorderPanel::default(),
+            tuned: None,
+            tuning_error: None,
+            coefficients_panel: CoefficientsPanel::default(),
+            ghost: None,
             observer: None,
             events_seen: 0,
             screenshots: 0,
@@ -188,6 +222,9 @@ impl App {
 
     /// Ends the observer (the stream sends what it buffered).
     pub fn finish(&mut self) -> Result<(), String> {
+        if self.recorder.is_some() {
+            self.recorder_off();
+        }
         match self.observer.take() {
             Some(mut o) => o.finish(),
             None => Ok(()),
@@ -213,6 +250,14 @@ impl App {
             }
         }
         self.clock.stepped(wall_dt_s, done, owed);
+        if let Some(r) = self.recorder.as_mut() {
+            let t = self.world.run.sim.time_s();
+            if let Err(e) = r.mark(t) {
+                self.recorder = None;
+                self.say(format!("recording stopped: {e}"), true);
+            }
+        }
+        self.poll_figures();
         self.steps_last_frame = done;
         self.frame_wall_s = wall_dt_s;
         self.console.frames.frame(wall_dt_s);
@@ -238,6 +283,7 @@ impl App {
         }
         self.world.step();
         self.tracker.observe(&self.world);
+        self.step_ghost();
         let sim = &self.world.run.sim;
         if sim.time_s() + 0.5 * sim.dt_s >= self.next_sample_s {
             self.console.observe(&self.world);
@@ -278,11 +324,13 @@ impl App {
     /// Carries out a console action: on the run, or here (terrain, reset, exit).
     pub fn act(&mut self, action: Action) {
         match apply(&action, &mut self.world) {
-            Ok(true) => {}
-            Ok(false) => match action {
+            Ok(Applied::Run(command)) => self.changed(&action, *command),
+            Ok(Applied::Host) => match action {
                 Action::Terrain(name) => self.switch_terrain(name),
                 Action::Reset => self.reset(),
                 Action::Exit => self.exit = true,
+                Action::SavePlan { mission, path } => self.save_plan(*mission, &path),
+                Action::Host(h) => self.host(h),
                 _ => {}
             },
             Err(e) => {
@@ -341,6 +389,7 @@ impl App {
                 }
                 Setting::Warp => self.clock.set_warp(v),
             },
+            Operation::Tune(key, value) => self.host(HostAction::Coefficient { key, value }),
         }
     }
 
@@ -360,6 +409,9 @@ impl App {
                         open.sonar = on;
                     }
                     "Control Panel" => open.control = on,
+                    "Recorder" => open.recorder = on,
+                    "Coefficients" => open.coefficients = on,
+                    "Mission Planner" => open.planner = on,
                     _ => open.help = on,
                 }
                 None
@@ -420,6 +472,10 @@ impl App {
     /// Back to the start: the run, the panels and the speeds; the dials, the open panels,
     /// the warp and the pan stay.
     pub fn reset(&mut self) {
+        if self.recorder.is_some() {
+            self.recorder_off();
+        }
+        self.changes.clear();
         self.world = App::world(&self.start);
         let (view, open, terrain) = (self.console.view, self.console.open, self.console.terrain);
         self.console = Console::new(&self.world, terrain, view.distance_m());
@@ -429,6 +485,7 @@ impl App {
         self.tracker.observe(&self.world);
         self.events_seen = 0;
         self.next_sample_s = PANEL_SAMPLE_S;
+        self.restart_tuning();
         self.restart_observer();
     }
 
@@ -457,13 +514,26 @@ impl App {
                 return;
             }
         };
+        self.playing = None;
+        self.start_session(session);
+        self.console.terrain = name;
+    }
+
+    /// The session anew from `session` (another terrain, a playback): its scenery, the dials
+    /// at the terrain's distance, the run at its start.
+    pub(crate) fn start_session(&mut self, session: Session) {
+        let same_terrain = self.start.scenario.spec.terrain == session.scenario.spec.terrain;
         self.start = session;
-        self.scenery = Scenery::new(
-            self.start.terrain.as_ref(),
-            self.start.scenario.initial_state.position_ned_m,
-        );
-        self.scenery_generation += 1;
-        self.pan_ned_m = DVec3::ZERO;
+        if !same_terrain {
+            self.scenery = Scenery::new(
+                self.start.terrain.as_ref(),
+                self.start.scenario.initial_state.position_ned_m,
+            );
+            self.scenery_generation += 1;
+            self.pan_ned_m = DVec3::ZERO;
+            self.console.planner.new_terrain();
+        }
+        self.scenery.obstacles = self.start.scenario.spec.obstacles.clone();
         let d = self
             .scenery
             .default_view(
@@ -472,8 +542,10 @@ impl App {
             )
             .distance_m();
         self.reset();
-        self.console.terrain = name;
-        self.console.view.set_distance(d);
+        self.console.terrain = terrain_name(&self.start.scenario);
+        if !same_terrain {
+            self.console.view.set_distance(d);
+        }
     }
 
     fn restart_observer(&mut self) {
@@ -488,7 +560,11 @@ impl App {
 
     /// What the 3-D view shows, and the camera the dials, the boxes and the pan choose.
     pub fn view(&self) -> (Overlay, Camera) {
-        let o = overlay(&self.world, &self.tracker);
+        let mut o = overlay(&self.world, &self.tracker);
+        if let Some(g) = &self.ghost {
+            let go = overlay(&g.world, &g.tracker);
+            o.ghost = go.vehicle.map(|v| (v, go.trail));
+        }
         let camera = self
             .scenery
             .camera_for(self.console.view.mode(), self.pan_ned_m, &o);
@@ -503,205 +579,49 @@ impl App {
         self.status_line(ui);
         self.mouse(ui);
         self.keys(&ctx);
-        let actions = self.console.show(&ctx, &self.world);
+        let mut actions = self.console.show(&ctx, &self.world);
+        actions.extend(self.tool_windows(&ctx));
         for a in actions {
             self.act(a);
         }
     }
 
-    /// The line at the bottom: time, warp and real-time factor, frame rate, terrain,
-    /// vehicle, mission leg, the last event.
-    fn status_line(&mut self, ui: &mut egui::Ui) {
-        let line = self.status_text();
-        let notice = self
-            .notice
-            .as_ref()
-            .filter(|n| n.at.elapsed().as_secs_f64() < NOTICE_S)
-            .cloned();
-        egui::Panel::bottom("status").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.label(egui::RichText::new(line).monospace());
-                if let Some(n) = notice {
-                    let color = if n.error {
-                        egui::Color32::from_rgb(230, 60, 60)
-                    } else {
-                        egui::Color32::from_rgb(240, 190, 60)
-                    };
-                    ui.separator();
-                    ui.colored_label(color, n.text);
-                }
-            });
-        });
+    /// The Recorder and the Coefficients panels (bottom left, as the manual places them).
+    fn tool_windows(&mut self, ctx: &egui::Context) -> Vec<Action> {
+        let mut out = Vec::new();
+        let screen = ctx.content_rect();
+        let area = crate::console::work_area(ctx);
+        let mut open = self.console.open;
+        let status = self.recorder_status();
+        egui::Window::new("Recorder")
+            .constrain_to(area)
+            .open(&mut open.recorder)
+            .pivot(egui::Align2::LEFT_BOTTOM)
+            .default_pos(screen.left_bottom() + egui::vec2(250.0, -34.0))
+            .resizable(false)
+            .show(ctx, |ui| out.extend(self.recorder_panel.ui(ui, &status)));
+        if open.coefficients {
+            if let Err(e) = self.tuned() {
+                self.say(format!("Coefficients: {e}"), true);
+                open.coefficients = false;
+            }
+        }
+        let error = self.tuning_error.clone();
+        if let Some(tuned) = self.tuned.as_ref() {
+            let panel = &mut self.coefficients_panel;
+            egui::Window::new("Coefficients")
+                .constrain_to(area)
+                .open(&mut open.coefficients)
+                .pivot(egui::Align2::LEFT_BOTTOM)
+                .default_pos(screen.left_bottom() + egui::vec2(8.0, -160.0))
+                .show(ctx, |ui| {
+                    if let Some(e) = &error {
+                        ui.colored_label(egui::Color32::from_rgb(230, 60, 60), e);
+                    }
+                    out.extend(panel.ui(ui, tuned));
+                });
+        }
+        self.console.open = open;
+        out
     }
-
-    /// The status line's fixed part.
-    pub fn status_text(&self) -> String {
-        let run = &self.world.run;
-        let mut parts = vec![format!("t = {:.2} s", run.sim.time_s())];
-        let warp = self.clock.warp;
-        let mut w = if self.clock.paused {
-            "PAUSED".to_string()
-        } else {
-            format!("{warp}×")
-        };
-        if let Some(rtf) = self.clock.real_time_factor().filter(|_| !self.clock.paused) {
-            w.push_str(&format!(" (real time ×{rtf:.2})"));
-            if rtf < 0.95 * warp {
-                w.push_str(": this machine cannot keep up");
-            }
-        }
-        parts.push(w);
-        if self.frame_wall_s > 0.0 {
-            parts.push(format!("{:4.0} fps", 1.0 / self.frame_wall_s));
-        }
-        let terrain = TERRAINS
-            .iter()
-            .find(|(n, _)| *n == self.console.terrain)
-            .map_or_else(
-                || {
-                    self.start
-                        .scenario
-                        .spec
-                        .terrain
-                        .clone()
-                        .unwrap_or("open water".into())
-                },
-                |(_, l)| l.to_string(),
-            );
-        parts.push(terrain);
-        parts.push(run.sim.model.spec.name.clone());
-        if run.sim.mode == dynasim_sim::Mode::Kinematic {
-            parts.push("kinematic".into());
-        }
-        match &run.mission {
-            Some(m) => {
-                let f = &m.mission.follower;
-                parts.push(format!("leg {}/{}", f.active() + 1, f.segments.len()));
-            }
-            None if run.holds.any() => parts.push("holds".into()),
-            None => parts.push("manual".into()),
-        }
-        if self.world.avoider.as_ref().is_some_and(|a| a.avoiding()) {
-            parts.push("avoiding".into());
-        }
-        if !self.render_note.is_empty() {
-            parts.push(self.render_note.clone());
-        }
-        parts.join("  │  ")
-    }
-
-    /// The mouse in the 3-D view (the area no panel covers): left-drag orbits (azimuth and
-    /// inclination dials), right- or middle-drag pans, the wheel zooms (the distance dials),
-    /// a double click puts the pan back.
-    fn mouse(&mut self, ui: &mut egui::Ui) {
-        let ctx = ui.ctx().clone();
-        let r = egui::CentralPanel::no_frame()
-            .show(ui, |ui| {
-                ui.allocate_rect(ui.max_rect(), egui::Sense::click_and_drag())
-            })
-            .inner;
-        let view = &mut self.console.view;
-        if view.cockpit {
-            return;
-        }
-        let d = r.drag_delta();
-        if r.dragged_by(egui::PointerButton::Primary) {
-            view.azimuth_deg = wrap_deg(view.azimuth_deg + f64::from(d.x) * ORBIT_DEG_PER_POINT);
-            view.inclination_deg =
-                (view.inclination_deg + f64::from(d.y) * ORBIT_DEG_PER_POINT).clamp(-89.0, 89.0);
-        }
-        if r.dragged_by(egui::PointerButton::Secondary) || r.dragged_by(egui::PointerButton::Middle)
-        {
-            // The point looked at moves with the pointer: a drag across the whole view moves
-            // it about the width of what the view shows at that distance.
-            let (_, camera) = self.view();
-            let per_point = 2.0 * (0.5 * camera.fov_y_rad).tan() * self.console.view.distance_m()
-                / f64::from(r.rect.height().max(1.0));
-            let right = camera.forward.cross(camera.up).normalize_or_zero();
-            self.pan_ned_m += (-right * f64::from(d.x) + camera.up * f64::from(d.y)) * per_point;
-        }
-        if r.double_clicked() {
-            self.pan_ned_m = DVec3::ZERO;
-        }
-        if r.hovered() {
-            let (scroll, zoom) = ctx.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
-            let factor = (-f64::from(scroll) * 0.003).exp() / f64::from(zoom);
-            if factor != 1.0 {
-                let view = &mut self.console.view;
-                view.set_distance(view.distance_m() * factor);
-            }
-        }
-    }
-
-    /// The keys (F1 shows them): pause, single step, warp, fin and rpm nudges, screenshot,
-    /// panels.
-    fn keys(&mut self, ctx: &egui::Context) {
-        use egui::Key;
-        if ctx.egui_wants_keyboard_input() {
-            return;
-        }
-        let focused = ctx.memory(|m| m.focused().is_some());
-        let pressed = |k: Key| ctx.input(|i| i.key_pressed(k));
-        if pressed(Key::Space) {
-            let paused = !self.clock.paused;
-            self.clock.set_paused(paused);
-        }
-        if pressed(Key::Period) {
-            self.single_step();
-        }
-        if pressed(Key::Plus) || pressed(Key::Equals) {
-            self.clock.step_warp(true);
-        }
-        if pressed(Key::Minus) {
-            self.clock.step_warp(false);
-        }
-        if pressed(Key::Num1) {
-            self.clock.set_warp(1.0);
-        }
-        if !focused {
-            let fin = |app: &App, bar: FinBar| app.console.control.fins[bar as usize].value;
-            let nudges = [
-                (Key::ArrowLeft, FinBar::SternRudder, 2.0),
-                (Key::ArrowRight, FinBar::SternRudder, -2.0),
-                (Key::ArrowUp, FinBar::SternPlane, -2.0),
-                (Key::ArrowDown, FinBar::SternPlane, 2.0),
-            ];
-            for (key, bar, by) in nudges {
-                if pressed(key) {
-                    let v = fin(self, bar) + by;
-                    self.perform(Operation::Set(Setting::Fin(bar), v));
-                }
-            }
-        }
-        for (key, by) in [(Key::PageUp, 50.0), (Key::PageDown, -50.0)] {
-            if pressed(key) {
-                let v = self.console.control.rpm[0].value + by;
-                self.perform(Operation::Set(Setting::Rpm(0), v));
-            }
-        }
-        if pressed(Key::N) {
-            self.perform(Operation::Press(Press::Neutral));
-        }
-        if pressed(Key::C) {
-            self.console.view.cockpit = !self.console.view.cockpit;
-        }
-        if pressed(Key::A) {
-            self.console.view.auv_center = !self.console.view.auv_center;
-        }
-        if pressed(Key::F12) {
-            self.ask_screenshot();
-        }
-        if pressed(Key::Escape) {
-            self.console.open = crate::console::Open::default();
-            self.console.sonar.clear();
-        }
-        if pressed(Key::F1) || pressed(Key::H) {
-            self.console.open.help = !self.console.open.help;
-        }
-    }
-}
-
-/// `deg` wrapped into −180…180.
-fn wrap_deg(deg: f64) -> f64 {
-    (deg + 180.0).rem_euclid(360.0) - 180.0
 }

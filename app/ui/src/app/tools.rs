@@ -1,0 +1,348 @@
+//! What the App does for the Recorder, the Coefficients panel and the Mission Planner's Save:
+//! recording the session as a scenario file and playing one back, tuning the vehicle's
+//! coefficients live (with the ghost of the base vehicle and the manoeuvre figures), and writing
+//! a planned mission.
+
+use super::{App, Session};
+use crate::action::{apply, Action, HostAction};
+use crate::coefficients::Tuned;
+use crate::recorder::RecorderMode;
+use dynasim_scene::Tracker;
+use dynasim_sim::manoeuvres::FigureRequest;
+use dynasim_sim::mission::MissionSpec;
+use dynasim_sim::recording::{recording_text, RecordingWriter};
+use dynasim_sim::scenario::CommandSpec;
+use dynasim_sim::vehicle::tuning::Tuning;
+use dynasim_sim::{catalog, Scenario, VehicleModel};
+use dynasim_world::WorldRun;
+use std::path::Path;
+
+/// The base vehicle flying the same commands as the tuned one, from the same start.
+#[derive(Debug)]
+pub struct Ghost {
+    /// Its run.
+    pub world: WorldRun,
+    /// Its trail.
+    pub tracker: Tracker,
+}
+
+impl App {
+    /// A change the operator made to the run: kept for a recording (and written if one is
+    /// being made), and made on the ghost too.
+    pub(super) fn changed(&mut self, action: &Action, command: CommandSpec) {
+        if let Some(g) = self.ghost.as_mut() {
+            // The same command: a mission is the one the tuned vehicle started, flown from
+            // where the ghost is.
+            let same = match (action, &command.mission_start) {
+                (Action::Mission(_), Some(spec)) => Action::Plan(Box::new(spec.clone())),
+                _ => action.clone(),
+            };
+            let _ = apply(&same, &mut g.world);
+        }
+        if let Some(r) = self.recorder.as_mut() {
+            if let Err(e) = r.record(&command) {
+                self.recorder = None;
+                self.recorder_panel.mode = RecorderMode::Off;
+                self.say(format!("recording stopped: {e}"), true);
+            }
+        }
+        self.changes.push(command);
+    }
+
+    /// A step of the ghost beside the run's.
+    pub(super) fn step_ghost(&mut self) {
+        if let Some(g) = self.ghost.as_mut() {
+            g.world.step();
+            g.tracker.observe(&g.world);
+        }
+    }
+
+    /// Carries out what only the host can do.
+    pub(super) fn host(&mut self, action: HostAction) {
+        match action {
+            HostAction::Record(path) => self.record(&path),
+            HostAction::Play(path) => self.play(&path),
+            HostAction::RecorderOff => self.recorder_off(),
+            HostAction::PlaySpeed(v) => {
+                if self.playing.is_some() {
+                    self.clock.set_paused(v <= 0.0);
+                    if v > 0.0 {
+                        self.clock.set_warp(v);
+                    }
+                }
+            }
+            HostAction::Coefficient { key, value } => {
+                self.tune(|t| t.set(&key, value));
+            }
+            HostAction::ResetCoefficient(key) => self.tune(|t| t.reset(&key)),
+            HostAction::ResetTable(table) => self.tune(|t| t.reset_table(table)),
+            HostAction::SaveVehicle(path) => self.save_vehicle(&path),
+            HostAction::ReadVehicle(path) => self.read_vehicle(&path),
+        }
+    }
+
+    /// Record: the session since its start and every change from now on, to `path`.
+    fn record(&mut self, path: &Path) {
+        if self.playing.is_some() {
+            self.recorder_panel.mode = RecorderMode::Play;
+            self.say("stop the playback (Off) before recording".into(), true);
+            return;
+        }
+        let t = self.time_s();
+        match RecordingWriter::create(path, &self.start.scenario, &self.changes, t) {
+            Ok(w) => {
+                self.recorder = Some(w);
+                let tuned = self.tuned.as_ref().is_some_and(Tuned::edited);
+                let note = if tuned {
+                    " (the coefficient edits are not in it: save the tuned vehicle and name it in the scenario)"
+                } else {
+                    ""
+                };
+                self.say(format!("recording to {}{note}", path.display()), false);
+            }
+            Err(e) => {
+                self.recorder_panel.mode = RecorderMode::Off;
+                self.say(format!("cannot record: {e}"), true);
+            }
+        }
+    }
+
+    /// Off: the recording finished (the file complete), or the playback stopped (the session
+    /// goes on live from where it is).
+    pub(super) fn recorder_off(&mut self) {
+        let t = self.time_s();
+        if let Some(w) = self.recorder.take() {
+            match w.finish(t) {
+                Ok(p) => self.say(
+                    format!(
+                        "recording saved: {} ({} changes, {t:.2} s)",
+                        p.display(),
+                        self.changes.len()
+                    ),
+                    false,
+                ),
+                Err(e) => self.say(format!("recording: {e}"), true),
+            }
+        }
+        if self.playing.take().is_some() {
+            self.world.run.clear_schedule();
+            self.clock.set_paused(false);
+            self.clock.set_warp(1.0);
+        }
+        self.recorder_panel.mode = RecorderMode::Off;
+    }
+
+    /// Play `path` (a recording or any scenario with commands) from its start, at the panel's
+    /// speed.
+    fn play(&mut self, path: &Path) {
+        if self.recorder.is_some() {
+            self.recorder_off();
+        }
+        let session = Scenario::load(path)
+            .map_err(|e| e.to_string())
+            .and_then(Session::prepare);
+        match session {
+            Ok(s) => {
+                self.start_session(s);
+                self.playing = Some(path.to_path_buf());
+                self.recorder_panel.mode = RecorderMode::Play;
+                let v = self.recorder_panel.speed;
+                self.clock.set_paused(v <= 0.0);
+                if v > 0.0 {
+                    self.clock.set_warp(v);
+                }
+                self.say(format!("playing {}", path.display()), false);
+            }
+            Err(e) => {
+                self.recorder_panel.mode = RecorderMode::Off;
+                self.say(format!("cannot play: {e}"), true);
+            }
+        }
+    }
+
+    /// What the Recorder panel shows under its buttons.
+    pub(super) fn recorder_status(&self) -> String {
+        if let Some(w) = &self.recorder {
+            format!(
+                "recording to {}: {} changes",
+                w.path().display(),
+                self.changes.len()
+            )
+        } else if let Some(p) = &self.playing {
+            format!("playing {} at t = {:.1} s", p.display(), self.time_s())
+        } else {
+            String::new()
+        }
+    }
+
+    /// The tuning of the session's vehicle, made from its file on first use.
+    pub(super) fn tuned(&mut self) -> Result<&mut Tuned, String> {
+        if self.tuned.is_none() {
+            let s = &self.start.scenario;
+            let water = s.model.water;
+            let tuning = if s.vehicle_source == "built-in" {
+                let text = catalog::builtin_text(&s.model.spec.name)
+                    .ok_or_else(|| format!("no built-in vehicle `{}`", s.model.spec.name))?;
+                Tuning::from_text(
+                    Path::new(&format!("{}.toml", s.model.spec.name)),
+                    text,
+                    water,
+                )
+            } else {
+                Tuning::read(Path::new(&s.vehicle_source), water)
+            }
+            .map_err(|e| e.to_string())?;
+            let request = figure_request(tuning.model(), &self.world);
+            self.tuned = Some(Tuned::new(tuning, request));
+        }
+        self.tuned.as_mut().ok_or_else(|| "no tuning".to_string())
+    }
+
+    /// An edit of the coefficients: the run takes the new model at its next step (and the
+    /// ghost of the base vehicle appears); a refused edit leaves everything as it was.
+    fn tune(
+        &mut self,
+        edit: impl FnOnce(&mut Tuning) -> Result<VehicleModel, dynasim_sim::InputError>,
+    ) {
+        let result = self
+            .tuned()
+            .and_then(|t| edit(&mut t.tuning).map_err(|e| e.to_string()));
+        let model = match result {
+            Ok(m) => m,
+            Err(e) => {
+                self.tuning_error = Some(e.clone());
+                self.say(e, true);
+                return;
+            }
+        };
+        self.tuning_error = None;
+        if let Err(e) = self.world.run.sim.set_model(model.clone()) {
+            self.say(format!("the tuned model cannot be flown: {e}"), true);
+            return;
+        }
+        if let Some(t) = self.tuned.as_mut() {
+            let request = t.request;
+            t.edited.start(model, request);
+        }
+        if self.ghost.is_none() {
+            self.ghost = self.make_ghost();
+        }
+    }
+
+    /// The base vehicle at the session's start, brought to now by the same changes.
+    fn make_ghost(&mut self) -> Option<Ghost> {
+        let t = self.time_s();
+        let text = recording_text(&self.start.scenario, &self.changes, t).ok()?;
+        let scenario = Scenario::from_toml(&self.start.scenario.path, &text).ok()?;
+        let s = Session::prepare(scenario).ok()?;
+        let mut world = WorldRun::new(&s.scenario, s.terrain);
+        world.run.run_endlessly();
+        let mut tracker = Tracker::new(0.2);
+        tracker.observe(&world);
+        while world.run.sim.step_index() < self.world.run.sim.step_index() {
+            world.step();
+            tracker.observe(&world);
+        }
+        Some(Ghost { world, tracker })
+    }
+
+    /// The ghost anew at the session's start, if the vehicle is tuned (after a reset).
+    pub(super) fn restart_tuning(&mut self) {
+        self.ghost = None;
+        let tuned = self
+            .tuned
+            .as_ref()
+            .filter(|t| t.edited())
+            .map(|t| t.tuning.model().clone());
+        if let Some(model) = tuned {
+            if self.world.run.sim.set_model(model).is_ok() {
+                self.ghost = self.make_ghost();
+            }
+        }
+    }
+
+    /// Save File: the tuned vehicle as a complete vehicle file.
+    fn save_vehicle(&mut self, path: &Path) {
+        let t = self.time_s();
+        let text = match self.tuned() {
+            Ok(tuned) => tuned
+                .tuning
+                .to_toml(&format!("tuned in dynasim at t = {t:.2} s of a session")),
+            Err(e) => {
+                self.say(e, true);
+                return;
+            }
+        };
+        match std::fs::write(path, text) {
+            Ok(()) => self.say(format!("vehicle saved to {}", path.display()), false),
+            Err(e) => self.say(format!("{}: cannot write: {e}", path.display()), true),
+        }
+    }
+
+    /// Read File: `path` as the new base; the run flies it from its next step.
+    fn read_vehicle(&mut self, path: &Path) {
+        let water = self.world.run.sim.model.water;
+        let tuning = match Tuning::read(path, water) {
+            Ok(t) => t,
+            Err(e) => {
+                self.tuning_error = Some(e.to_string());
+                self.say(e.to_string(), true);
+                return;
+            }
+        };
+        let model = tuning.model().clone();
+        if let Err(e) = self.world.run.sim.set_model(model) {
+            self.say(
+                format!("{}: cannot be flown in this session: {e}", path.display()),
+                true,
+            );
+            return;
+        }
+        let request = figure_request(tuning.model(), &self.world);
+        self.tuned = Some(Tuned::new(tuning, request));
+        self.tuning_error = None;
+        self.ghost = None;
+        self.say(format!("{} read as the base", path.display()), false);
+    }
+
+    /// Takes the figures computed in the background.
+    pub(super) fn poll_figures(&mut self) {
+        if let Some(t) = self.tuned.as_mut() {
+            t.base.poll();
+            t.edited.poll();
+        }
+    }
+
+    /// Writes `mission` as a scenario file at `path`: the session's scenario with the vehicle
+    /// starting where it is now, flying `mission`.
+    pub fn save_plan(&mut self, mission: MissionSpec, path: &Path) {
+        match crate::plan_file::scenario_text(&self.start.scenario, &self.world, mission).and_then(
+            |text| {
+                std::fs::write(path, text)
+                    .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+            },
+        ) {
+            Ok(()) => self.say(format!("plan saved to {}", path.display()), false),
+            Err(e) => self.say(e, true),
+        }
+    }
+}
+
+/// The manoeuvres the figures are of: the rudder at 20° (the ITTC angle; less if that is beyond
+/// its travel) at the main screws' present rpm, or at 1500 rpm (their limit if lower) when they
+/// stand.
+fn figure_request(model: &VehicleModel, w: &WorldRun) -> FigureRequest {
+    let group = |name: &str| model.group(name).and_then(|g| g.first()).copied();
+    let rudder = group("rudder")
+        .or_else(|| group("stern_rudder"))
+        .map_or(20.0, |i| model.actuators[i].limit.to_degrees().min(20.0));
+    let rpm = group("main").map_or(1000.0, |i| {
+        let now = w.run.sim.actuators.actuators[i].command;
+        if now.abs() > 1.0 {
+            now
+        } else {
+            model.actuators[i].limit.min(1500.0)
+        }
+    });
+    FigureRequest::new(rudder, rpm)
+}

@@ -1,0 +1,327 @@
+//! The Coefficients panel (Magrino 1991, App. C §C): the manual's selectors (Added Mass, Surge,
+//! Sway, Heave, Roll, Pitch, Yaw) and beyond them the cross-flow, mass properties and actuator
+//! constants, each coefficient of the vehicle file as a slider with a numeric field (its name
+//! as in the file, unit, base value, a mark where it differs from the base, a reset), a reset
+//! per table, Save File and Read File. A change takes effect at the next physics step; an edit
+//! that leaves the model unusable is refused with the reason.
+//!
+//! Beyond DYNASIM, what a tuner needs: the standard manoeuvre figures (turning circle, 20/20
+//! zig-zag, dive) of the base and the edited model side by side, recomputed in the background
+//! after each change, and a ghost of the base vehicle flying the same commands (drawn by the
+//! window).
+
+use crate::action::{Action, HostAction};
+use dynasim_sim::manoeuvres::{FigureRequest, FiguresJob, StandardFigures};
+use dynasim_sim::vehicle::tuning::{Coefficient, CoefficientTable, Tuning};
+use dynasim_sim::VehicleModel;
+use egui::{Color32, Ui};
+
+/// The figures of one model: being computed, or done.
+#[derive(Debug, Default)]
+pub struct Figures {
+    job: Option<FiguresJob>,
+    /// The last result.
+    pub result: Option<Result<StandardFigures, String>>,
+}
+
+impl Figures {
+    /// Starts computing the figures of `model` (the one under way is dropped).
+    pub fn start(&mut self, model: VehicleModel, request: FigureRequest) {
+        if let Some(old) = self.job.take() {
+            old.cancel();
+        }
+        self.job = Some(FiguresJob::spawn(model, request));
+    }
+
+    /// Takes the result if the job is done; whether one came.
+    pub fn poll(&mut self) -> bool {
+        let Some(job) = self.job.as_mut() else {
+            return false;
+        };
+        match job.poll() {
+            Some(r) => {
+                self.result = Some(r.clone());
+                self.job = None;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Whether a computation is under way.
+    pub fn busy(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Waits for the computation under way (tests, headless).
+    pub fn wait(&mut self) {
+        if let Some(job) = self.job.take() {
+            self.result = Some(job.wait());
+        }
+    }
+}
+
+/// A session's tuning: the coefficients, and the figures of the base and edited models.
+#[derive(Debug)]
+pub struct Tuned {
+    /// The vehicle file as the base, and the edits.
+    pub tuning: Tuning,
+    /// The manoeuvres the figures are of.
+    pub request: FigureRequest,
+    /// The base model's figures.
+    pub base: Figures,
+    /// The edited model's figures.
+    pub edited: Figures,
+}
+
+impl Tuned {
+    /// Tuning `tuning` with figures at `request`; the base figures start at once.
+    pub fn new(tuning: Tuning, request: FigureRequest) -> Tuned {
+        let mut base = Figures::default();
+        base.start(tuning.model().clone(), request);
+        Tuned {
+            tuning,
+            request,
+            base,
+            edited: Figures::default(),
+        }
+    }
+
+    /// Whether any coefficient differs from the base.
+    pub fn edited(&self) -> bool {
+        self.tuning.changed().next().is_some()
+    }
+}
+
+/// The panel's own state.
+#[derive(Debug, Clone)]
+pub struct CoefficientsPanel {
+    /// The selector shown.
+    pub table: CoefficientTable,
+    /// Where Save File writes.
+    pub save_path: String,
+    /// What Read File reads.
+    pub read_path: String,
+}
+
+impl Default for CoefficientsPanel {
+    fn default() -> Self {
+        CoefficientsPanel {
+            table: CoefficientTable::AddedMass,
+            save_path: "tuned-vehicle.toml".into(),
+            read_path: String::new(),
+        }
+    }
+}
+
+/// The slider's range for `c`: round its base (three times its size either way, or, for a
+/// base of zero, as far as the largest coefficient of its table), always including the value.
+pub fn range(c: &Coefficient, table_scale: f64) -> std::ops::RangeInclusive<f64> {
+    let span = if c.base != 0.0 {
+        2.0 * c.base.abs()
+    } else if table_scale > 0.0 {
+        table_scale
+    } else {
+        1.0
+    };
+    let lo = (c.base - span).min(c.current);
+    let hi = (c.base + span).max(c.current);
+    lo..=hi
+}
+
+impl CoefficientsPanel {
+    /// Draws the panel for `tuned`; the actions it asks for.
+    pub fn ui(&mut self, ui: &mut Ui, tuned: &Tuned) -> Vec<Action> {
+        let mut out = Vec::new();
+        ui.horizontal_wrapped(|ui| {
+            for t in CoefficientTable::ALL {
+                let n = tuned.tuning.table(t).count();
+                if n > 0 {
+                    let changed = tuned.tuning.table(t).any(Coefficient::is_changed);
+                    let label = if changed {
+                        format!("{} *", t.label())
+                    } else {
+                        t.label().to_string()
+                    };
+                    ui.selectable_value(&mut self.table, t, label);
+                }
+            }
+        });
+        ui.separator();
+        out.extend(self.table_ui(ui, tuned));
+        ui.separator();
+        figures_ui(ui, tuned);
+        ui.separator();
+        ui.horizontal(|ui| {
+            let l = ui.label("Vehicle file");
+            ui.text_edit_singleline(&mut self.save_path).labelled_by(l.id);
+            if ui
+                .button("Save File")
+                .on_hover_text("Write the tuned vehicle as a complete vehicle file: the base file with the changed values, each marked with its base value.")
+                .clicked()
+            {
+                out.push(Action::Host(HostAction::SaveVehicle(self.save_path.clone().into())));
+            }
+        });
+        ui.horizontal(|ui| {
+            let l = ui.label("Base file");
+            ui.text_edit_singleline(&mut self.read_path).labelled_by(l.id);
+            if ui
+                .add_enabled(!self.read_path.is_empty(), egui::Button::new("Read File"))
+                .on_hover_text("Read a vehicle file as the new base (its coefficients replace the base values).")
+                .clicked()
+            {
+                out.push(Action::Host(HostAction::ReadVehicle(self.read_path.clone().into())));
+            }
+        });
+        out
+    }
+
+    /// The selected table's coefficients.
+    fn table_ui(&mut self, ui: &mut Ui, tuned: &Tuned) -> Vec<Action> {
+        let mut out = Vec::new();
+        let coefficients: Vec<&Coefficient> = tuned.tuning.table(self.table).collect();
+        let scale = coefficients
+            .iter()
+            .map(|c| c.base.abs())
+            .fold(0.0_f64, f64::max);
+        ui.horizontal(|ui| {
+            ui.strong(self.table.label());
+            if ui
+                .add_enabled(
+                    coefficients.iter().any(|c| c.is_changed()),
+                    egui::Button::new("Reset table"),
+                )
+                .clicked()
+            {
+                out.push(Action::Host(HostAction::ResetTable(self.table)));
+            }
+        });
+        // The table scrolls; it leaves room for the figures and the file rows on a small screen.
+        let table_h = (ui.ctx().content_rect().height() - 480.0).clamp(120.0, 300.0);
+        egui::ScrollArea::vertical()
+            .max_height(table_h)
+            .show(ui, |ui| {
+                egui::Grid::new("coefficients")
+                    .num_columns(5)
+                    .striped(true)
+                    .show(ui, |ui| {
+                        for c in coefficients {
+                            let mark = if c.is_changed() { "*" } else { " " };
+                            let name = match &c.actuator {
+                                Some(a) => format!("{a}: {}", c.name),
+                                None => c.name.clone(),
+                            };
+                            let mut hover =
+                                format!("{}\nunit: {}\nbase value: {}", c.key, c.unit, c.base);
+                            if !c.comment.is_empty() {
+                                hover.push_str(&format!("\nin the file: {}", c.comment));
+                            }
+                            ui.label(mark).on_hover_text(hover.clone());
+                            let mut v = c.current;
+                            let slider = ui
+                                .add(
+                                    egui::Slider::new(&mut v, range(c, scale))
+                                        .show_value(false)
+                                        .text(name),
+                                )
+                                .on_hover_text(hover);
+                            let field = ui
+                                .add(
+                                    egui::DragValue::new(&mut v)
+                                        .speed((c.base.abs().max(scale) * 1e-3).max(1e-9)),
+                                )
+                                .labelled_by(slider.id);
+                            if (slider.changed() || field.changed())
+                                && v.to_bits() != c.current.to_bits()
+                            {
+                                out.push(Action::Host(HostAction::Coefficient {
+                                    key: c.key.clone(),
+                                    value: v,
+                                }));
+                            }
+                            ui.label(&c.unit);
+                            if ui
+                                .add_enabled(c.is_changed(), egui::Button::new("reset").small())
+                                .on_hover_text(format!("back to {}", c.base))
+                                .clicked()
+                            {
+                                out.push(Action::Host(HostAction::ResetCoefficient(c.key.clone())));
+                            }
+                            ui.end_row();
+                        }
+                    });
+            });
+        out
+    }
+}
+
+/// One figure read from a set of standard manoeuvre figures.
+type Figure = fn(&StandardFigures) -> Option<f64>;
+
+/// The base and edited figures side by side.
+fn figures_ui(ui: &mut Ui, tuned: &Tuned) {
+    let r = tuned.request;
+    ui.label(format!(
+        "Standard manoeuvres at {:.0} rpm: turning circle and zig-zag at {:.0}° rudder, dive at {:.0}° stern plane",
+        r.rpm, r.rudder_deg, r.stern_plane_deg
+    ));
+    let base = tuned.base.result.as_ref();
+    let edited = if tuned.edited() {
+        tuned.edited.result.as_ref().or(base)
+    } else {
+        base
+    };
+    let busy = tuned.base.busy() || tuned.edited.busy();
+    let m = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.2}"));
+    let rows: [(&str, Figure); 8] = [
+        ("advance (m)", |f| f.turning_circle.advance_m),
+        ("transfer (m)", |f| f.turning_circle.transfer_m),
+        ("tactical diameter (m)", |f| {
+            f.turning_circle.tactical_diameter_m
+        }),
+        ("steady diameter (m)", |f| {
+            f.turning_circle.steady_diameter_m
+        }),
+        ("steady speed (m/s)", |f| f.turning_circle.steady_speed_mps),
+        ("first overshoot (°)", |f| {
+            f.zigzag.overshoots_deg.first().copied()
+        }),
+        ("depth at 60 s (m)", |f| Some(f.dive.depth_at_60s_m)),
+        ("pitch at 60 s (°)", |f| Some(f.dive.pitch_at_60s_deg)),
+    ];
+    egui::Grid::new("figures")
+        .num_columns(3)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.strong("");
+            ui.strong("base");
+            ui.strong(if busy {
+                "edited (computing…)"
+            } else {
+                "edited"
+            });
+            ui.end_row();
+            for (label, get) in rows {
+                ui.label(label);
+                let cell = |r: Option<&Result<StandardFigures, String>>| match r {
+                    Some(Ok(f)) => m(get(f)),
+                    Some(Err(_)) => "error".into(),
+                    None => "…".into(),
+                };
+                let (b, e) = (cell(base), cell(edited));
+                ui.label(&b);
+                if b != e {
+                    ui.colored_label(Color32::from_rgb(240, 190, 60), e);
+                } else {
+                    ui.label(e);
+                }
+                ui.end_row();
+            }
+        });
+    for r in [base, edited].into_iter().flatten() {
+        if let Err(e) = r {
+            ui.colored_label(Color32::from_rgb(230, 60, 60), e);
+        }
+    }
+}

@@ -1,0 +1,300 @@
+//! The Recorder and the Coefficients panel driven through the App: a recorded session replays
+//! headless to the same CSV, byte for byte; Play at 2× covers twice the simulated time a
+//! frame; a coefficient slider changes the running vehicle's turning circle by what the
+//! manoeuvre figures predict; an edit that breaks the mass matrix is refused while the session
+//! runs on; Save File / Read File round-trip exactly; the ghost flies the base vehicle on the
+//! same commands.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+mod common;
+
+use dynasim_sim::manoeuvres::fit_circle;
+use dynasim_sim::recorder::CsvRecorder;
+use dynasim_sim::vehicle::tuning::CoefficientTable;
+use dynasim_sim::{Scenario, VehicleModel};
+use dynasim_ui::script::{Operation, Press, Setting, Toggle};
+use dynasim_ui::{Action, App, HostAction, Session};
+use dynasim_world::{prepare, WorldRun};
+use egui_kittest::Harness;
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("dynasim-tools-{}-{name}", std::process::id()))
+}
+
+fn pool() -> App {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/session.toml");
+    App::new(Session::prepare(Scenario::load(&path).unwrap()).unwrap())
+}
+
+/// The NPS AUV III in open water, 5 m down, at rest.
+fn open_water() -> App {
+    let text = "vehicle = \"nps-auv-iii\"\nduration_s = 600.0\n[initial]\nz_m = 5.0\n";
+    App::new(Session::prepare(Scenario::from_toml(Path::new("open.toml"), text).unwrap()).unwrap())
+}
+
+/// A CSV row of `w` (as `dynasim run --csv --log-hz 100` writes them).
+fn row(csv: &mut CsvRecorder<Vec<u8>>, w: &mut WorldRun) {
+    let cells = w.csv_cells();
+    csv.record_with(&w.run, &cells).unwrap();
+}
+
+fn csv_for(w: &WorldRun) -> CsvRecorder<Vec<u8>> {
+    CsvRecorder::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap()
+}
+
+#[test]
+fn a_recorded_session_replays_headless_to_the_same_csv_byte_for_byte() {
+    let file = tmp("recording.toml");
+    let mut app = pool();
+    let mut live = csv_for(&app.world);
+    let ops: Vec<(u64, Operation)> = vec![
+        (10, Operation::Set(Setting::Rpm(0), 650.0)),
+        (
+            150,
+            Operation::Set(Setting::Fin(dynasim_ui::control::FinBar::SternRudder), 12.5),
+        ),
+        (
+            300,
+            Operation::Check(Toggle::Hold(dynasim_ui::control::Hold::Depth), true),
+        ),
+        (420, Operation::Check(Toggle::Sonar(1), false)),
+        (
+            600,
+            Operation::Press(Press::Mission(dynasim_sim::mission::MissionKind::Box)),
+        ),
+        (1500, Operation::Press(Press::Manual)),
+        (1700, Operation::Check(Toggle::Dynamics, false)),
+        (1800, Operation::Check(Toggle::Dynamics, true)),
+        (1900, Operation::Press(Press::Neutral)),
+    ];
+    let steps = 2200;
+    row(&mut live, &mut app.world);
+    for k in 1..=steps {
+        // One step a frame; what the operator does comes between two steps.
+        assert_eq!(app.advance(0.01), 1);
+        row(&mut live, &mut app.world);
+        if k == 50 {
+            // Record pressed after the session began: the recording holds it from its start.
+            app.act(Action::Host(HostAction::Record(file.clone())));
+            assert!(app.recorder.is_some(), "{:?}", app.notice);
+        }
+        for (_, op) in ops.iter().filter(|(at, _)| *at == k) {
+            app.perform(op.clone());
+        }
+    }
+    assert!(app.world.run.mission.is_none());
+    app.act(Action::Host(HostAction::RecorderOff));
+    assert!(app.recorder.is_none());
+
+    let mut s = Scenario::load(&file).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut replay = WorldRun::new(&s, terrain);
+    let mut headless = csv_for(&replay);
+    row(&mut headless, &mut replay);
+    for _ in 0..steps {
+        replay.step();
+        row(&mut headless, &mut replay);
+    }
+    let (a, b) = (live.into_inner(), headless.into_inner());
+    let _ = std::fs::remove_file(&file);
+    assert!(a.len() > 100_000, "{} bytes", a.len());
+    assert!(a == b, "the replay differs from the live session");
+}
+
+#[test]
+fn play_at_two_times_covers_twice_the_simulated_time_a_frame() {
+    let file = tmp("play.toml");
+    let mut app = pool();
+    app.act(Action::Host(HostAction::Record(file.clone())));
+    app.perform(Operation::Set(Setting::Rpm(0), 500.0));
+    for _ in 0..100 {
+        app.advance(0.05);
+    }
+    app.act(Action::Host(HostAction::RecorderOff));
+    app.recorder_panel.speed = 2.0;
+    app.act(Action::Host(HostAction::Play(file.clone())));
+    assert_eq!(app.playing.as_deref(), Some(file.as_path()));
+    assert_eq!(app.time_s(), 0.0, "from its start");
+    assert_eq!(app.advance(0.05), 10, "2× of 0.05 s at 0.01 s steps");
+    app.act(Action::Host(HostAction::PlaySpeed(0.0)));
+    assert_eq!(app.advance(0.05), 0, "speed 0 pauses");
+    app.act(Action::Host(HostAction::PlaySpeed(5.0)));
+    assert_eq!(app.advance(0.05), 25);
+    // The recorded command acts in the playback.
+    for _ in 0..20 {
+        app.advance(0.05);
+    }
+    let m = app.world.run.sim.model.group("main").unwrap()[0];
+    assert_eq!(app.world.run.sim.actuators.actuators[m].command, 500.0);
+    let _ = std::fs::remove_file(&file);
+}
+
+fn harness(app: App) -> Harness<'static, App> {
+    common::harness(app, 1500.0, 1000.0)
+}
+
+/// Steady turning radius of a trail (m): the circle through its last points.
+fn radius(trail: &[glam::DVec3]) -> f64 {
+    let pts: Vec<(f64, f64, f64)> = trail[trail.len() - 100..]
+        .iter()
+        .map(|p| (p.x, p.y, 0.0))
+        .collect();
+    fit_circle(&pts)
+}
+
+#[test]
+fn a_coefficient_slider_changes_the_turning_circle_as_the_figures_predict() {
+    let mut h = harness(open_water());
+    let base = common::double_yaw_damping(&mut h);
+    let app = h.state_mut();
+    let tuned = app.tuned.as_mut().unwrap();
+    assert_eq!(
+        tuned.tuning.get("hydro.N.\"u*r\"").unwrap().current,
+        2.0 * base
+    );
+    assert!(app.ghost.is_some(), "the base vehicle flies beside");
+    // The turn the figures are of, flown by both.
+    let req = tuned.request;
+    app.perform(Operation::Set(Setting::Rpm(0), req.rpm));
+    app.perform(Operation::Set(
+        Setting::Fin(dynasim_ui::control::FinBar::SternRudder),
+        req.rudder_deg,
+    ));
+    for _ in 0..1500 {
+        app.advance(0.1);
+    }
+    let tuned = app.tuned.as_mut().unwrap();
+    tuned.base.wait();
+    tuned.edited.wait();
+    let d = |f: &Option<Result<dynasim_sim::manoeuvres::StandardFigures, String>>| {
+        f.as_ref()
+            .unwrap()
+            .as_ref()
+            .unwrap()
+            .turning_circle
+            .steady_diameter_m
+            .unwrap()
+    };
+    let (base_d, edited_d) = (d(&tuned.base.result), d(&tuned.edited.result));
+    assert!(
+        edited_d < 0.95 * base_d || edited_d > 1.05 * base_d,
+        "the edit matters: {base_d} vs {edited_d}"
+    );
+    let flown = radius(&app.tracker.trail);
+    let ghost = radius(&app.ghost.as_ref().unwrap().tracker.trail);
+    assert!(
+        (2.0 * ghost / base_d - 1.0).abs() < 0.03,
+        "base: flown {} vs figures {base_d}",
+        2.0 * ghost
+    );
+    assert!(
+        (2.0 * flown / edited_d - 1.0).abs() < 0.03,
+        "tuned: flown {} vs figures {edited_d}",
+        2.0 * flown
+    );
+}
+
+#[test]
+fn an_edit_that_breaks_the_mass_matrix_is_refused_and_the_session_runs_on() {
+    let mut app = open_water();
+    app.perform(Operation::Set(Setting::Rpm(0), 600.0));
+    app.advance(0.5);
+    let model = app.world.run.sim.model.clone();
+    app.act(Action::Host(HostAction::Coefficient {
+        key: "added_mass.derivatives.Xudot".into(),
+        value: 1.0e3,
+    }));
+    let e = app.tuning_error.clone().expect("refused");
+    assert!(e.contains("Xudot") && e.contains("refused"), "{e}");
+    assert!(
+        app.world.run.sim.model == model,
+        "the last good model flies on"
+    );
+    assert!(app.ghost.is_none(), "nothing was tuned");
+    let t = app.time_s();
+    app.advance(0.5);
+    assert!(app.time_s() > t);
+    let c = app
+        .tuned
+        .as_ref()
+        .unwrap()
+        .tuning
+        .get("added_mass.derivatives.Xudot")
+        .unwrap();
+    assert_eq!(c.current, c.base);
+}
+
+#[test]
+fn save_file_writes_a_vehicle_that_reads_back_bit_identical_and_read_file_takes_it() {
+    let file = tmp("tuned.toml");
+    let mut app = open_water();
+    app.act(Action::Host(HostAction::Coefficient {
+        key: "hydro.N.\"u*r\"".into(),
+        value: -0.0123456789,
+    }));
+    app.act(Action::Host(HostAction::Coefficient {
+        key: "added_mass.derivatives.Xudot".into(),
+        value: -1.0e-3 / 3.0,
+    }));
+    assert!(app.tuning_error.is_none(), "{:?}", app.tuning_error);
+    app.act(Action::Host(HostAction::SaveVehicle(file.clone())));
+    let water = app.world.run.sim.model.water;
+    let read = VehicleModel::load(&file, water).unwrap();
+    assert!(
+        read == app.world.run.sim.model,
+        "bit-identical coefficients"
+    );
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("tuned from"), "the changed lines say so");
+    app.act(Action::Host(HostAction::ReadVehicle(file.clone())));
+    let tuned = app.tuned.as_ref().unwrap();
+    assert!(
+        tuned.tuning.changed().next().is_none(),
+        "the file is the new base"
+    );
+    assert!(*tuned.tuning.model() == read);
+    assert!(tuned.tuning.table(CoefficientTable::AddedMass).count() > 0);
+    let _ = std::fs::remove_file(&file);
+}
+
+#[test]
+fn the_ghost_flies_the_base_vehicle_on_the_same_commands() {
+    let mut app = open_water();
+    app.perform(Operation::Set(Setting::Rpm(0), 700.0));
+    for _ in 0..30 {
+        app.advance(0.1);
+    }
+    app.act(Action::Host(HostAction::Coefficient {
+        key: "hydro.N.\"u*r\"".into(),
+        value: -0.02,
+    }));
+    app.perform(Operation::Set(
+        Setting::Fin(dynasim_ui::control::FinBar::SternRudder),
+        15.0,
+    ));
+    for _ in 0..200 {
+        app.advance(0.1);
+    }
+    // The base vehicle flying the recorded changes headless.
+    let text =
+        dynasim_sim::recording::recording_text(&app.start.scenario, &app.changes, app.time_s())
+            .unwrap();
+    let mut s = Scenario::from_toml(Path::new("ghost.toml"), &text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut base = WorldRun::new(&s, terrain);
+    while base.run.sim.step_index() < app.world.run.sim.step_index() {
+        base.step();
+    }
+    let ghost = &app.ghost.as_ref().unwrap().world.run.sim.state;
+    assert_eq!(
+        ghost.position_ned_m, base.run.sim.state.position_ned_m,
+        "on the base trajectory"
+    );
+    assert_eq!(ghost.nu, base.run.sim.state.nu);
+    let tuned = app.world.run.sim.state.position_ned_m;
+    assert!(
+        tuned.distance(ghost.position_ned_m) > 0.5,
+        "the tuned vehicle went its own way"
+    );
+}
