@@ -12,14 +12,19 @@
 use crate::holds::{HoldChange, HoldChanges};
 use crate::scenario::{MissionChange, Mode, TimedCommand};
 use crate::simulation::ScenarioRun;
+use crate::VehicleModel;
 use std::path::Path;
 
 impl ScenarioRun {
     /// Carries out `c` now, in the order its fields act (see [`crate::scenario::CommandSpec`]):
-    /// Neutral, mission stop, mode, actuator settings, holds, mission start, sonar switches.
+    /// coefficients, Neutral, mission stop, mode, actuator settings, holds, mission start, sonar switches.
     /// A mission that cannot be built where the vehicle now is (it was checked from the start
     /// when the scenario was loaded) leaves the run as it was, as the console's button does.
     pub fn apply(&mut self, c: &TimedCommand) {
+        if let Some(model) = &c.model {
+            // Compiled from the same file with other coefficients: the same actuators.
+            let _ = self.sim.set_model(VehicleModel::clone(model));
+        }
         if c.neutral {
             self.neutral();
         }

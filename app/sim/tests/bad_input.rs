@@ -245,3 +245,22 @@ fn mass_matrix_that_is_not_positive_definite_is_rejected() {
         "{e}"
     );
 }
+
+#[test]
+fn coefficient_edits_in_commands_name_the_coefficient_and_the_reason() {
+    let e = scenario_error(&format!(
+        "{OK}[[commands]]\nat_s = 1.0\ncoefficients = {{ 'hydro.N.\"u*q\"' = 0.1 }}\n"
+    ));
+    assert!(
+        e.contains("commands[0].coefficients.hydro.N.\"u*q\"") && e.contains("--keys"),
+        "{e}"
+    );
+    // Added mass that makes the mass matrix lose positive definiteness.
+    let e = scenario_error(&format!(
+        "{OK}[[commands]]\nat_s = 1.0\ncoefficients = {{ 'added_mass.derivatives.Zwdot' = 1000.0 }}\n"
+    ));
+    assert!(
+        e.contains("commands[0].coefficients.added_mass.derivatives.Zwdot: 1000 refused"),
+        "{e}"
+    );
+}

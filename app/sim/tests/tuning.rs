@@ -212,3 +212,34 @@ fn without_rudder_there_is_no_turn_and_no_zigzag() {
     assert!(rel(tc.steady_speed_mps.unwrap(), 1.88495) < 1e-3, "{tc:?}");
     assert!(f.zigzag.overshoots_deg.is_empty());
 }
+
+/// A scenario's `coefficients` command flies the tuned model from its step on: the same run as
+/// swapping the model in by hand at that step.
+#[test]
+fn a_coefficients_command_swaps_the_model_at_its_step() {
+    let text = "vehicle = \"nps-auv\"\nduration_s = 6.0\n[initial]\nu_mps = 1.5\nrpm = 700.0\n\
+                [[commands]]\nat_s = 0.0\nrudder_deg = 20.0\n\
+                [[commands]]\nat_s = 3.0\ncoefficients = { 'hydro.N.\"u*r\"' = -0.02 }\n";
+    let s = dynasim_sim::Scenario::from_toml(Path::new("tuned.toml"), text).unwrap();
+    let mut run = dynasim_sim::ScenarioRun::new(&s);
+    run.run_endlessly();
+    let mut t = tuning("nps-auv");
+    let tuned = t.set("hydro.N.\"u*r\"", -0.02).unwrap();
+    let plain = dynasim_sim::Scenario::from_toml(
+        Path::new("plain.toml"),
+        &text[..text.find("[[commands]]\nat_s = 3.0").unwrap()],
+    )
+    .unwrap();
+    let mut by_hand = dynasim_sim::ScenarioRun::new(&plain);
+    by_hand.run_endlessly();
+    for k in 0..600 {
+        if k == 300 {
+            by_hand.sim.set_model(tuned.clone()).unwrap();
+            assert_eq!(run.sim.state, by_hand.sim.state, "the same run up to 3 s");
+        }
+        run.step();
+        by_hand.step();
+    }
+    assert_eq!(run.sim.state, by_hand.sim.state);
+    assert_eq!(run.sim.model.spec, tuned.spec);
+}

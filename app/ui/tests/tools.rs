@@ -50,6 +50,12 @@ fn a_recorded_session_replays_headless_to_the_same_csv_byte_for_byte() {
     let mut live = csv_for(&app.world);
     let ops: Vec<(u64, Operation)> = vec![
         (10, Operation::Set(Setting::Rpm(0), 650.0)),
+        // Coefficient edits before and while recording: both in the recording.
+        (30, Operation::Tune(common::N_UR.into(), -0.009)),
+        (
+            800,
+            Operation::Tune("added_mass.derivatives.Zwdot".into(), -0.095),
+        ),
         (
             150,
             Operation::Set(Setting::Fin(dynasim_ui::control::FinBar::SternRudder), 12.5),
@@ -81,12 +87,28 @@ fn a_recorded_session_replays_headless_to_the_same_csv_byte_for_byte() {
         }
         for (_, op) in ops.iter().filter(|(at, _)| *at == k) {
             app.perform(op.clone());
+            assert!(app.tuning_error.is_none(), "{:?}", app.tuning_error);
+        }
+        if k == 1200 {
+            app.act(Action::Host(HostAction::ResetCoefficient(
+                common::N_UR.into(),
+            )));
         }
     }
+    assert_eq!(
+        app.changes
+            .iter()
+            .filter(|c| !c.coefficients.is_empty())
+            .count(),
+        3,
+        "two edits and a reset, kept for the recording"
+    );
     assert!(app.world.run.mission.is_none());
     app.act(Action::Host(HostAction::RecorderOff));
     assert!(app.recorder.is_none());
 
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("Zwdot"), "{text}");
     let mut s = Scenario::load(&file).unwrap();
     let terrain = prepare(&mut s).unwrap();
     let mut replay = WorldRun::new(&s, terrain);
@@ -276,16 +298,32 @@ fn the_ghost_flies_the_base_vehicle_on_the_same_commands() {
     for _ in 0..200 {
         app.advance(0.1);
     }
-    // The base vehicle flying the recorded changes headless.
-    let text =
-        dynasim_sim::recording::recording_text(&app.start.scenario, &app.changes, app.time_s())
-            .unwrap();
-    let mut s = Scenario::from_toml(Path::new("ghost.toml"), &text).unwrap();
-    let terrain = prepare(&mut s).unwrap();
-    let mut base = WorldRun::new(&s, terrain);
-    while base.run.sim.step_index() < app.world.run.sim.step_index() {
-        base.step();
-    }
+    // The recorded changes flown headless: with the coefficient edit, the tuned vehicle;
+    // without it, the base.
+    let headless = |changes: &[dynasim_sim::scenario::CommandSpec]| {
+        let text =
+            dynasim_sim::recording::recording_text(&app.start.scenario, changes, app.time_s())
+                .unwrap();
+        let mut s = Scenario::from_toml(Path::new("ghost.toml"), &text).unwrap();
+        let terrain = prepare(&mut s).unwrap();
+        let mut w = WorldRun::new(&s, terrain);
+        while w.run.sim.step_index() < app.world.run.sim.step_index() {
+            w.step();
+        }
+        w
+    };
+    let tuned_again = headless(&app.changes);
+    assert_eq!(
+        tuned_again.run.sim.state.position_ned_m, app.world.run.sim.state.position_ned_m,
+        "the recording flies the tuned vehicle"
+    );
+    let untuned: Vec<_> = app
+        .changes
+        .iter()
+        .filter(|c| c.coefficients.is_empty())
+        .cloned()
+        .collect();
+    let base = headless(&untuned);
     let ghost = &app.ghost.as_ref().unwrap().world.run.sim.state;
     assert_eq!(
         ghost.position_ned_m, base.run.sim.state.position_ned_m,
@@ -297,4 +335,42 @@ fn the_ghost_flies_the_base_vehicle_on_the_same_commands() {
         tuned.distance(ghost.position_ned_m) > 0.5,
         "the tuned vehicle went its own way"
     );
+}
+
+#[test]
+fn a_terrain_switch_saves_the_recording_and_goes_on_recording_on_the_new_terrain() {
+    let file = tmp("switch.toml");
+    let next = file.with_file_name(format!(
+        "{}-harbor.toml",
+        file.file_stem().unwrap().to_string_lossy()
+    ));
+    let mut app = pool();
+    app.act(Action::Host(HostAction::Record(file.clone())));
+    app.perform(Operation::Set(Setting::Rpm(0), 600.0));
+    for _ in 0..10 {
+        app.advance(0.1);
+    }
+    app.perform(Operation::Press(Press::Terrain("harbor")));
+    assert!(app.recorder.is_some(), "{:?}", app.notice);
+    app.perform(Operation::Set(Setting::Rpm(0), 900.0));
+    for _ in 0..10 {
+        app.advance(0.1);
+    }
+    app.act(Action::Host(HostAction::RecorderOff));
+    let first = Scenario::load(&file).unwrap();
+    let second = Scenario::load(&next).unwrap();
+    let _ = (std::fs::remove_file(&file), std::fs::remove_file(&next));
+    assert_eq!(first.spec.terrain.as_deref(), Some("pool"));
+    assert_eq!(second.spec.terrain.as_deref(), Some("harbor"));
+    // What each file holds: the screws' commands made on its terrain.
+    let rpms = |s: &Scenario| -> Vec<f64> {
+        s.spec
+            .commands
+            .iter()
+            .flat_map(|c| c.rpms.values().copied().chain(c.rpm))
+            .collect()
+    };
+    let (a, b) = (rpms(&first), rpms(&second));
+    assert!(!a.is_empty() && a.iter().all(|&v| v == 600.0), "{a:?}");
+    assert!(!b.is_empty() && b.iter().all(|&v| v == 900.0), "{b:?}");
 }

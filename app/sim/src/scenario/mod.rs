@@ -38,6 +38,7 @@ use crate::environment::{Current, GaussMarkov, Water};
 use crate::error::{parse_toml, Fields, InputError};
 use crate::math::quat_from_euler_zyx;
 use crate::mission::MissionSpec;
+use crate::vehicle::tuning::Tuning;
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
 use schedule::{resolve_casualty, resolve_command, resolve_holds};
@@ -116,7 +117,12 @@ impl Scenario {
             None => Current::none(),
             Some(c) => current(&f.table("current"), c, spec.seed)?,
         };
-        let commands = commands(&f, &spec, &model, initial_state.position_ned_m)?;
+        let commands = commands(
+            &f,
+            &spec,
+            (&model, &vehicle_source),
+            initial_state.position_ned_m,
+        )?;
         if let Some(m) = &spec.mission {
             check_mission(&f, m, &model, initial_state.position_ned_m)?;
         }
@@ -267,12 +273,15 @@ fn current(f: &Fields, c: &CurrentSpec, seed: u64) -> Result<Current, InputError
 
 /// `[[commands]]`, in time order within the run, resolved against `model` and the sensors; a
 /// `mission_start` is checked as if started at `start`.
+/// `[[commands]]`, resolved against the vehicle (`model`, loaded from `vehicle_source` as
+/// [`catalog::resolve`] says), in time order.
 fn commands(
     f: &Fields,
     spec: &ScenarioSpec,
-    model: &VehicleModel,
+    (model, vehicle_source): (&VehicleModel, &str),
     start: DVec3,
 ) -> Result<Vec<TimedCommand>, InputError> {
+    let mut tuning: Option<Tuning> = None;
     let sonar_names: Vec<String> = match &spec.sensors {
         Some(s) => s.sonar.iter().map(|s| s.name.clone()).collect(),
         None => crate::sensors::default_sonars()
@@ -305,8 +314,30 @@ fn commands(
         }
         last_at = c.at_s;
         let holds = resolve_holds(&cf, c, model)?;
+        let tuned = if c.coefficients.is_empty() {
+            None
+        } else {
+            let t = match tuning.as_mut() {
+                Some(t) => t,
+                None => tuning.insert(
+                    Tuning::of_vehicle(vehicle_source, &model.spec.name, model.water)
+                        .map_err(|e| cf.invalid("coefficients", e.to_string()))?,
+                ),
+            };
+            let table = cf.table("coefficients");
+            let mut tuned = None;
+            for (key, &value) in &c.coefficients {
+                let m = t.set(key, value).map_err(|e| match e {
+                    InputError::Invalid { message, .. } => table.invalid(key, message),
+                    other => table.invalid(key, other.to_string()),
+                })?;
+                tuned = Some(Box::new(m));
+            }
+            tuned
+        };
         commands.push(TimedCommand {
             at_s: c.at_s,
+            model: tuned,
             neutral: c.neutral,
             mission: operator::resolve_mission(&cf, c, &holds, model, start)?,
             mode: operator::resolve_mode(&cf, c, model)?,

@@ -15,6 +15,9 @@ use crate::vehicle::{ActuatorKind, VehicleModel};
 pub struct TimedCommand {
     /// When (s).
     pub at_s: f64,
+    /// The vehicle with the command's coefficient edits (and every earlier command's), flown
+    /// from now on; first of all.
+    pub model: Option<Box<VehicleModel>>,
     /// Neutral first.
     pub neutral: bool,
     /// A mission stopped (before the settings) or started (after the holds).

@@ -259,6 +259,12 @@ pub struct CommandSpec {
     /// five are `"1"` to `"5"`).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub sonars: BTreeMap<String, bool>,
+    /// Coefficients of the vehicle set from now on, keyed as the Coefficients panel and
+    /// `dynasim manoeuvres VEHICLE --keys` name them (`'hydro.N."u*r"' = -0.004`): each value
+    /// replaces the vehicle file's, the model is compiled again and flown from this step with
+    /// the state carried on (the Recorder writes the panel's edits so). Done first of all.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub coefficients: BTreeMap<String, f64>,
 }
 
 fn is_false(b: &bool) -> bool {

@@ -515,8 +515,30 @@ impl App {
             }
         };
         self.playing = None;
+        // A recording holds one terrain: it is saved, and the recording goes on in a new file
+        // from the new terrain's start.
+        let recording = self.recorder.as_ref().map(|r| r.path().to_path_buf());
         self.start_session(session);
         self.console.terrain = name;
+        if let Some(old) = recording {
+            let saved = self
+                .notice
+                .as_ref()
+                .map(|n| n.text.clone())
+                .unwrap_or_default();
+            let stem = old
+                .file_stem()
+                .map_or("recording".into(), |s| s.to_string_lossy());
+            let next = old.with_file_name(format!("{stem}-{name}.toml"));
+            self.record(&next);
+            if self.recorder.is_some() {
+                self.recorder_panel.mode = crate::recorder::RecorderMode::Record;
+                self.say(
+                    format!("{saved}; on {name}, recording to {}", next.display()),
+                    false,
+                );
+            }
+        }
     }
 
     /// The session anew from `session` (another terrain, a playback): its scenery, the dials

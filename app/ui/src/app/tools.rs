@@ -13,8 +13,9 @@ use dynasim_sim::mission::MissionSpec;
 use dynasim_sim::recording::{recording_text, RecordingWriter};
 use dynasim_sim::scenario::CommandSpec;
 use dynasim_sim::vehicle::tuning::Tuning;
-use dynasim_sim::{catalog, Scenario, VehicleModel};
+use dynasim_sim::{Scenario, VehicleModel};
 use dynasim_world::WorldRun;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The base vehicle flying the same commands as the tuned one, from the same start.
@@ -39,6 +40,11 @@ impl App {
             };
             let _ = apply(&same, &mut g.world);
         }
+        self.keep(command);
+    }
+
+    /// Keeps `command` for a recording (and writes it if one is being made).
+    fn keep(&mut self, command: CommandSpec) {
         if let Some(r) = self.recorder.as_mut() {
             if let Err(e) = r.record(&command) {
                 self.recorder = None;
@@ -82,23 +88,29 @@ impl App {
     }
 
     /// Record: the session since its start and every change from now on, to `path`.
-    fn record(&mut self, path: &Path) {
+    pub(super) fn record(&mut self, path: &Path) {
         if self.playing.is_some() {
             self.recorder_panel.mode = RecorderMode::Play;
             self.say("stop the playback (Off) before recording".into(), true);
+            return;
+        }
+        if let Some(base) = self.read_base().map(Path::to_path_buf) {
+            self.recorder_panel.mode = RecorderMode::Off;
+            self.say(
+                format!(
+                    "cannot record: the vehicle was replaced by {} (Read File), which a recording \
+                     of this session cannot name; Reset, or start a session with that vehicle",
+                    base.display()
+                ),
+                true,
+            );
             return;
         }
         let t = self.time_s();
         match RecordingWriter::create(path, &self.start.scenario, &self.changes, t) {
             Ok(w) => {
                 self.recorder = Some(w);
-                let tuned = self.tuned.as_ref().is_some_and(Tuned::edited);
-                let note = if tuned {
-                    " (the coefficient edits are not in it: save the tuned vehicle and name it in the scenario)"
-                } else {
-                    ""
-                };
-                self.say(format!("recording to {}{note}", path.display()), false);
+                self.say(format!("recording to {}", path.display()), false);
             }
             Err(e) => {
                 self.recorder_panel.mode = RecorderMode::Off;
@@ -179,19 +191,8 @@ impl App {
     pub(super) fn tuned(&mut self) -> Result<&mut Tuned, String> {
         if self.tuned.is_none() {
             let s = &self.start.scenario;
-            let water = s.model.water;
-            let tuning = if s.vehicle_source == "built-in" {
-                let text = catalog::builtin_text(&s.model.spec.name)
-                    .ok_or_else(|| format!("no built-in vehicle `{}`", s.model.spec.name))?;
-                Tuning::from_text(
-                    Path::new(&format!("{}.toml", s.model.spec.name)),
-                    text,
-                    water,
-                )
-            } else {
-                Tuning::read(Path::new(&s.vehicle_source), water)
-            }
-            .map_err(|e| e.to_string())?;
+            let tuning = Tuning::of_vehicle(&s.vehicle_source, &s.model.spec.name, s.model.water)
+                .map_err(|e| e.to_string())?;
             let request = figure_request(tuning.model(), &self.world);
             self.tuned = Some(Tuned::new(tuning, request));
         }
@@ -204,6 +205,7 @@ impl App {
         &mut self,
         edit: impl FnOnce(&mut Tuning) -> Result<VehicleModel, dynasim_sim::InputError>,
     ) {
+        let before = self.tuned().map(|t| values(&t.tuning));
         let result = self
             .tuned()
             .and_then(|t| edit(&mut t.tuning).map_err(|e| e.to_string()));
@@ -220,22 +222,58 @@ impl App {
             self.say(format!("the tuned model cannot be flown: {e}"), true);
             return;
         }
+        let mut edits = BTreeMap::new();
         if let Some(t) = self.tuned.as_mut() {
             let request = t.request;
             t.edited.start(model, request);
+            let before = before.unwrap_or_default();
+            edits = values(&t.tuning);
+            edits.retain(|k, v| before.get(k) != Some(v));
         }
         if self.ghost.is_none() {
             self.ghost = self.make_ghost();
         }
+        // For a recording (the ghost keeps the base coefficients).
+        if !edits.is_empty() && self.read_base().is_none() {
+            let t = self.time_s();
+            self.keep(CommandSpec {
+                coefficients: edits,
+                ..CommandSpec::at(t)
+            });
+        }
+    }
+
+    /// The vehicle file Read File took as the base, when it is not the session's own.
+    fn read_base(&self) -> Option<&Path> {
+        let s = &self.start.scenario;
+        let own = if s.vehicle_source == "built-in" {
+            format!("assets/vehicles/{}.toml (built-in)", s.model.spec.name)
+        } else {
+            s.vehicle_source.clone()
+        };
+        let t = self.tuned.as_ref()?;
+        (t.tuning.path() != Path::new(&own)).then(|| t.tuning.path())
     }
 
     /// The base vehicle at the session's start, brought to now by the same changes.
     fn make_ghost(&mut self) -> Option<Ghost> {
         let t = self.time_s();
-        let text = recording_text(&self.start.scenario, &self.changes, t).ok()?;
+        // The same commands without the coefficient edits.
+        let changes: Vec<CommandSpec> = self
+            .changes
+            .iter()
+            .filter(|c| c.coefficients.is_empty())
+            .cloned()
+            .collect();
+        let text = recording_text(&self.start.scenario, &changes, t).ok()?;
         let scenario = Scenario::from_toml(&self.start.scenario.path, &text).ok()?;
         let s = Session::prepare(scenario).ok()?;
         let mut world = WorldRun::new(&s.scenario, s.terrain);
+        if self.read_base().is_some() {
+            // The base is the file Read File took.
+            let base = self.tuned.as_ref()?.tuning.base_model().ok()?;
+            world.run.sim.set_model(base).ok()?;
+        }
         world.run.run_endlessly();
         let mut tracker = Tracker::new(0.2);
         tracker.observe(&world);
@@ -257,6 +295,23 @@ impl App {
         if let Some(model) = tuned {
             if self.world.run.sim.set_model(model).is_ok() {
                 self.ghost = self.make_ghost();
+                // The session starts again tuned: so does a recording of it.
+                if self.read_base().is_none() {
+                    let edits = self
+                        .tuned
+                        .as_ref()
+                        .map(|t| {
+                            t.tuning
+                                .changed()
+                                .map(|c| (c.key.clone(), c.current))
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    self.changes.push(CommandSpec {
+                        coefficients: edits,
+                        ..CommandSpec::at(0.0)
+                    });
+                }
             }
         }
     }
@@ -281,6 +336,10 @@ impl App {
 
     /// Read File: `path` as the new base; the run flies it from its next step.
     fn read_vehicle(&mut self, path: &Path) {
+        if self.recorder.is_some() {
+            // A recording names the session's vehicle: it ends before another is taken.
+            self.recorder_off();
+        }
         let water = self.world.run.sim.model.water;
         let tuning = match Tuning::read(path, water) {
             Ok(t) => t,
@@ -326,6 +385,13 @@ impl App {
             Err(e) => self.say(e, true),
         }
     }
+}
+
+/// Every coefficient's present value, by key.
+fn values(t: &Tuning) -> BTreeMap<String, f64> {
+    t.coefficients()
+        .map(|c| (c.key.clone(), c.current))
+        .collect()
 }
 
 /// The manoeuvres the figures are of: the rudder at 20° (the ITTC angle; less if that is beyond

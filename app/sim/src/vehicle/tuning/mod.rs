@@ -86,6 +86,20 @@ impl Tuning {
         })
     }
 
+    /// The vehicle a scenario flies as the base: `source` is where [`crate::catalog::resolve`]
+    /// found it (a path, or `"built-in"` for the built-in named `name`).
+    pub fn of_vehicle(source: &str, name: &str, water: Water) -> Result<Tuning, InputError> {
+        if source == "built-in" {
+            let text = crate::catalog::builtin_text(name).ok_or_else(|| {
+                InputError::invalid(Path::new(name), "vehicle", "no such built-in vehicle")
+            })?;
+            let label = PathBuf::from(format!("assets/vehicles/{name}.toml (built-in)"));
+            Tuning::from_text(&label, text, water)
+        } else {
+            Tuning::read(Path::new(source), water)
+        }
+    }
+
     /// The base file's path (or label).
     pub fn path(&self) -> &Path {
         &self.path
@@ -166,6 +180,11 @@ impl Tuning {
             let name = format!("{} table", table.label());
             self.refused(&name, "reset refused", e)
         })
+    }
+
+    /// The base vehicle, compiled from the base file as it was read.
+    pub fn base_model(&self) -> Result<VehicleModel, InputError> {
+        self.compile(&self.base_text)
     }
 
     /// Puts every coefficient back to its base value (the base always compiles).
