@@ -242,6 +242,17 @@ fn rerun_sink(
     }))
 }
 
+/// The longest a process may linger after its run (s): a week.
+const MAX_LINGER_S: f64 = 7.0 * 24.0 * 3600.0;
+
+/// A linger time `flag` gave, if from 0 s to a week.
+fn linger(flag: &str, s: f64) -> Result<f64> {
+    if !(0.0..=MAX_LINGER_S).contains(&s) {
+        bail!("{flag}: expected 0 to {MAX_LINGER_S} s (a week), got {s}");
+    }
+    Ok(s)
+}
+
 /// The scenario at `path`, or the embedded default.
 fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     Ok(match path {
@@ -282,7 +293,7 @@ pub fn execute(cli: Cli) -> Result<()> {
                     screenshot,
                     bench_frames,
                     msaa,
-                    linger_s,
+                    linger_s: linger("--linger-s", linger_s)?,
                 },
             };
             crate::session::open(opts)
@@ -327,6 +338,9 @@ pub fn execute(cli: Cli) -> Result<()> {
             rerun,
             rerun_linger_s,
         } => {
+            if let Some(s) = rerun_linger_s {
+                linger("--rerun-linger-s", s)?;
+            }
             let mut scenario = load_scenario(scenario.as_deref())?;
             let sink = rerun.sink()?;
             let rerun_hz = rerun.rerun_hz;

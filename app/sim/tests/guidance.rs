@@ -598,3 +598,39 @@ fn rays_missions_fly_the_thesis_ray_kinds() {
         "{e}"
     );
 }
+
+/// A switching radius longer than every segment of a closed path: each update switches at
+/// most once round the path instead of going round it for ever (found by the scenario fuzz:
+/// the box with `s0_m = 38` hung the run).
+#[test]
+fn a_switching_radius_longer_than_a_closed_path_does_not_hang_the_follower() {
+    use dynasim_sim::guidance::path::Segment;
+    use dynasim_sim::guidance::{PathFollower, Switching};
+    use glam::DVec3;
+    let c = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)].map(|(x, y)| DVec3::new(x, y, 1.0));
+    let segments: Vec<Segment> = (0..4)
+        .map(|i| Segment::Line {
+            from: c[i],
+            to: c[(i + 1) % 4],
+        })
+        .collect();
+    let mut f = PathFollower::new(
+        segments,
+        vec![1.0; 4],
+        Switching::TurnBefore { radius_m: 38.0 },
+    );
+    f.loop_to = Some(0);
+    let (e, changed) = f.update(DVec3::new(1.0, 0.5, 1.0));
+    assert!(changed && e.length_m == 4.0);
+    assert!(!f.done(), "a looping path never ends");
+    // And a whole scenario with such a box runs to its end.
+    let text = "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 5.0\n\
+                [initial]\nx_m = 9.2\ny_m = 4.0\nz_m = 0.8\nyaw_deg = 90.0\nu_mps = 0.6\nrpm = 600.0\n\
+                [mission]\nkind = \"box\"\nlaw = \"spatial-tracking\"\nspeed_mps = 0.6\n\
+                depth_m = 0.8\ns0_m = 38\n";
+    let s = Scenario::from_toml(Path::new("s0.toml"), text).unwrap();
+    let mut run = ScenarioRun::new(&s);
+    while !run.finished() {
+        run.step();
+    }
+}

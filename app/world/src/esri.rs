@@ -130,9 +130,21 @@ pub fn parse(path: &Path, text: &str) -> Result<ElevationGrid, GridError> {
         ));
     }
     let corner = |corner: &str, center: &str| -> Result<f64, GridError> {
+        let within = |n: usize, v: f64| {
+            let far = crate::geotiff::MAX_COORD_M;
+            if v.is_finite() && v.abs() <= far {
+                Ok(v)
+            } else {
+                Err(err(
+                    path,
+                    n,
+                    format!("corner at {v} m: expected a finite coordinate within {far} m of the origin"),
+                ))
+            }
+        };
         match (get(corner), get(center)) {
-            (Some((_, v)), None) => Ok(v),
-            (None, Some((_, v))) => Ok(v - 0.5 * cell),
+            (Some((n, v)), None) => within(n, v),
+            (None, Some((n, v))) => within(n, v - 0.5 * cell),
             (Some((n, _)), Some(_)) => Err(err(
                 path,
                 n,

@@ -24,6 +24,9 @@ fn err(path: &Path, message: impl Into<String>) -> GridError {
     }
 }
 
+/// How far from the origin a grid's corner may be (m): a local frame, not a whole-Earth one.
+pub const MAX_COORD_M: f64 = 1.0e8;
+
 /// Reads a GeoTIFF elevation grid.
 pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
     let file = std::fs::File::open(path).map_err(|e| err(path, format!("cannot read: {e}")))?;
@@ -114,6 +117,19 @@ pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
     let x0 = tie[3] - tie[0] * sx;
     let y_top = tie[4] + tie[1] * sy;
     let y0 = y_top - nrows as f64 * sy;
+    if ![x0, y0, y_top]
+        .iter()
+        .all(|v| v.is_finite() && v.abs() <= MAX_COORD_M)
+    {
+        return Err(err(
+            path,
+            format!(
+                "tie point {:?} puts the grid's corner at ({x0}, {y0}) m: expected finite \
+                 coordinates within {MAX_COORD_M} m of the origin",
+                &tie[..6]
+            ),
+        ));
+    }
     let mut elevation_m = Vec::with_capacity(values.len());
     for row in (0..nrows).rev() {
         elevation_m.extend_from_slice(&values[row * ncols..(row + 1) * ncols]);

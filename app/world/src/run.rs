@@ -82,6 +82,14 @@ pub enum WorldError {
     /// The terrain file is bad.
     #[error("{0}")]
     Terrain(#[from] GridError),
+    /// The scenario's `terrain` names something that cannot be a terrain.
+    #[error("{}: terrain: {message}", scenario.display())]
+    TerrainName {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// What was wrong.
+        message: String,
+    },
 }
 
 /// Resolves the scenario's terrain (a name, or a file relative to the scenario) and, when the
@@ -94,6 +102,16 @@ pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
         "pool" | "harbor" | "bay" => Terrain::load(&name)?,
         path => {
             let p = Path::new(path);
+            let is_grid = [".asc", ".tif", ".tiff"].iter().any(|x| path.ends_with(x));
+            if !is_grid || p.file_stem().is_none_or(|s| s.is_empty()) {
+                return Err(WorldError::TerrainName {
+                    scenario: scenario.path.clone(),
+                    message: format!(
+                        "`{path}`: expected pool, harbor, bay or an elevation grid file \
+                         (ESRI ASCII .asc, GeoTIFF .tif)"
+                    ),
+                });
+            }
             let full: PathBuf = if p.is_relative() {
                 scenario
                     .path

@@ -116,6 +116,17 @@ pub struct SampledPath {
 /// Why a path could not be generated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GenerateError {
+    /// The path would take more than [`MAX_PATH_SAMPLES`] samples.
+    #[error(
+        "the path has a piece {length_m} m long: sampled every {spacing_m} m it would take more than {MAX_PATH_SAMPLES} samples; expected a path of at most {} km",
+        MAX_PATH_SAMPLES as f64 * spacing_m / 1000.0
+    )]
+    TooManySamples {
+        /// The piece that did not fit (m).
+        length_m: f64,
+        /// The spacing asked for (m).
+        spacing_m: f64,
+    },
     /// Fewer than two waypoints.
     #[error("a path needs at least two waypoints, got {count}")]
     TooFewWaypoints {
@@ -249,7 +260,12 @@ pub fn generate(
         if i > 0 {
             out.joints.push(out.points.len().saturating_sub(1));
         }
-        piece.sample(spacing_m, i == 0, &mut out);
+        piece
+            .sample(spacing_m, i == 0, &mut out)
+            .map_err(|length_m| GenerateError::TooManySamples {
+                length_m,
+                spacing_m,
+            })?;
     }
     Ok(out)
 }
@@ -490,8 +506,9 @@ impl Piece {
         }
     }
 
-    /// Appends the piece's samples to `out`, its start too when `first`.
-    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
+    /// Appends the piece's samples to `out`, its start too when `first`; the piece's length
+    /// (m) as the error when that would take the path past [`MAX_PATH_SAMPLES`].
+    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) -> Result<(), f64> {
         match self {
             Piece::Spiral(s) => s.sample(spacing_m, first, out),
             Piece::Param(q) => q.sample(spacing_m, first, out),
@@ -509,6 +526,10 @@ fn push_sample(out: &mut SampledPath, p: DVec3, course: f64, curvature: f64) {
     out.course_rad.push(wrap_pi(course));
     out.curvature_per_m.push(curvature);
 }
+
+/// The most samples a generated path may have: a million (some 50 MB), a path of 100 km at
+/// the missions' 0.1 m spacing.
+pub const MAX_PATH_SAMPLES: usize = 1_000_000;
 
 /// How many steps of about `spacing_m` cover `length_m` (at least one).
 fn steps(length_m: f64, spacing_m: f64) -> usize {
@@ -599,9 +620,12 @@ impl Spiral {
         (sx * h / 3.0, sy * h / 3.0)
     }
 
-    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
+    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) -> Result<(), f64> {
         let length_3d = self.length_m.hypot(self.z_end - self.start.z);
         let m = steps(length_3d, spacing_m);
+        if out.points.len() + m > MAX_PATH_SAMPLES {
+            return Err(length_3d);
+        }
         for k in (if first { 0 } else { 1 })..=m {
             let f = k as f64 / m as f64;
             let sigma = f * self.length_m;
@@ -612,6 +636,7 @@ impl Spiral {
                 self.curvature(sigma),
             );
         }
+        Ok(())
     }
 }
 
@@ -679,7 +704,7 @@ impl Param {
         }
     }
 
-    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
+    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) -> Result<(), f64> {
         let (t0, t1) = self.range();
         let depth = self.linear_depth();
         // Arc-length table: horizontal where depth is linear in it, 3-D otherwise.
@@ -707,6 +732,9 @@ impl Param {
             None => total,
         };
         let m = steps(length_3d, spacing_m);
+        if out.points.len() + m > MAX_PATH_SAMPLES {
+            return Err(length_3d);
+        }
         for k in (if first { 0 } else { 1 })..=m {
             let f = k as f64 / m as f64;
             let t = if k == m {
@@ -724,6 +752,7 @@ impl Param {
             let (course, curvature) = course_and_curvature(d1, d2, side);
             push_sample(out, p, course, curvature);
         }
+        Ok(())
     }
 }
 

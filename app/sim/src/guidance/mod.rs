@@ -170,10 +170,17 @@ impl PathFollower {
 
     /// Errors on the active segment for position `p`, switching segments first if due.
     /// Returns the errors and whether the segment changed.
+    /// At most one switch per segment in one update: a switching radius longer than every
+    /// segment of a closed path would otherwise go round it for ever.
     pub fn update(&mut self, p: DVec3) -> (PathErrors, bool) {
         let mut changed = false;
+        let mut switches = 0;
         loop {
             let e = self.segments[self.active].errors(p);
+            if switches >= self.segments.len() {
+                return (e, changed);
+            }
+            switches += 1;
             let left = e.length_m - e.along_m;
             let due = match self.switching {
                 // Turning early only makes sense at a corner; where the next segment carries

@@ -68,7 +68,8 @@ impl MissionSpec {
         for (i, w) in self.waypoints.iter().enumerate() {
             let wf = f.table(format!("waypoints[{i}]"));
             for (n, x) in [("x_m", w.x_m), ("y_m", w.y_m), ("z_m", w.z_m)] {
-                wf.finite(n, x)?;
+                let max = crate::scenario::MAX_START_M;
+                wf.in_range(n, x, -max, max, "m")?;
             }
             let speed = match w.speed_mps {
                 Some(s) => wf.positive("speed_mps", s)?,

@@ -208,6 +208,19 @@ fn initial_state(
         f.finite(name, v)?;
     }
     f.in_range("pitch_deg", i.pitch_deg, -90.0, 90.0, "deg")?;
+    for (name, v) in [("x_m", x), ("y_m", y), ("z_m", z)] {
+        f.in_range(name, v, -MAX_START_M, MAX_START_M, "m")?;
+    }
+    for (name, v) in [("u_mps", i.u_mps), ("v_mps", i.v_mps), ("w_mps", i.w_mps)] {
+        f.in_range(name, v, -MAX_SPEED_MPS, MAX_SPEED_MPS, "m/s")?;
+    }
+    for (name, v) in [
+        ("p_degps", i.p_degps),
+        ("q_degps", i.q_degps),
+        ("r_degps", i.r_degps),
+    ] {
+        f.in_range(name, v, -MAX_RATE_DEGPS, MAX_RATE_DEGPS, "deg/s")?;
+    }
     if i.rpm != 0.0 && model.group("main").is_none() {
         return Err(f.invalid(
             "rpm",
@@ -235,11 +248,29 @@ fn initial_state(
     })
 }
 
+/// How far from the origin a start may be (m): 1000 km, a local frame (a terrain's own
+/// extent is checked where the terrain is known).
+pub const MAX_START_M: f64 = 1.0e6;
+
+/// The fastest initial body speed a scenario may give (m/s): some 39 kn, well beyond any AUV
+/// (the REMUS 100 cruises at 1.5 m/s).
+pub const MAX_SPEED_MPS: f64 = 20.0;
+
+/// The fastest initial body rate a scenario may give (deg/s): a turn a second.
+pub const MAX_RATE_DEGPS: f64 = 360.0;
+
+/// The strongest current a scenario may give (m/s, steady part and each sigma): some 19 kn,
+/// beyond the strongest tidal races.
+pub const MAX_CURRENT_MPS: f64 = 10.0;
+
 /// `[current]`: a steady current with optional Gauss–Markov variations seeded by `seed`;
 /// `f` is the table.
 fn current(f: &Fields, c: &CurrentSpec, seed: u64) -> Result<Current, InputError> {
-    f.non_negative("speed_mps", c.speed_mps)?;
+    f.in_range("speed_mps", c.speed_mps, 0.0, MAX_CURRENT_MPS, "m/s")?;
     f.finite("direction_deg", c.direction_deg)?;
+    if let Some(sigma) = c.speed_sigma_mps {
+        f.in_range("speed_sigma_mps", sigma, 0.0, MAX_CURRENT_MPS, "m/s")?;
+    }
     let varies = c.speed_sigma_mps.is_some() || c.direction_sigma_deg.is_some();
     let tc = match (c.time_constant_s, varies) {
         (Some(t), _) => f.positive("time_constant_s", t)?,
@@ -271,10 +302,9 @@ fn current(f: &Fields, c: &CurrentSpec, seed: u64) -> Result<Current, InputError
     ))
 }
 
-/// `[[commands]]`, in time order within the run, resolved against `model` and the sensors; a
+/// `[[commands]]`, in time order within the run, resolved against the vehicle (`model`,
+/// loaded from `vehicle_source` as [`catalog::resolve`] says) and the sensors; a
 /// `mission_start` is checked as if started at `start`.
-/// `[[commands]]`, resolved against the vehicle (`model`, loaded from `vehicle_source` as
-/// [`catalog::resolve`] says), in time order.
 fn commands(
     f: &Fields,
     spec: &ScenarioSpec,
