@@ -1,6 +1,8 @@
 //! The `dynasim` command line end to end: runs, CSV contract, checks, errors, vehicles.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -308,14 +310,11 @@ fn path_report_judges_the_mission_path_and_compares_generators() {
     assert!(text(&out.stderr).contains("mission: the scenario has no mission"));
 }
 
-/// Whether an adapter exists; on CI (`CI=true`) its absence is a failure, elsewhere a skip.
+/// Whether an adapter exists; its absence is a skip, logged and counted ([`common::skip`]), and
+/// on CI (`CI=true`) a failure.
 fn adapter_or_skip(stderr: &str) -> bool {
     if stderr.contains("no graphics adapter") {
-        assert!(
-            !std::env::var("CI").is_ok_and(|v| v == "true"),
-            "CI=true and no adapter: {stderr}"
-        );
-        eprintln!("skipped: {stderr}");
+        common::skip(stderr);
         return false;
     }
     true

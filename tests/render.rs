@@ -1,26 +1,111 @@
 //! Screenshot regression tests: scenes rendered offscreen (wgpu on Mesa's software
-//! rasterizer here) against golden PNGs in `tests/golden/`, with the tolerance of
-//! [`common::SCENE`]: a pixel differs when a channel is off by more than 24/255, and a picture
-//! fails when more than 0.2 % of its pixels differ. On failure the actual picture and a diff
-//! image are written next to the golden (`NAME.actual.png`, `NAME.diff.png`).
+//! rasterizer here) against golden PNGs in `tests/golden/`, each with the tolerance of its
+//! [`Golden`]: a pixel differs when a channel is off by more than 24/255, and a picture fails
+//! when more than a fraction of its pixels differ (0.2 % for most; 0.02 % for the fins'
+//! close-up). Where the vehicle is small in the picture (the pool's external view, the
+//! overviews) the box round the vehicle is compared as well, with its own allowance, so that
+//! the picture sees its vehicle. On failure the actual picture and a diff image are written
+//! next to the golden (`NAME.actual.png`, `NAME.diff.png`).
+//!
+//! Each tolerance is held to what its picture is for by a negative test against the stored
+//! golden: the vehicle moved one hull length (or gone) in the external views, one fin turned
+//! 10° in the close-up, must fail; the same scene unchanged must pass. The figures (pixels
+//! off for each change, and the allowance) are printed by
+//! `cargo test --test render -- --nocapture fails_its_golden`.
 //!
 //! To update a golden on purpose (an intended change to the scene), run
 //! `DYNASIM_UPDATE_GOLDENS=1 cargo test --test render`, look at every changed PNG, and say
-//! why in the commit message. Without an adapter the tests skip on a developer box but fail
-//! on CI (`CI=true`).
+//! why in the commit message. Without an adapter the tests skip (a `SKIPPED:` line, counted by
+//! `.ci/run`, which fails on any skip; see `tests/common/skip.rs`) and fail on CI (`CI=true`).
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 
-use common::{check_golden, differs_beyond, SCENE};
+use common::{
+    check_golden, check_golden_region, compare, differs_beyond, differs_beyond_in, golden_dir,
+    Picture, Region, Tolerance, SCENE,
+};
 use dynasim::render_cmd::{picture, Shot};
 use dynasim_render::SceneRenderer;
-use dynasim_scene::{overlay, CameraKind, Tracker};
+use dynasim_scene::camera::parse_view;
+use dynasim_scene::scene::Overlay;
+use dynasim_scene::{overlay, Camera, CameraKind, Tracker};
 use dynasim_sim::Scenario;
 use dynasim_world::{prepare, WorldRun};
+use glam::DVec3;
 use std::path::Path;
 
 const SIZE: (u32, u32) = (800, 450);
+
+/// How a golden is compared: the whole picture within `whole`, and, where the vehicle is small
+/// in the picture, the box round it ([`vehicle_box`]) within `vehicle` (its fraction is of the
+/// box's pixels).
+#[derive(Debug, Clone, Copy)]
+struct Golden {
+    name: &'static str,
+    whole: Tolerance,
+    vehicle: Option<Tolerance>,
+}
+
+/// A fraction `f` of the pixels (of the picture, or of the box round the vehicle) may be off
+/// by more than 24/255.
+const fn within(max_diff_fraction: f64) -> Tolerance {
+    Tolerance {
+        pixel_threshold: 24,
+        max_diff_fraction,
+    }
+}
+
+/// The pool from DYNASIM's external view at 40 s of the box mission: the pool, the path, the
+/// trail (the whole picture at 0.2 %, 720 px) and the vehicle on it. The vehicle covers about
+/// 525 px, fewer than the whole picture's allowance: a hull length away it changes 530–680
+/// px, which the whole picture lets through; so the box round it (158 × 161 px) allows 0.4 %
+/// (102 px). Between lavapipe (Vulkan) and llvmpipe (GL) 0 px of the picture differ.
+const POOL_EXTERNAL: Golden = Golden {
+    name: "pool-box-external",
+    whole: SCENE,
+    vehicle: Some(within(0.004)),
+};
+/// From the nose at 30 s: a hull length further on changes 72 500 px; 0.2 % (720).
+const POOL_COCKPIT: Golden = Golden {
+    name: "pool-cockpit",
+    whole: SCENE,
+    vehicle: None,
+};
+/// The avoider round the pillar, vehicle-centred camera: the vehicle is big (a hull length
+/// away changes 4 500–6 600 px); 0.2 % (720). lavapipe against llvmpipe: 4 px.
+const POOL_OBSTACLE_FOLLOW: Golden = Golden {
+    name: "pool-obstacle-follow",
+    whole: SCENE,
+    vehicle: None,
+};
+/// The harbor from above: the terrain (0.2 %), and the vehicle as its beacon (93 px; a hull
+/// length away changes 64 px): the box round it (21 × 19 px) allows 5 % (20 px).
+/// lavapipe against llvmpipe: 5 px of the picture, none in the box.
+const HARBOR_OVERVIEW: Golden = Golden {
+    name: "harbor-overview",
+    whole: SCENE,
+    vehicle: Some(within(0.05)),
+};
+/// The bay from above: the terrain (0.2 %; lavapipe against llvmpipe differ in 450 px along
+/// the shore, so no tighter), and the vehicle as its beacon (76 px). Here a pixel at the
+/// vehicle is some 13 hull lengths: a hull length away changes no pixel by more than 24/255,
+/// and no tolerance could see it. The box round the beacon (18 × 20 px) allows 5 % (18 px):
+/// the vehicle gone (76 px) or 100 hull lengths away (48 px) fails.
+const BAY_OVERVIEW: Golden = Golden {
+    name: "bay-overview",
+    whole: SCENE,
+    vehicle: Some(within(0.05)),
+};
+/// The stern close-up with every fin at its 40° stop: the fins are the picture, so 0.02 %
+/// (72 px): one stern fin at 30° changes 193–1 615 px, the bow's top rudder 119 and starboard
+/// plane 230. lavapipe against llvmpipe: 16 px. (The bow's port plane, edge-on at the far end,
+/// changes 41 px, and its bottom rudder is behind the hull: those two are not seen.)
+const FINS_HARD_OVER: Golden = Golden {
+    name: "fins-hard-over",
+    whole: within(0.0002),
+    vehicle: None,
+};
 
 /// A scenario (a file under assets/scenarios or inline TOML) prepared in its world.
 fn scenario(source: &str) -> (Scenario, Option<dynasim_world::Terrain>) {
@@ -33,19 +118,16 @@ fn scenario(source: &str) -> (Scenario, Option<dynasim_world::Terrain>) {
     (s, t)
 }
 
-/// The renderer, or `None` (skip) on a developer box without an adapter; on CI a missing
-/// adapter fails.
+/// The renderer, or `None` on a machine without an adapter: a skip, logged and counted
+/// ([`common::skip`]); on CI a failure.
 fn renderer(s: &Scenario, t: Option<&dynasim_world::Terrain>) -> Option<SceneRenderer> {
     match SceneRenderer::new(t, s.initial_state.position_ned_m) {
         Ok(mut r) => {
             r.scenery.obstacles = s.spec.obstacles.clone();
             Some(r)
         }
-        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => {
-            panic!("CI=true and no adapter: {e}")
-        }
         Err(e) => {
-            eprintln!("skipped: {e}");
+            common::skip(&e.to_string());
             None
         }
     }
@@ -73,100 +155,441 @@ fn shot(camera: CameraKind, view: Option<&str>) -> Shot {
     }
 }
 
+/// A golden's scene, ready to draw as it is or changed.
+struct Drawn {
+    r: SceneRenderer,
+    w: WorldRun,
+    t: Tracker,
+    shot: Shot,
+    /// What the scene draws, and the camera it is drawn from.
+    overlay: Overlay,
+    camera: Camera,
+    /// The box round the vehicle.
+    vehicle_box: Region,
+}
+
+impl Drawn {
+    /// `source` run to `at_s`, to be seen as `shot` says; `None` without an adapter (a skip).
+    fn new(source: &str, at_s: f64, shot: Shot) -> Option<Drawn> {
+        let (r, w, t) = run_to(source, at_s)?;
+        let overlay = overlay(&w, &t);
+        let camera = r.camera(shot.camera, view_of(&r, &w, &shot), &overlay);
+        let vehicle_box = vehicle_box(&r, &overlay, &camera);
+        Some(Drawn {
+            r,
+            w,
+            t,
+            shot,
+            overlay,
+            camera,
+            vehicle_box,
+        })
+    }
+
+    /// The picture as `dynasim render` takes it.
+    fn picture(&mut self) -> Picture {
+        picture(&mut self.r, &self.w, &self.t, &self.shot).unwrap()
+    }
+
+    /// The picture with `change` made to what is drawn; the camera stays where it was unless
+    /// `camera_moves` (the cockpit's rides the vehicle).
+    fn changed(
+        &mut self,
+        camera_moves: bool,
+        change: impl FnOnce(&mut Overlay, &Camera),
+    ) -> Picture {
+        let mut o = self.overlay.clone();
+        change(&mut o, &self.camera);
+        let camera = if camera_moves {
+            self.r
+                .camera(self.shot.camera, view_of(&self.r, &self.w, &self.shot), &o)
+        } else {
+            self.camera
+        };
+        self.r.render(&o, &camera, SIZE.0, SIZE.1).unwrap()
+    }
+
+    /// Checks `p` against the golden `g` as its test does.
+    fn check(&self, g: Golden, p: &Picture) {
+        check_golden(g.name, p, g.whole);
+        if let Some(tol) = g.vehicle {
+            check_golden_region(g.name, p, self.vehicle_box, tol);
+        }
+    }
+
+    /// Whether `p` fails against the stored golden `g` (without writing anything).
+    fn fails(&self, g: Golden, p: &Picture) -> bool {
+        let stored = golden(g.name);
+        differs_beyond(&stored, p, g.whole)
+            || g.vehicle
+                .is_some_and(|tol| differs_beyond_in(&stored, p, self.vehicle_box, tol))
+    }
+
+    /// Asserts that the scene unchanged passes the golden `g` and that `changed` (the scene
+    /// with `what` changed) fails it; prints the pixels off, in the whole picture and in the
+    /// box round the vehicle, with the allowances.
+    fn assert_caught(&mut self, g: Golden, what: &str, changed: &Picture) {
+        let unchanged = self.picture();
+        let stored = golden(g.name);
+        let off = |p: &Picture, region: Option<Region>, tol: Tolerance| {
+            let (n, total) = match region {
+                None => (
+                    compare(&stored, p, tol.pixel_threshold).0,
+                    stored.width() * stored.height(),
+                ),
+                Some(b) => (
+                    compare(&b.crop(&stored), &b.crop(p), tol.pixel_threshold).0,
+                    b.pixels(),
+                ),
+            };
+            format!(
+                "{n} px (allowed {:.0})",
+                tol.max_diff_fraction * f64::from(total)
+            )
+        };
+        let mut figures = format!("whole picture {}", off(changed, None, g.whole));
+        if let Some(tol) = g.vehicle {
+            figures += &format!(
+                ", box round the vehicle {}",
+                off(changed, Some(self.vehicle_box), tol)
+            );
+        }
+        eprintln!("{}: {what}: {figures}", g.name);
+        assert!(
+            !self.fails(g, &unchanged),
+            "{}: the unchanged scene must pass: whole picture {}",
+            g.name,
+            off(&unchanged, None, g.whole)
+        );
+        assert!(
+            self.fails(g, changed),
+            "{}: {what} must fail: {figures}",
+            g.name
+        );
+    }
+}
+
+/// The view `shot` asks for.
+fn view_of(r: &SceneRenderer, w: &WorldRun, shot: &Shot) -> dynasim_scene::ExternalView {
+    let view = r.default_view(shot.camera, w.run.sim.model.spec.length_m);
+    shot.view
+        .as_ref()
+        .map_or(view, |v| parse_view(v, view).unwrap())
+}
+
+/// The golden `name` as stored.
+fn golden(name: &str) -> Picture {
+    image::open(golden_dir().join(format!("{name}.png")))
+        .unwrap()
+        .to_rgba8()
+}
+
+/// The box round the vehicle in a picture of [`SIZE`] from `cam`: a cube round the vehicle's
+/// origin of half-size one hull length (the hull in any attitude) or the radius of the beacon
+/// drawn round a vehicle too small to see, whichever is bigger, projected, and 2 px more each
+/// side.
+fn vehicle_box(r: &SceneRenderer, o: &Overlay, cam: &Camera) -> Region {
+    let v = o.vehicle.as_ref().unwrap();
+    let beacon_m = 4.0 * r.scenery.frame(o, cam).style.line_radius_m;
+    let h = v.spec.length_m.max(beacon_m);
+    let (w, ht) = (f64::from(SIZE.0), f64::from(SIZE.1));
+    let vp = cam.view_proj(w / ht);
+    let (mut lo, mut hi) = ((w, ht), (0.0f64, 0.0f64));
+    for k in 0..8 {
+        let corner = |bit: i32| if k & bit == 0 { -h } else { h };
+        let p = v.position_ned_m + DVec3::new(corner(1), corner(2), corner(4));
+        let c = vp * p.extend(1.0);
+        let (x, y) = ((c.x / c.w + 1.0) * 0.5 * w, (1.0 - c.y / c.w) * 0.5 * ht);
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
+    }
+    let clamp = |x: f64, max: f64| x.clamp(0.0, max) as u32;
+    Region {
+        x0: clamp(lo.0 - 2.0, w),
+        y0: clamp(lo.1 - 2.0, ht),
+        x1: clamp(hi.0 + 3.0, w),
+        y1: clamp(hi.1 + 3.0, ht),
+    }
+}
+
+/// The vehicle alone (its sonar beams and trail stay) moved one hull length across the line
+/// of sight, level: at the same distance from `cam`'s eye to first order, so the width of the
+/// lines, which follows that distance, stays as it was.
+fn one_hull_length_across(o: &mut Overlay, cam: &Camera) {
+    let v = o.vehicle.as_mut().unwrap();
+    let sight = v.position_ned_m - cam.eye;
+    let across = DVec3::new(-sight.y, sight.x, 0.0).normalize();
+    v.position_ned_m += v.spec.length_m * across;
+}
+
+/// The vehicle alone moved `n` hull lengths ahead along its own axis.
+fn hull_lengths_ahead(o: &mut Overlay, n: f64) {
+    let v = o.vehicle.as_mut().unwrap();
+    v.position_ned_m += n * v.spec.length_m * (v.world_from_body * DVec3::X);
+}
+
+fn one_hull_length_ahead(o: &mut Overlay, _: &Camera) {
+    hull_lengths_ahead(o, 1.0);
+}
+
+fn no_vehicle(o: &mut Overlay, _: &Camera) {
+    o.vehicle = None;
+}
+
+const POOL_BOX: &str = "assets/scenarios/pool-box.toml";
+const POOL_OBSTACLE: &str = "assets/scenarios/pool-obstacle.toml";
+const FOLLOW_VIEW: &str = "incl=35,az=-150,dist=9";
+const OVERVIEW: &str = "vehicle = \"nps-auv-iii\"\nduration_s = 5.0\nterrain = \"TERRAIN\"\n[initial]\nu_mps = 1.0\nrpm = 800.0\n";
+const BAY_VIEW: &str = "incl=35,az=-60";
+const HARD_OVER: &str = "vehicle = \"nps-auv-iii\"\nduration_s = 3.0\nterrain = \"pool\"\n[initial]\nu_mps = 0.3\nrpm = 300.0\n[[commands]]\nat_s = 0.0\nrudder_deg = 40.0\nstern_plane_deg = 40.0\nbow_plane_deg = -40.0\n";
+const CLOSE_UP: &str = "incl=30,az=50,dist=0.9,aim=-0.85";
+
+fn pool_external() -> Option<Drawn> {
+    Drawn::new(POOL_BOX, 40.0, shot(CameraKind::External, None))
+}
+fn pool_cockpit() -> Option<Drawn> {
+    Drawn::new(POOL_BOX, 30.0, shot(CameraKind::Cockpit, None))
+}
+fn pool_obstacle_follow() -> Option<Drawn> {
+    Drawn::new(
+        POOL_OBSTACLE,
+        16.0,
+        shot(CameraKind::Follow, Some(FOLLOW_VIEW)),
+    )
+}
+fn harbor_overview() -> Option<Drawn> {
+    Drawn::new(
+        &OVERVIEW.replace("TERRAIN", "harbor"),
+        0.0,
+        shot(CameraKind::External, None),
+    )
+}
+fn bay_overview() -> Option<Drawn> {
+    Drawn::new(
+        &OVERVIEW.replace("TERRAIN", "bay"),
+        0.0,
+        shot(CameraKind::External, Some(BAY_VIEW)),
+    )
+}
+fn fins_hard_over() -> Option<Drawn> {
+    Drawn::new(HARD_OVER, 1.5, shot(CameraKind::Follow, Some(CLOSE_UP)))
+}
+
 #[test]
 fn pool_with_the_box_mission_underway_external_view() {
-    let Some((mut r, w, t)) = run_to("assets/scenarios/pool-box.toml", 40.0) else {
+    let Some(mut d) = pool_external() else {
         return;
     };
-    let p = picture(&mut r, &w, &t, &shot(CameraKind::External, None)).unwrap();
-    check_golden("pool-box-external", &p, SCENE);
+    let p = d.picture();
+    d.check(POOL_EXTERNAL, &p);
 }
 
 #[test]
 fn cockpit_view_in_the_pool() {
-    let Some((mut r, w, t)) = run_to("assets/scenarios/pool-box.toml", 30.0) else {
+    let Some(mut d) = pool_cockpit() else {
         return;
     };
-    let p = picture(&mut r, &w, &t, &shot(CameraKind::Cockpit, None)).unwrap();
-    check_golden("pool-cockpit", &p, SCENE);
+    let p = d.picture();
+    d.check(POOL_COCKPIT, &p);
 }
 
 #[test]
 fn avoider_round_the_pillar_follow_view() {
-    let Some((mut r, w, t)) = run_to("assets/scenarios/pool-obstacle.toml", 16.0) else {
+    let Some(mut d) = pool_obstacle_follow() else {
         return;
     };
-    let v = Some("incl=35,az=-150,dist=9");
-    let p = picture(&mut r, &w, &t, &shot(CameraKind::Follow, v)).unwrap();
-    check_golden("pool-obstacle-follow", &p, SCENE);
-}
-
-const OVERVIEW: &str = "vehicle = \"nps-auv-iii\"\nduration_s = 5.0\nterrain = \"TERRAIN\"\n[initial]\nu_mps = 1.0\nrpm = 800.0\n";
-
-#[test]
-fn harbor_overview() {
-    let Some((mut r, w, t)) = run_to(&OVERVIEW.replace("TERRAIN", "harbor"), 0.0) else {
-        return;
-    };
-    let p = picture(&mut r, &w, &t, &shot(CameraKind::External, None)).unwrap();
-    check_golden("harbor-overview", &p, SCENE);
+    let p = d.picture();
+    d.check(POOL_OBSTACLE_FOLLOW, &p);
 }
 
 #[test]
-fn bay_overview() {
-    let Some((mut r, w, t)) = run_to(&OVERVIEW.replace("TERRAIN", "bay"), 0.0) else {
+fn harbor_overview_from_above() {
+    let Some(mut d) = harbor_overview() else {
         return;
     };
-    let v = Some("incl=35,az=-60");
-    let p = picture(&mut r, &w, &t, &shot(CameraKind::External, v)).unwrap();
-    check_golden("bay-overview", &p, SCENE);
+    let p = d.picture();
+    d.check(HARBOR_OVERVIEW, &p);
 }
 
-const HARD_OVER: &str = "vehicle = \"nps-auv-iii\"\nduration_s = 3.0\nterrain = \"pool\"\n[initial]\nu_mps = 0.3\nrpm = 300.0\n[[commands]]\nat_s = 0.0\nrudder_deg = 40.0\nstern_plane_deg = 40.0\nbow_plane_deg = -40.0\n";
-const CLOSE_UP: &str = "incl=30,az=50,dist=0.9,aim=-0.85";
+#[test]
+fn bay_overview_from_above() {
+    let Some(mut d) = bay_overview() else {
+        return;
+    };
+    let p = d.picture();
+    d.check(BAY_OVERVIEW, &p);
+}
 
 #[test]
 fn close_up_with_fins_hard_over() {
-    let Some((mut r, w, t)) = run_to(HARD_OVER, 1.5) else {
+    let Some(mut d) = fins_hard_over() else {
         return;
     };
     // Every fin has reached its 40° stop (they traverse ±40° in about a second).
-    for a in &w.run.sim.actuators.actuators {
+    for a in &d.w.run.sim.actuators.actuators {
         if a.spec.kind == dynasim_sim::vehicle::ActuatorKind::Fin {
             assert!((a.actual.abs() - 40f64.to_radians()).abs() < 1e-6);
         }
     }
-    let p = picture(&mut r, &w, &t, &shot(CameraKind::Follow, Some(CLOSE_UP))).unwrap();
-    check_golden("fins-hard-over", &p, SCENE);
+    let p = d.picture();
+    d.check(FINS_HARD_OVER, &p);
 }
 
-/// The tolerance is tight enough to catch one small change: every fin at 10° instead of 0°
-/// (and loose enough that the same scene drawn twice passes).
+/// The pool's external view sees its vehicle: the vehicle alone (its beams and trail where
+/// they were) a hull length across the view, a hull length ahead, or gone, fails the golden.
 #[test]
-fn a_fin_at_ten_degrees_instead_of_zero_fails_the_comparison() {
-    let Some((mut r, w, t)) = run_to(HARD_OVER, 0.0) else {
+fn pool_external_vehicle_moved_or_gone_fails_its_golden() {
+    let Some(mut d) = pool_external() else {
         return;
     };
-    let mut draw = |fin_deg: f64| {
-        let mut o = overlay(&w, &t);
-        if let Some(v) = o.vehicle.as_mut() {
-            v.fin_rad.iter_mut().for_each(|f| *f = fin_deg.to_radians());
-        }
-        let view =
-            dynasim_scene::camera::parse_view(CLOSE_UP, r.default_view(CameraKind::Follow, 2.36))
-                .unwrap();
-        let cam = r.camera(CameraKind::Follow, view, &o);
-        r.render(&o, &cam, SIZE.0, SIZE.1).unwrap()
+    for (what, change) in [
+        (
+            "vehicle one hull length across",
+            one_hull_length_across as fn(&mut Overlay, &Camera),
+        ),
+        ("vehicle one hull length ahead", one_hull_length_ahead),
+        ("no vehicle", no_vehicle),
+    ] {
+        let p = d.changed(false, change);
+        d.assert_caught(POOL_EXTERNAL, what, &p);
+    }
+}
+
+#[test]
+fn follow_view_vehicle_moved_fails_its_golden() {
+    let Some(mut d) = pool_obstacle_follow() else {
+        return;
     };
-    let (zero, again, ten) = (draw(0.0), draw(0.0), draw(10.0));
-    assert!(
-        !differs_beyond(&zero, &again, SCENE),
-        "same scene, same picture"
+    for (what, change) in [
+        (
+            "vehicle one hull length across",
+            one_hull_length_across as fn(&mut Overlay, &Camera),
+        ),
+        ("vehicle one hull length ahead", one_hull_length_ahead),
+    ] {
+        let p = d.changed(false, change);
+        d.assert_caught(POOL_OBSTACLE_FOLLOW, what, &p);
+    }
+}
+
+#[test]
+fn cockpit_one_hull_length_ahead_fails_its_golden() {
+    let Some(mut d) = pool_cockpit() else {
+        return;
+    };
+    let p = d.changed(true, one_hull_length_ahead);
+    d.assert_caught(POOL_COCKPIT, "vehicle one hull length ahead", &p);
+}
+
+#[test]
+fn harbor_overview_vehicle_moved_or_gone_fails_its_golden() {
+    let Some(mut d) = harbor_overview() else {
+        return;
+    };
+    for (what, change) in [
+        (
+            "vehicle one hull length across",
+            one_hull_length_across as fn(&mut Overlay, &Camera),
+        ),
+        ("vehicle one hull length ahead", one_hull_length_ahead),
+        ("no vehicle", no_vehicle),
+    ] {
+        let p = d.changed(false, change);
+        d.assert_caught(HARBOR_OVERVIEW, what, &p);
+    }
+}
+
+/// In the bay overview a hull length is a fraction of a pixel (no pixel changes by more than
+/// 24/255 — printed, not asserted); the beacon gone, or 100 hull lengths away, fails.
+#[test]
+fn bay_overview_vehicle_gone_or_far_fails_its_golden() {
+    let Some(mut d) = bay_overview() else {
+        return;
+    };
+    let near = d.changed(false, one_hull_length_ahead);
+    let stored = golden(BAY_OVERVIEW.name);
+    let b = d.vehicle_box;
+    eprintln!(
+        "bay-overview: vehicle one hull length ahead: {} px of the box round it differ (too small to see here)",
+        compare(&b.crop(&stored), &b.crop(&near), 24).0
     );
-    assert!(
-        differs_beyond(&zero, &ten, SCENE),
-        "a 10° fin must be caught"
+    let p = d.changed(false, no_vehicle);
+    d.assert_caught(BAY_OVERVIEW, "no vehicle", &p);
+    let p = d.changed(false, |o, _| hull_lengths_ahead(o, 100.0));
+    d.assert_caught(BAY_OVERVIEW, "vehicle 100 hull lengths ahead", &p);
+}
+
+/// The close-up is for the fins: each fin seen in it turned 10° back from its stop fails the
+/// golden (the bow's bottom rudder is behind the hull, its port plane edge-on at the far end:
+/// their figures are printed, not asserted).
+#[test]
+fn close_up_one_fin_ten_degrees_off_fails_its_golden() {
+    let Some(mut d) = fins_hard_over() else {
+        return;
+    };
+    let names: Vec<String> =
+        d.w.run
+            .sim
+            .model
+            .spec
+            .fins
+            .iter()
+            .map(|f| f.name.clone())
+            .collect();
+    let unseen = ["rudder_bow_bottom", "bow_plane_port"];
+    for (k, name) in names.iter().enumerate() {
+        let p = d.changed(false, |o, _| {
+            let fin = &mut o.vehicle.as_mut().unwrap().fin_rad[k];
+            // Back from the stop (±40°) towards zero.
+            *fin -= fin.signum() * 10f64.to_radians();
+        });
+        let what = format!("fin {name} at 30° instead of 40°");
+        if unseen.contains(&name.as_str()) {
+            let stored = golden(FINS_HARD_OVER.name);
+            eprintln!(
+                "{}: {what}: {} px (not asserted: hardly seen from here)",
+                FINS_HARD_OVER.name,
+                compare(&stored, &p, 24).0
+            );
+        } else {
+            d.assert_caught(FINS_HARD_OVER, &what, &p);
+        }
+    }
+}
+
+/// A skip shows and is counted: this test binary run again for one golden with Vulkan's
+/// drivers hidden (`WGPU_BACKEND=vulkan`, no driver file), off CI, passes as libtest counts
+/// it, but prints its `SKIPPED:` line through the harness's capture and logs it to
+/// `DYNASIM_SKIP_LOG`, where `.ci/run` counts it.
+#[test]
+fn a_golden_without_an_adapter_is_a_skip_that_shows_and_is_counted() {
+    let log = std::env::temp_dir().join(format!("dynasim-skips-{}.log", std::process::id()));
+    let _ = std::fs::remove_file(&log);
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "harbor_overview_from_above", "--test-threads=1"])
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/dynasim-no-driver.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/dynasim-no-driver.json")
+        .env("DYNASIM_SKIP_LOG", &log)
+        .env_remove("CI")
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
     );
+    let line = "SKIPPED: render::harbor_overview_from_above: no graphics adapter";
+    assert!(out.status.success(), "{text}");
+    assert!(
+        text.contains("1 passed"),
+        "libtest counts a skip as passed: {text}"
+    );
+    assert!(text.contains(line), "the skip shows in the output: {text}");
+    let logged = std::fs::read_to_string(&log).unwrap();
+    let _ = std::fs::remove_file(&log);
+    assert_eq!(logged.lines().count(), 1, "{logged}");
+    assert!(logged.starts_with(line), "{logged}");
 }
 
 /// The tuner's ghost (the base vehicle flying beside the tuned one) is see-through: the

@@ -3,13 +3,14 @@
 //! writes its last presented frame (`--screenshot`), and while it lingers a capture of the X
 //! display itself (ImageMagick's `import -window root`) proves the frame reached the screen.
 //! Both pictures are compared with goldens in `tests/golden/` (the status line, which shows
-//! wall-clock figures, masked). Needs `Xvfb`, `import` and a Vulkan or GL adapter: skipped
-//! without them on a developer box, a failure on CI (`CI=true`).
+//! wall-clock figures, masked). Needs `Xvfb`, `import` and a Vulkan or GL adapter: without them
+//! the test skips (a `SKIPPED:` line, counted by `.ci/run`, which fails on any skip), and on CI
+//! (`CI=true`) it fails.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 
-use common::{check_golden, on_ci, Picture, Tolerance};
+use common::{check_golden, Picture, Tolerance};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -23,11 +24,15 @@ const SIZE: (u32, u32) = (1280, 720);
 const SCREEN: (u32, u32) = (2800, 1600);
 /// Rows at the bottom holding the status line (wall-clock frame rate and real-time factor).
 const STATUS_ROWS: u32 = 30;
-/// The window goldens: text and thin lines of the panels, so a tight per-pixel threshold and a
-/// small allowance. Moving a panel, changing a label or a reading changes far more pixels.
+/// The window goldens: 0.02 % (184 px) of the window may be off by more than 24/255. They
+/// hold the 3-D view and the panels' layout: another rudder setting changes some 2 700 px
+/// (`a_different_rudder_setting_fails_the_window_goldens`); lavapipe against llvmpipe
+/// (`WGPU_BACKEND=gl`) differ in 4. One reading's text is 80–130 px (the heading's "93.8°"
+/// is 118), under the allowance: the panels' text is held pixel for pixel by dynasim-ui's
+/// snapshots (`app/ui/tests/snapshots.rs`, `panels.rs`; egui_kittest allows no pixel off).
 const WINDOW: Tolerance = Tolerance {
     pixel_threshold: 24,
-    max_diff_fraction: 0.002,
+    max_diff_fraction: 0.0002,
 };
 
 /// A virtual X display, stopped when dropped.
@@ -106,23 +111,35 @@ fn masked(mut p: Picture) -> Picture {
     p
 }
 
-#[test]
-fn a_scripted_session_presents_its_frames_in_a_real_window() {
+/// The frame a session left (`--screenshot`) and what the X display showed of it, each with
+/// the status line masked.
+struct Session {
+    window: Picture,
+    screen: Picture,
+}
+
+/// One session at a time: each starts its own Xvfb on the first free display.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Plays `script` in a real window for 12 simulated seconds; `None` (a skip) without a
+/// virtual display or where the window does not open; on CI both are failures.
+fn session(script: &Path, tag: &str) -> Option<Session> {
+    let _one = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let x = match xvfb() {
         Ok(x) => x,
-        Err(e) if on_ci() => panic!("CI=true and no virtual display: {e}"),
         Err(e) => {
-            eprintln!("skipped: {e}");
-            return;
+            common::skip(&format!("no virtual display: {e}"));
+            return None;
         }
     };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = std::env::temp_dir().join(format!("dynasim-window-{}", std::process::id()));
+    let out = std::env::temp_dir().join(format!("dynasim-window-{}-{tag}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     let shot = out.join("window.png");
     let mut child = Command::new(env!("CARGO_BIN_EXE_dynasim"))
         .args(["window", "--script"])
-        .arg(root.join("tests/data/window-session.toml"))
+        .arg(script)
         .args([
             "--exit-after",
             "12",
@@ -150,12 +167,10 @@ fn a_scripted_session_presents_its_frames_in_a_real_window() {
     }
     let Some(ended) = ended else {
         let status = child.wait().unwrap();
-        assert!(
-            !on_ci(),
-            "the window never ended its session ({status}); on CI it must open"
-        );
-        eprintln!("skipped: the window did not open here ({status})");
-        return;
+        common::skip(&format!(
+            "the window never ended its session ({status}): it did not open here"
+        ));
+        return None;
     };
     assert!(ended.contains("t = 12.00 s"), "{ended}");
     // What the X server shows, while the window lingers.
@@ -174,13 +189,67 @@ fn a_scripted_session_presents_its_frames_in_a_real_window() {
     let screen = image::open(&capture).unwrap().to_rgba8();
     assert_eq!(screen.dimensions(), SCREEN);
     let screen = image::imageops::crop_imm(&screen, 0, 0, SIZE.0, SIZE.1).to_image();
+    let _ = std::fs::remove_dir_all(&out);
+    Some(Session {
+        window: masked(window),
+        screen: masked(screen),
+    })
+}
+
+#[test]
+fn a_scripted_session_presents_its_frames_in_a_real_window() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let Some(s) = session(&root.join("tests/data/window-session.toml"), "golden") else {
+        return;
+    };
     // The screen shows the presented frame: the window sits at the display's corner.
-    let (n, _) = common::compare(&masked(window.clone()), &masked(screen.clone()), 24);
+    let (n, _) = common::compare(&s.window, &s.screen, 24);
     assert!(
         (n as f64) < 0.01 * f64::from(SIZE.0 * SIZE.1),
         "the X display differs from the frame written in {n} pixels"
     );
-    check_golden("window-session", &masked(window), WINDOW);
-    check_golden("window-screen", &masked(screen), WINDOW);
-    let _ = std::fs::remove_dir_all(&out);
+    check_golden("window-session", &s.window, WINDOW);
+    check_golden("window-screen", &s.screen, WINDOW);
+}
+
+/// The window goldens see the session: the same session with the stern rudders set to 10°
+/// instead of 15° (the vehicle turns less: another heading, other sonar ranges and charts, the
+/// pool seen from another side) fails both. The figures are printed.
+#[test]
+fn a_different_rudder_setting_fails_the_window_goldens() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("tests/data/window-session.toml")).unwrap();
+    let from = "set = \"Stern rudders\"\nvalue = 15.0";
+    assert_eq!(
+        text.matches(from).count(),
+        1,
+        "the session sets the rudders once"
+    );
+    let script = std::env::temp_dir().join(format!(
+        "dynasim-window-{}-rudder-10.toml",
+        std::process::id()
+    ));
+    std::fs::write(
+        &script,
+        text.replace(from, "set = \"Stern rudders\"\nvalue = 10.0"),
+    )
+    .unwrap();
+    let Some(s) = session(&script, "rudder-10") else {
+        return;
+    };
+    let _ = std::fs::remove_file(&script);
+    let allowed = WINDOW.max_diff_fraction * f64::from(SIZE.0 * SIZE.1);
+    for (name, p) in [("window-session", &s.window), ("window-screen", &s.screen)] {
+        let g = image::open(common::golden_dir().join(format!("{name}.png")))
+            .unwrap()
+            .to_rgba8();
+        let n = common::compare(&g, p, WINDOW.pixel_threshold).0;
+        eprintln!(
+            "{name}: stern rudders at 10° instead of 15°: {n} pixels differ (allowed {allowed:.0})"
+        );
+        assert!(
+            common::differs_beyond(&g, p, WINDOW),
+            "{name}: the rudders at 10° must fail the golden ({n} pixels differ, allowed {allowed:.0})"
+        );
+    }
 }

@@ -9,6 +9,10 @@
 
 use std::path::{Path, PathBuf};
 
+mod skip;
+#[allow(unused_imports)]
+pub use skip::{on_ci, skip, skip_line, skip_log, SKIP_PREFIX};
+
 /// An RGBA picture.
 pub type Picture = image::RgbaImage;
 
@@ -58,6 +62,40 @@ pub fn compare(expected: &Picture, actual: &Picture, threshold: u8) -> (usize, P
     (n, diff)
 }
 
+/// A rectangle of a picture (pixels): columns `x0..x1`, rows `y0..y1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Region {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl Region {
+    /// The part of `p` inside.
+    pub fn crop(&self, p: &Picture) -> Picture {
+        image::imageops::crop_imm(p, self.x0, self.y0, self.x1 - self.x0, self.y1 - self.y0)
+            .to_image()
+    }
+
+    /// Pixels inside.
+    pub fn pixels(&self) -> u32 {
+        (self.x1 - self.x0) * (self.y1 - self.y0)
+    }
+}
+
+/// Whether `actual` differs from `expected` inside `region` beyond `tol` (its fraction is of
+/// the region's pixels).
+pub fn differs_beyond_in(
+    expected: &Picture,
+    actual: &Picture,
+    region: Region,
+    tol: Tolerance,
+) -> bool {
+    expected.dimensions() != actual.dimensions()
+        || differs_beyond(&region.crop(expected), &region.crop(actual), tol)
+}
+
 /// Whether `actual` differs from `expected` beyond `tol`.
 pub fn differs_beyond(expected: &Picture, actual: &Picture, tol: Tolerance) -> bool {
     if expected.dimensions() != actual.dimensions() {
@@ -70,6 +108,19 @@ pub fn differs_beyond(expected: &Picture, actual: &Picture, tol: Tolerance) -> b
 /// Checks `actual` against the golden `name`.png within `tol` (writing it when asked to
 /// update).
 pub fn check_golden(name: &str, actual: &Picture, tol: Tolerance) {
+    check_golden_in(name, actual, None, tol);
+}
+
+/// Checks the part of `actual` inside `region` against the same part of the golden
+/// `name`.png within `tol`, a fraction of the region's pixels (nothing when asked to update:
+/// [`check_golden`] writes the whole picture).
+pub fn check_golden_region(name: &str, actual: &Picture, region: Region, tol: Tolerance) {
+    if std::env::var_os("DYNASIM_UPDATE_GOLDENS").is_none() {
+        check_golden_in(name, actual, Some(region), tol);
+    }
+}
+
+fn check_golden_in(name: &str, actual: &Picture, region: Option<Region>, tol: Tolerance) {
     let dir = golden_dir();
     let golden = dir.join(format!("{name}.png"));
     let actual_path = dir.join(format!("{name}.actual.png"));
@@ -95,13 +146,36 @@ pub fn check_golden(name: &str, actual: &Picture, tol: Tolerance) {
         actual.dimensions(),
         "{name}: size changed"
     );
-    let (n, diff) = compare(&expected, actual, tol.pixel_threshold);
-    let total = f64::from(expected.width() * expected.height());
+    let (n, diff) = match region {
+        None => compare(&expected, actual, tol.pixel_threshold),
+        Some(r) => {
+            let (n, _) = compare(&r.crop(&expected), &r.crop(actual), tol.pixel_threshold);
+            (n, compare(&expected, actual, tol.pixel_threshold).1)
+        }
+    };
+    let (what, total) = match region {
+        None => (
+            "the picture".to_string(),
+            f64::from(expected.width() * expected.height()),
+        ),
+        Some(r) => (
+            format!(
+                "the box x {}..{}, y {}..{} round the vehicle",
+                r.x0, r.x1, r.y0, r.y1
+            ),
+            f64::from(r.pixels()),
+        ),
+    };
+    eprintln!(
+        "{name}: {n} pixels of {what} differ by more than {}/255 (allowed {:.0})",
+        tol.pixel_threshold,
+        tol.max_diff_fraction * total
+    );
     if n as f64 > tol.max_diff_fraction * total {
         actual.save(&actual_path).unwrap();
         diff.save(&diff_path).unwrap();
         panic!(
-            "{name}: {n} pixels ({:.3} %) differ by more than {}/255 (allowed {:.1} %); see {} and {}",
+            "{name}: {n} pixels ({:.3} %) of {what} differ by more than {}/255 (allowed {:.2} %); see {} and {}",
             100.0 * n as f64 / total,
             tol.pixel_threshold,
             100.0 * tol.max_diff_fraction,
@@ -109,11 +183,8 @@ pub fn check_golden(name: &str, actual: &Picture, tol: Tolerance) {
             diff_path.display()
         );
     }
-    let _ = std::fs::remove_file(&actual_path);
-    let _ = std::fs::remove_file(&diff_path);
-}
-
-/// Whether this is CI (`CI=true`), where nothing may be skipped for want of a tool.
-pub fn on_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true")
+    if region.is_none() {
+        let _ = std::fs::remove_file(&actual_path);
+        let _ = std::fs::remove_file(&diff_path);
+    }
 }

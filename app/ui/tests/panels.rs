@@ -2,6 +2,8 @@
 //! settings go through the console's actions to the run.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+
 use dynasim_sim::Scenario;
 use dynasim_ui::{apply, Action, Applied, Console};
 use dynasim_world::{prepare, WorldRun};
@@ -216,8 +218,9 @@ fn terrain_reset_and_exit_go_to_the_host() {
 }
 
 /// The console with the Control Panel, Velocities and Sonar open after ten seconds in the pool,
-/// against `tests/snapshots/console.png` (rendered with wgpu; on a machine without an adapter
-/// this is skipped unless CI=true). `UPDATE_SNAPSHOTS=1` rewrites the snapshot.
+/// against `tests/snapshots/console.png` (rendered with wgpu; no pixel may be off). On a
+/// machine without an adapter it is a skip that shows and is counted (`.ci/run` fails on it),
+/// and on CI a failure. `UPDATE_SNAPSHOTS=1` rewrites the snapshot.
 #[test]
 fn console_snapshot() {
     let mut h = harness(bench());
@@ -227,12 +230,7 @@ fn console_snapshot() {
     advance_quietly(&mut h, 1000);
     set_bar(&mut h, "Stern rudders", 12.5);
     h.run();
-    if let Err(e) = h.render() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "no wgpu adapter on CI: {e}"
-        );
-        eprintln!("skipped: no wgpu adapter ({e})");
+    if common::skip_without_adapter() {
         return;
     }
     h.snapshot("console");

@@ -1,6 +1,7 @@
 //! Snapshots of the Coefficients, Recorder and Mission Planner panels (the main menu beside
-//! them), against `tests/snapshots/*.png` (rendered with wgpu; on a machine without an adapter
-//! this is skipped unless CI=true). `UPDATE_SNAPSHOTS=1` rewrites them; look at every one.
+//! them), against `tests/snapshots/*.png` (rendered with wgpu; no pixel may be off). On a
+//! machine without an adapter each is a skip that shows and is counted (`.ci/run` fails on
+//! it), and on CI a failure. `UPDATE_SNAPSHOTS=1` rewrites them; look at every one.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
@@ -23,16 +24,11 @@ fn pool() -> App {
 
 /// Renders and compares, or says why not.
 fn snapshot(h: &mut Harness<'_, App>, name: &str) {
-    h.remove_cursor();
-    h.run();
-    if let Err(e) = h.render() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "no wgpu adapter on CI: {e}"
-        );
-        eprintln!("skipped: no wgpu adapter ({e})");
+    if common::skip_without_adapter() {
         return;
     }
+    h.remove_cursor();
+    h.run();
     h.snapshot(name);
 }
 

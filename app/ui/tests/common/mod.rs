@@ -6,6 +6,42 @@ use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 
+// Skips that show and are counted, shared with the root package's tests.
+#[path = "../../../../tests/common/skip.rs"]
+mod skip;
+#[allow(unused_imports)]
+pub use skip::{on_ci, skip};
+
+/// Why egui_kittest cannot render here, if it cannot: its wgpu renderer started once, as its
+/// snapshots start it (its own choice of adapter). `Harness::render` panics rather than
+/// returning an error when there is no adapter, hence the probe.
+pub fn no_adapter() -> Option<String> {
+    static WHY: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
+    WHY.get_or_init(|| {
+        std::panic::catch_unwind(|| drop(egui_kittest::wgpu::WgpuTestRenderer::new()))
+            .err()
+            .map(|p| {
+                p.downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_string()))
+                    .unwrap_or_else(|| "wgpu did not start".into())
+            })
+    })
+    .clone()
+}
+
+/// Skips (a skip that shows and is counted, [`skip`]) and returns `true` when egui_kittest
+/// cannot render here.
+pub fn skip_without_adapter() -> bool {
+    match no_adapter() {
+        Some(why) => {
+            skip(&format!("no wgpu adapter: {why}"));
+            true
+        }
+        None => false,
+    }
+}
+
 /// The App in a harness of `width` × `height` points, run once.
 pub fn harness(app: App, width: f32, height: f32) -> Harness<'static, App> {
     let mut h = Harness::builder()
