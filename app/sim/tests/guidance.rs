@@ -120,6 +120,10 @@ depth_m = 1.2
 /// DYNASIM's preprogrammed patterns with the NPS AUV III stay inside the NPS pool with every
 /// law. Stated per law: the clearance kept from the walls, and the worst and mean cross-track
 /// error after the first minute (the worst is the corner cut on entering a new leg).
+///
+/// Calibration, not validation: the bounds were set from this program's own runs (what it
+/// flew, with a margin), not taken from the thesis or another implementation. The test guards
+/// against regressions.
 #[test]
 fn nps_auv_iii_flies_box_snake_and_figure8_inside_the_pool_with_every_law() {
     // (law, extra mission lines, wall clearance m, max |e| m, mean |e| m)
@@ -172,7 +176,8 @@ fn patterns_repeat_and_waypoint_missions_end() {
 
 /// DYNASIM's Box button: the console starts `MissionSpec::pattern` where the vehicle is, and
 /// the box is flown with spatial tracking (a bare `kind = "box"` table would fly LOS) once
-/// round and back onto its first leg, inside the NPS pool and close to its legs.
+/// round and back onto its first leg, inside the NPS pool and close to its legs. The 1.2 m
+/// mean error bound was set from this program's own runs (calibration, not validation).
 #[test]
 fn box_button_pattern_flies_spatial_tracking_round_the_box_in_the_pool() {
     let s = load(
@@ -439,6 +444,8 @@ fn generated_dubins_path_is_flown_closely() {
 /// Healey & Lienard's NPS AUV: 16.7 m), so they fly the patterns enlarged by `pattern_scale`
 /// (2 and 6) and must stay inside the pool enlarged likewise. Stated per vehicle: clearance
 /// from the walls, worst cross-track error (the corner cut on entering a leg), mean error.
+/// Calibration, not validation: like the NPS AUV III's, these bounds were set from this
+/// program's own runs with a margin (the scaled patterns are this program's, not the thesis's).
 /// Cross-track guidance slows a vehicle almost to a stop where the reference turns away; the
 /// positively buoyant REMUS 100 would then float up, so it flies with a 0.75 m/s floor.
 #[test]

@@ -18,6 +18,10 @@ fn converged_at(run: &[(f64, f64, f64, f64)], tol: f64) -> f64 {
 /// Figs 5-11 and 5-14/5-15: from 1 m off the path, heading along it, spatial tracking
 /// converges without crossing the path in a distance proportional to s0, and the peak
 /// curvature falls as s0 grows (case I's first command is −2/(s0² + 1)).
+///
+/// The proportionality, the no-crossing and the peak curvature are the thesis's; the constant
+/// 2.6 (distance to |y| < 1 cm over s0) and its ±0.25 band are not: they were read off this
+/// program's own output, so they guard against a change in the law, they do not validate it.
 #[test]
 fn spatial_tracking_converges_in_a_distance_proportional_to_s0() {
     let mut last = (0.0, f64::INFINITY);

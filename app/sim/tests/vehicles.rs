@@ -26,6 +26,11 @@ fn every_builtin_vehicle_loads_with_its_groups() {
 
 /// The thesis (Magrino 1991 §VI.A.1): "at maximum fin deflection, the NPS AUV is capable of
 /// turning for 360 degrees with a resulting radius of approximately ten feet".
+///
+/// Calibration, not validation: the NPS AUV III's fin area (`assets/vehicles/nps-auv-iii.toml`,
+/// note 3) was tuned until this very test gave ten feet, so it passing says the tuned model
+/// still does what it was tuned to, not that the model was checked against the thesis. (The
+/// thesis gives the figure only as "approximately".)
 #[test]
 fn nps_auv_iii_full_rudder_turns_on_a_ten_foot_radius() {
     let m = vehicle("nps-auv-iii");
