@@ -12,9 +12,8 @@ mod common;
 
 use common::{check_golden, Picture, Tolerance};
 use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
 
 /// The window's size.
 const SIZE: (u32, u32) = (1280, 720);
@@ -42,8 +41,16 @@ struct Xvfb {
 }
 
 impl Drop for Xvfb {
+    /// SIGTERM, so that Xvfb removes its lock file and socket (after a SIGKILL they stay, and
+    /// the display number looks taken to whatever starts next).
     fn drop(&mut self) {
-        let _ = self.child.kill();
+        let terminated = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .is_ok_and(|s| s.success());
+        if !terminated {
+            let _ = self.child.kill();
+        }
         let _ = self.child.wait();
     }
 }
@@ -56,7 +63,8 @@ fn have(tool: &str) -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// Starts Xvfb on the first free display from :91, or says why not.
+/// Starts Xvfb on a free display of its choosing (`-displayfd`: it skips displays in use,
+/// clears stale locks, and writes the number once it accepts connections), or says why not.
 fn xvfb() -> Result<Xvfb, String> {
     for tool in ["Xvfb", "import"] {
         if !have(tool) {
@@ -65,39 +73,32 @@ fn xvfb() -> Result<Xvfb, String> {
             ));
         }
     }
-    for n in 91..110 {
-        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-        if socket.exists() || Path::new(&format!("/tmp/.X{n}-lock")).exists() {
-            continue;
-        }
-        let screen = format!("{}x{}x24", SCREEN.0, SCREEN.1);
-        let child = Command::new("Xvfb")
-            .args([
-                &format!(":{n}"),
-                "-screen",
-                "0",
-                &screen,
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .map_err(|e| format!("Xvfb: {e}"))?;
-        let x = Xvfb {
-            child,
-            display: format!(":{n}"),
-        };
-        let t0 = Instant::now();
-        while !socket.exists() {
-            if t0.elapsed() > Duration::from_secs(20) {
-                return Err(format!("Xvfb :{n} did not start within 20 s"));
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        return Ok(x);
+    let screen = format!("{}x{}x24", SCREEN.0, SCREEN.1);
+    let mut child = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            &screen,
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .map_err(|e| format!("Xvfb: {e}"))?;
+    let mut number = String::new();
+    let read = BufReader::new(child.stdout.take().unwrap()).read_line(&mut number);
+    let number = number.trim().to_string();
+    let x = Xvfb {
+        child,
+        display: format!(":{number}"),
+    };
+    match read {
+        Ok(_) if !number.is_empty() && number.bytes().all(|b| b.is_ascii_digit()) => Ok(x),
+        _ => Err(format!("Xvfb did not start (it wrote {number:?})")),
     }
-    Err("no free X display between :91 and :109".into())
 }
 
 /// The status line's rows blacked out (they show wall-clock figures).
@@ -118,7 +119,7 @@ struct Session {
     screen: Picture,
 }
 
-/// One session at a time: each starts its own Xvfb on the first free display.
+/// One session at a time: two windows rendering at once would only slow each other.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Plays `script` in a real window for 12 simulated seconds; `None` (a skip) without a
