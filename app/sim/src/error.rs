@@ -215,7 +215,10 @@ impl<'a> Fields<'a> {
         } else {
             format!(" {unit}")
         };
-        Err(self.invalid(field, format!("expected {lo}..={hi}{unit}, got {value}")))
+        Err(self.invalid(
+            field,
+            format!("expected {lo}..={hi}{unit}, got {}", number(value)),
+        ))
     }
 
     /// `value`, if not above `max`: "expected at most 90 deg, got 95".
@@ -227,7 +230,10 @@ impl<'a> Fields<'a> {
         unit: &str,
     ) -> Result<f64, InputError> {
         if value > max {
-            return Err(self.invalid(field, format!("expected at most {max} {unit}, got {value}")));
+            return Err(self.invalid(
+                field,
+                format!("expected at most {max} {unit}, got {}", number(value)),
+            ));
         }
         Ok(value)
     }
@@ -262,6 +268,16 @@ impl<'a> Fields<'a> {
             return Err(self.invalid(field, "expected a non-zero direction vector"));
         }
         Ok(d / len)
+    }
+}
+
+/// `v` as a message shows it: plainly, or in exponent form when very large or very small (so
+/// that 1e300 is not three hundred digits).
+pub fn number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
 

@@ -6,7 +6,8 @@
 //! smallest input proptest finds.
 //!
 //! A CI-sized number of cases by default; `DYNASIM_FUZZ_CASES=1000000 cargo test -p
-//! dynasim-world --test fuzz -- --nocapture` runs the long mode and prints cases per format.
+//! dynasim-world --test fuzz -- --nocapture` runs the long mode and prints cases per format
+//! (`DYNASIM_FUZZ_THREADS=N` spreads each format's cases over N threads).
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod mutate;
@@ -17,11 +18,9 @@ use dynasim_sim::scenario::CommandSpec;
 use dynasim_sim::vehicle::tuning::Tuning;
 use dynasim_sim::{Scenario, Simulation, VehicleModel};
 use dynasim_world::{prepare, ElevationGrid, Terrain, WorldRun};
-use mutate::{apply, cases, dictionary, edit, runner, words, Edit, Tally};
+use mutate::{apply, dictionary, edit, fuzz, words, Edit};
 use proptest::prelude::*;
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Physics steps a valid scenario is run for (the inputs, not the dynamics, are under test
 /// here; the soak runs scenarios to their end).
@@ -31,9 +30,9 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// A scratch file for this test (`name` gives its extension, which the loaders look at).
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dynasim-fuzz-{}", std::process::id()));
+/// A scratch file of fuzz thread `t` (`name` gives its extension, which the loaders look at).
+fn scratch(t: usize, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dynasim-fuzz-{}-{t}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }
@@ -151,15 +150,12 @@ fn fuzzed_scenario_files_end_in_a_run_or_a_one_line_error() {
             "",
         ],
     );
-    let path = scratch("scenario.toml");
     let strategy = (
         0..seeds.len(),
         proptest::collection::vec(edit(lines, words), 1..6),
     );
-    let tally = RefCell::new(Tally::default());
-    let started = Instant::now();
-    let mut r = runner(cases(200), 1);
-    let result = r.run(&strategy, |(i, edits)| {
+    let t = fuzz("scenario", 1, 200, strategy, |thread, (i, edits), tally| {
+        let path = scratch(thread, "scenario.toml");
         let bytes = apply(&seeds[i], &edits);
         std::fs::write(&path, &bytes).unwrap();
         let outcome = scenario_outcome(&path);
@@ -170,11 +166,8 @@ fn fuzzed_scenario_files_end_in_a_run_or_a_one_line_error() {
                 String::from_utf8_lossy(&bytes)
             );
         }
-        tally.borrow_mut().check(&outcome, "scenario.toml")
+        tally.check(&outcome, "scenario.toml")
     });
-    tally.borrow().report("scenario", started);
-    result.unwrap();
-    let t = tally.borrow();
     assert!(
         t.accepted > t.cases / 20 && t.refused > t.cases / 20,
         "the edits must reach both sides: {t:?}"
@@ -235,25 +228,19 @@ fn fuzzed_vehicle_files_end_in_a_model_or_a_one_line_error() {
         &seed_refs,
         &["prime", "dimensional", "", "u*u*u", "eps", "rudder"],
     );
-    let path = scratch("vehicle.toml");
     let strategy = (
         0..seeds.len(),
         proptest::collection::vec(edit(lines, words), 1..6),
     );
-    let tally = RefCell::new(Tally::default());
-    let started = Instant::now();
-    let mut r = runner(cases(200), 2);
-    let result = r.run(&strategy, |(i, edits)| {
+    let t = fuzz("vehicle", 2, 200, strategy, |thread, (i, edits), tally| {
+        let path = scratch(thread, "vehicle.toml");
         std::fs::write(&path, apply(&seeds[i], &edits)).unwrap();
         let outcome = vehicle_outcome(&path);
         if let Err(e) = &outcome {
             prop_assert!(!e.starts_with("accepted with"), "{e}");
         }
-        tally.borrow_mut().check(&outcome, "vehicle.toml")
+        tally.check(&outcome, "vehicle.toml")
     });
-    tally.borrow().report("vehicle", started);
-    result.unwrap();
-    let t = tally.borrow();
     assert!(
         t.accepted > t.cases / 20 && t.refused > t.cases / 20,
         "the edits must reach both sides: {t:?}"
@@ -292,9 +279,9 @@ fn terrain_outcome(path: &Path) -> Result<(), String> {
 
 #[test]
 fn fuzzed_esri_ascii_grids_end_in_a_terrain_or_a_one_line_error() {
-    let path = scratch("grid.asc");
-    dynasim_world::esri::write(&path, &small_grid()).unwrap();
-    let seed = std::fs::read_to_string(&path).unwrap();
+    let seed_path = scratch(usize::MAX, "grid.asc");
+    dynasim_world::esri::write(&seed_path, &small_grid()).unwrap();
+    let seed = std::fs::read_to_string(&seed_path).unwrap();
     let header: Vec<String> = seed.lines().take(6).map(str::to_string).collect();
     let mut extra = header.clone();
     extra.extend(
@@ -309,24 +296,16 @@ fn fuzzed_esri_ascii_grids_end_in_a_terrain_or_a_one_line_error() {
     );
     let lines = leak(extra);
     let words = leak(vec![String::new()]);
-    let seeds = leak(vec![seed]);
-    let strategy = (
-        Just(0usize),
-        proptest::collection::vec(edit(lines, words), 1..5),
-    );
-    let tally = RefCell::new(Tally::default());
-    let started = Instant::now();
-    let mut r = runner(cases(300), 3);
-    let result = r.run(&strategy, |(i, edits)| {
-        std::fs::write(&path, apply(&seeds[i], &edits)).unwrap();
+    let strategy = proptest::collection::vec(edit(lines, words), 1..5);
+    fuzz("esri-ascii", 3, 300, strategy, |thread, edits, tally| {
+        let path = scratch(thread, "grid.asc");
+        std::fs::write(&path, apply(&seed, &edits)).unwrap();
         let outcome = terrain_outcome(&path);
         if let Err(e) = &outcome {
             prop_assert!(!e.starts_with("accepted with"), "{e}");
         }
-        tally.borrow_mut().check(&outcome, "grid.asc")
+        tally.check(&outcome, "grid.asc")
     });
-    tally.borrow().report("esri-ascii", started);
-    result.unwrap();
 }
 
 /// Edits of a binary file: a byte, a 32-bit word set to an awkward value (counts, offsets and
@@ -382,23 +361,19 @@ fn bin_apply(seed: &[u8], edits: &[BinEdit]) -> Vec<u8> {
 
 #[test]
 fn fuzzed_geotiff_grids_end_in_a_terrain_or_a_one_line_error() {
-    let path = scratch("grid.tif");
-    dynasim_world::geotiff::write(&path, &small_grid()).unwrap();
-    let seed = std::fs::read(&path).unwrap();
+    let seed_path = scratch(usize::MAX, "grid.tif");
+    dynasim_world::geotiff::write(&seed_path, &small_grid()).unwrap();
+    let seed = std::fs::read(&seed_path).unwrap();
     let strategy = proptest::collection::vec(bin_edit(), 1..5);
-    let tally = RefCell::new(Tally::default());
-    let started = Instant::now();
-    let mut r = runner(cases(300), 4);
-    let result = r.run(&strategy, |edits| {
+    fuzz("geotiff", 4, 300, strategy, |thread, edits, tally| {
+        let path = scratch(thread, "grid.tif");
         std::fs::write(&path, bin_apply(&seed, &edits)).unwrap();
         let outcome = terrain_outcome(&path);
         if let Err(e) = &outcome {
             prop_assert!(!e.starts_with("accepted with"), "{e}");
         }
-        tally.borrow_mut().check(&outcome, "grid.tif")
+        tally.check(&outcome, "grid.tif")
     });
-    tally.borrow().report("geotiff", started);
-    result.unwrap();
 }
 
 #[test]

@@ -295,6 +295,59 @@ pub fn words(seeds: &[&str], extra: &[&str]) -> &'static [String] {
     Box::leak(w.into_boxed_slice())
 }
 
+/// Threads a fuzz test spreads its cases over: `DYNASIM_FUZZ_THREADS`, or 1.
+pub fn threads() -> u32 {
+    std::env::var("DYNASIM_FUZZ_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .filter(|&n| n >= 1)
+        .unwrap_or(1)
+}
+
+/// Runs `cases(default_cases)` cases of `strategy` through `case` (given the thread's index,
+/// for its scratch files, and its tally), spread over [`threads`] threads each with its own
+/// seeded runner; prints the format's line and returns the summed tally. A failing case
+/// panics with the smallest input proptest finds.
+pub fn fuzz<S, F>(format: &str, seed: u8, default_cases: u32, strategy: S, case: F) -> Tally
+where
+    S: Strategy + Sync,
+    S::Value: std::fmt::Debug,
+    F: Fn(usize, S::Value, &mut Tally) -> Result<(), TestCaseError> + Sync,
+{
+    let started = std::time::Instant::now();
+    let (total, n) = (cases(default_cases), threads());
+    let results: Vec<(Tally, Result<(), String>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..n)
+            .map(|t| {
+                let (strategy, case) = (&strategy, &case);
+                let share = total / n + u32::from(t < total % n);
+                scope.spawn(move || {
+                    let tally = std::cell::RefCell::new(Tally::default());
+                    let mut r = runner(share, seed.wrapping_add(t as u8 * 16));
+                    let result = r
+                        .run(strategy, |v| case(t as usize, v, &mut tally.borrow_mut()))
+                        .map_err(|e| e.to_string());
+                    (tally.into_inner(), result)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut sum = Tally::default();
+    for (t, _) in &results {
+        sum.cases += t.cases;
+        sum.accepted += t.accepted;
+        sum.refused += t.refused;
+    }
+    sum.report(format, started);
+    for (_, r) in results {
+        if let Err(e) = r {
+            panic!("fuzz {format}: {e}");
+        }
+    }
+    sum
+}
+
 /// What a fuzzed input must end in: the outcome counted, and the rules for an error checked
 /// (one line, naming `file`).
 #[derive(Debug, Default)]
