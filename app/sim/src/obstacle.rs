@@ -46,6 +46,12 @@ pub enum ObstacleSpec {
     },
 }
 
+/// The smallest obstacle dimension (m).
+pub const MIN_SIZE_M: f64 = 1e-3;
+
+/// The largest obstacle dimension (m).
+pub const MAX_SIZE_M: f64 = 1e4;
+
 impl ObstacleSpec {
     /// Centre (m, NED).
     pub fn centre_ned_m(&self) -> [f64; 3] {
@@ -56,25 +62,33 @@ impl ObstacleSpec {
         }
     }
 
-    /// Checks the values; errors name `obstacles[index].<field>` of `path`.
+    /// Checks the values (centre within 1000 km of the origin, sizes from [`MIN_SIZE_M`] to
+    /// [`MAX_SIZE_M`]); errors name `obstacles[index].<field>` of `path`.
     pub fn validate(&self, path: &Path, index: usize) -> Result<(), InputError> {
         let f = Fields::new(path).table(format!("obstacles[{index}]"));
-        f.finite_each("centre_ned_m", &self.centre_ned_m())?;
+        let far = crate::scenario::MAX_START_M;
+        for (i, c) in self.centre_ned_m().iter().enumerate() {
+            f.in_range(&format!("centre_ned_m[{i}]"), *c, -far, far, "m")?;
+        }
+        // Sizes from a millimetre to 10 km: beyond them the contact geometry degenerates.
+        let size = |name: &str, v: f64| f.in_range(name, v, MIN_SIZE_M, MAX_SIZE_M, "m");
         match self {
             ObstacleSpec::Box {
                 size_m, yaw_deg, ..
             } => {
-                f.positive_each("size_m", size_m)?;
+                for (i, s) in size_m.iter().enumerate() {
+                    size(&format!("size_m[{i}]"), *s)?;
+                }
                 f.finite("yaw_deg", *yaw_deg)?;
             }
             ObstacleSpec::Cylinder {
                 radius_m, height_m, ..
             } => {
-                f.positive("radius_m", *radius_m)?;
-                f.positive("height_m", *height_m)?;
+                size("radius_m", *radius_m)?;
+                size("height_m", *height_m)?;
             }
             ObstacleSpec::Sphere { radius_m, .. } => {
-                f.positive("radius_m", *radius_m)?;
+                size("radius_m", *radius_m)?;
             }
         }
         Ok(())

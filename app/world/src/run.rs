@@ -82,6 +82,14 @@ pub enum WorldError {
     /// The terrain file is bad.
     #[error("{0}")]
     Terrain(#[from] GridError),
+    /// The grid file the scenario's `terrain` names cannot be used.
+    #[error("{}: terrain: {source}", scenario.display())]
+    TerrainFile {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// What is wrong with the grid.
+        source: GridError,
+    },
     /// The scenario's `terrain` names something that cannot be a terrain.
     #[error("{}: terrain: {message}", scenario.display())]
     TerrainName {
@@ -120,7 +128,10 @@ pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
             } else {
                 p.to_path_buf()
             };
-            Terrain::load(&full.to_string_lossy())?
+            Terrain::load(&full.to_string_lossy()).map_err(|source| WorldError::TerrainFile {
+                scenario: scenario.path.clone(),
+                source,
+            })?
         }
     };
     if !scenario.position_given() {

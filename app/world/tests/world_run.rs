@@ -203,6 +203,14 @@ fn bad_world_input_names_file_and_field() {
         e.contains("bad.toml") && e.contains("obstacles[0].radius_m"),
         "{e}"
     );
+    // Found by the scenario fuzz: a pillar 1e300 m across made rapier's contact query panic.
+    let e = err(&format!(
+        "{base}[[obstacles]]\nshape = \"cylinder\"\ncentre_ned_m = [4.0, 18.0, 1.0]\nradius_m = 1e300\nheight_m = 2.5\n"
+    ));
+    assert!(
+        e.contains("obstacles[0].radius_m: expected 0.001..=10000 m, got 1e300"),
+        "{e}"
+    );
     let e = err(&format!(
         "{base}[[obstacles]]\nshape = \"cone\"\ncentre_ned_m = [0.0, 0.0, 1.0]\n"
     ));

@@ -326,7 +326,7 @@ where
                     let mut r = runner(share, seed.wrapping_add(t as u8 * 16));
                     let result = r
                         .run(strategy, |v| case(t as usize, v, &mut tally.borrow_mut()))
-                        .map_err(|e| e.to_string());
+                        .map_err(|e| format!("{e:?}"));
                     (tally.into_inner(), result)
                 })
             })
