@@ -37,8 +37,8 @@ impl MissionSpec {
                 "give either lookahead_m or lookahead_min_m/lookahead_max_m, not both",
             )),
             (None, Some(_), _) | (None, _, Some(_)) => {
-                let min = f.above_zero_or("lookahead_min_m", self.lookahead_min_m, 0.0)?;
-                let max = f.above_zero_or("lookahead_max_m", self.lookahead_max_m, 0.0)?;
+                let min = distance(f, "lookahead_min_m", self.lookahead_min_m)?;
+                let max = distance(f, "lookahead_max_m", self.lookahead_max_m)?;
                 if max < min {
                     return Err(f.invalid(
                         "lookahead_max_m",
@@ -62,7 +62,7 @@ impl MissionSpec {
                 ))
             }
             (l, None, None) => {
-                let given = f.above_zero_or("lookahead_m", l, 0.0).map_err(|_| {
+                let given = distance(f, "lookahead_m", l).map_err(|_| {
                     f.invalid(
                         "lookahead_m",
                         format!(
@@ -100,7 +100,7 @@ impl MissionSpec {
                 "spatial-tracking needs the forerunner distance s0_m > 0",
             )
         })?;
-        let s0 = f.above_zero("s0_m", s0)?;
+        let s0 = distance(f, "s0_m", Some(s0))?;
         let limiter = if self.limiters {
             let max = f.above_zero_or(
                 "curvature_limit_per_m",
@@ -184,4 +184,10 @@ impl MissionSpec {
             },
         })
     }
+}
+
+/// A guidance distance (lookahead, forerunner): from a millimetre to 100 km (a denormal
+/// lookahead of 5e-324 m turned the law's gains into NaN); absent is 0, refused.
+fn distance(f: &Fields, field: &str, v: Option<f64>) -> Result<f64, InputError> {
+    f.in_range(field, v.unwrap_or(0.0), 1e-3, 1e5, "m")
 }

@@ -266,10 +266,11 @@ pub const MAX_CURRENT_MPS: f64 = 10.0;
 /// `[current]`: a steady current with optional Gauss–Markov variations seeded by `seed`;
 /// `f` is the table.
 fn current(f: &Fields, c: &CurrentSpec, seed: u64) -> Result<Current, InputError> {
-    f.in_range("speed_mps", c.speed_mps, 0.0, MAX_CURRENT_MPS, "m/s")?;
+    f.non_negative("speed_mps", c.speed_mps)?;
+    f.at_most("speed_mps", c.speed_mps, MAX_CURRENT_MPS, "m/s")?;
     f.finite("direction_deg", c.direction_deg)?;
     if let Some(sigma) = c.speed_sigma_mps {
-        f.in_range("speed_sigma_mps", sigma, 0.0, MAX_CURRENT_MPS, "m/s")?;
+        f.at_most("speed_sigma_mps", sigma, MAX_CURRENT_MPS, "m/s")?;
     }
     let varies = c.speed_sigma_mps.is_some() || c.direction_sigma_deg.is_some();
     let tc = match (c.time_constant_s, varies) {
