@@ -1,6 +1,9 @@
 //! The collision world (rapier3d): the terrain's surfaces and the user's obstacles as static
 //! colliders in NED, the water surface as a ceiling, ray casts against them (the sonars and the
-//! altimeter), and the vehicle's hull swept against them (contacts: stop and slide).
+//! altimeter), and the vehicle's hull against them: its translation swept (stop and slide),
+//! overlaps pushed out, and inelastic impulses through the vehicle's mass matrix at the hull
+//! points on a surface, so that the hull neither passes into a surface nor gains energy from
+//! one ([`CollisionWorld::respond`]).
 //!
 //! Frames: colliders live directly in NED (x north, y east, z down). A grid heightfield, which
 //! parry builds with y up over an x–z grid, is rotated so that its x is north, its z east and
@@ -9,11 +12,14 @@
 use crate::grid::ElevationGrid;
 use crate::pool::POOL_DEEP_M;
 use crate::terrain::Terrain;
+use dynasim_sim::math::{mat6_mul_vec, Mat6, Vec6};
 use dynasim_sim::mission::{POOL_LENGTH_M, POOL_SHALLOW_M, POOL_WIDTH_M};
 use dynasim_sim::obstacle::ObstacleSpec;
 use dynasim_sim::sensors::{Echo, RayCaster};
+use dynasim_sim::{VehicleModel, VehicleState};
 use glam::{DQuat, DVec3};
 use rapier3d_f64::parry::query::Ray;
+use rapier3d_f64::parry::shape::{HeightField, HeightFieldCellStatus, SharedShape};
 use rapier3d_f64::parry::utils::Array2;
 use rapier3d_f64::prelude::{ColliderBuilder, ColliderHandle, ColliderSet};
 
@@ -61,6 +67,10 @@ pub struct RayHit {
 pub struct CollisionWorld {
     colliders: ColliderSet,
     surfaces: Vec<(ColliderHandle, Surface)>,
+    /// Each collider's bounding box (NED, min and max corners).
+    aabbs: Vec<(DVec3, DVec3)>,
+    /// The terrain grid, whose floor the hull's points are measured against directly.
+    grid: Option<ElevationGrid>,
 }
 
 impl std::fmt::Debug for CollisionWorld {
@@ -91,6 +101,8 @@ impl CollisionWorld {
         CollisionWorld {
             colliders: ColliderSet::new(),
             surfaces: Vec::new(),
+            aabbs: Vec::new(),
+            grid: None,
         }
     }
 
@@ -121,7 +133,10 @@ impl CollisionWorld {
     }
 
     fn add(&mut self, builder: ColliderBuilder, surface: Surface) {
-        let h = self.colliders.insert(builder.build());
+        let collider = builder.build();
+        let aabb = collider.compute_aabb();
+        self.aabbs.push((aabb.mins, aabb.maxs));
+        let h = self.colliders.insert(collider);
         self.surfaces.push((h, surface));
     }
 
@@ -207,14 +222,22 @@ impl CollisionWorld {
             1.0,
             (g.ncols - 1) as f64 * g.cell_m,
         );
+        // Each cell split along the diagonal from its south-west to its north-east corner
+        // (parry's zigzag subdivision, in these axes): the triangles of
+        // `ElevationGrid::elevation_at` and of the rendered terrain.
+        let mut field = HeightField::new(array, scale);
+        for status in field.cells_statuses_mut().data_mut() {
+            status.insert(HeightFieldCellStatus::ZIGZAG_SUBDIVISION);
+        }
         // parry (x, y, z) → NED (x, −y ↦ down, z ↦ east): a rotation of −90° about x.
         let rotation = DQuat::from_rotation_x(-std::f64::consts::FRAC_PI_2);
         let centre = DVec3::new(g.y0_m + 0.5 * g.height_m(), g.x0_m + 0.5 * g.width_m(), 0.0);
         let pose = rapier3d_f64::math::Pose::from_parts(centre, rotation);
         self.add(
-            ColliderBuilder::heightfield(array, scale).position(pose),
+            ColliderBuilder::new(SharedShape::new(field)).position(pose),
             Surface::Terrain,
         );
+        self.grid = Some(g.clone());
         self.add_surface(
             DVec3::new(centre.x, centre.y, 0.0),
             DVec3::new(0.5 * g.height_m(), 0.5 * g.width_m(), 0.0),
@@ -344,11 +367,17 @@ mod tests {
     }
 
     #[test]
-    fn heightfield_axes_match_the_grid_and_its_bilinear_depth() {
-        // Deepening to the east (columns) and to the north (rows), differently.
+    fn heightfield_axes_and_triangles_match_the_grid_depth() {
+        // Deepening to the east (columns) and to the north (rows), differently, with every
+        // other cell centre raised 0.7 m, so that no cell is flat and the way each is split
+        // into triangles shows.
         let (ncols, nrows) = (5, 4);
         let elevation_m = (0..nrows)
-            .flat_map(|r| (0..ncols).map(move |c| -2.0 - 1.0 * c as f64 - 0.25 * r as f64))
+            .flat_map(|r| {
+                (0..ncols).map(move |c| {
+                    -2.0 - 1.0 * c as f64 - 0.25 * r as f64 + 0.7 * ((c + r) % 2) as f64
+                })
+            })
             .collect();
         let g = ElevationGrid {
             ncols,
@@ -359,14 +388,23 @@ mod tests {
             elevation_m,
         };
         let w = CollisionWorld::for_terrain(&Terrain::Grid(g.clone()));
-        // Cell centres span east 105..145 and north 205..235.
-        for (north, east) in [(210.0, 110.0), (230.0, 140.0), (220.0, 125.0)] {
+        // Cell centres span east 105..145 and north 205..235; points on both sides of the
+        // cells' diagonals.
+        for (north, east) in [
+            (210.0, 110.0),
+            (230.0, 140.0),
+            (220.0, 125.0),
+            (207.5, 112.5),
+            (212.5, 107.5),
+            (226.0, 133.0),
+            (233.0, 136.0),
+        ] {
             let hit = w
                 .cast_ray(DVec3::new(north, east, 0.5), DVec3::Z, 50.0)
                 .expect("floor");
             let depth = g.depth_at_ned(north, east);
             assert!(
-                (hit.point_ned_m.z - depth).abs() < 1e-6,
+                (hit.point_ned_m.z - depth).abs() < 1e-9,
                 "at ({north}, {east}): ray {} vs grid {depth}",
                 hit.point_ned_m.z
             );
@@ -377,14 +415,98 @@ mod tests {
 /// A collision of the vehicle with the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
-    /// Where the vehicle's origin was stopped (m, NED).
+    /// Where the vehicle's origin was after the contact was resolved (m, NED).
     pub position_ned_m: DVec3,
     /// What it struck.
     pub surface: Surface,
     /// Unit normal of the surface, pointing out of it towards the vehicle (NED).
     pub normal_ned: DVec3,
-    /// Speed into the surface at impact (m/s, positive).
+    /// Speed into the surface at impact (m/s, positive) of the hull point that struck it
+    /// (its motion with the hull's turning included).
     pub normal_speed_mps: f64,
+}
+
+/// The vehicle's hull as the collision world meets it: a box along the body axes, centred on
+/// the body origin, and the vehicle's inverse mass matrix `(M_RB + M_A)⁻¹` (body frame, the
+/// order of ν), through which a contact's impulse changes its velocities.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hull {
+    /// Half the length, beam and height (m, body x, y, z).
+    pub half_extents_m: DVec3,
+    /// `(M_RB + M_A)⁻¹`.
+    pub m_inv: Mat6,
+}
+
+impl Hull {
+    /// The hull of a vehicle: its `length_m`, `beam_m` and `height_m` box and its mass.
+    pub fn of(model: &VehicleModel) -> Hull {
+        let v = &model.spec;
+        Hull {
+            half_extents_m: 0.5 * DVec3::new(v.length_m, v.beam_m, v.height_m),
+            m_inv: model.m_inv,
+        }
+    }
+
+    /// The hull points tried against every surface besides the deepest point of each (body
+    /// frame, m): the eight corners and, along the four long edges, five points between.
+    fn probe_points(&self) -> impl Iterator<Item = DVec3> + '_ {
+        let h = self.half_extents_m;
+        let corners = (0..8).map(move |k| {
+            let s = |bit: u32| if k & (1 << bit) == 0 { -1.0 } else { 1.0 };
+            DVec3::new(s(0) * h.x, s(1) * h.y, s(2) * h.z)
+        });
+        let edges = (0..4).flat_map(move |e| {
+            let (sy, sz) = (
+                if e & 1 == 0 { -1.0 } else { 1.0 },
+                if e & 2 == 0 { -1.0 } else { 1.0 },
+            );
+            (1..EDGE_POINTS + 1).map(move |i| {
+                let x = -h.x + 2.0 * h.x * i as f64 / (EDGE_POINTS + 1) as f64;
+                DVec3::new(x, sy * h.y, sz * h.z)
+            })
+        });
+        corners.chain(edges)
+    }
+}
+
+/// Points tried along each long edge of the hull, between its corners.
+const EDGE_POINTS: usize = 5;
+/// Position passes: each moves the hull out of its deepest overlap.
+const POSITION_PASSES: usize = 32;
+/// An overlap at most this deep is left alone (m).
+const DEPTH_TOLERANCE_M: f64 = 1e-6;
+/// How far clear of a surface a pass leaves the point it moves (m).
+const CLEARANCE_M: f64 = 1e-5;
+/// Hull points this close to a surface (m) take part in the velocity impulses.
+const VELOCITY_MARGIN_M: f64 = 1e-3;
+/// Sweeps of the impulse solver over the contact points.
+const VELOCITY_PASSES: usize = 16;
+
+/// A hull point against one surface.
+#[derive(Debug, Clone, Copy)]
+struct Touch {
+    /// The point (body frame, from the body origin; m).
+    r_body_m: DVec3,
+    /// Out of the surface, towards the hull (NED).
+    normal_ned: DVec3,
+    /// How deep the point is inside the surface (m; negative: clear of it by that much).
+    depth_m: f64,
+    surface: Surface,
+}
+
+impl Touch {
+    /// The Jacobian row of the point's speed along the normal, `J ν` (body frame), and
+    /// `M⁻¹ Jᵀ`.
+    fn jacobian(&self, q: DQuat, m_inv: &Mat6) -> (Vec6, Vec6) {
+        let n = q.conjugate() * self.normal_ned;
+        let a = self.r_body_m.cross(n);
+        let j = [n.x, n.y, n.z, a.x, a.y, a.z];
+        (j, mat6_mul_vec(m_inv, &j))
+    }
+}
+
+fn dot6(a: &Vec6, b: &Vec6) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 impl CollisionWorld {
@@ -409,8 +531,7 @@ impl CollisionWorld {
                 continue;
             };
             // A hull already touching a surface and moving away from it is free (a turning hull
-            // that swung in is pushed out by `depenetrate`); normals are wanted even at
-            // time 0.
+            // that swung in is pushed out afterwards); normals are wanted even at time 0.
             let options = ShapeCastOptions {
                 max_time_of_impact: 1.0,
                 stop_at_penetration: false,
@@ -435,115 +556,193 @@ impl CollisionWorld {
         best
     }
 
-    /// Resolves a step from `before` to `after` (NED positions, world velocity of `after`):
-    /// if the hull would pass into a surface the vehicle stops on it and keeps only the
-    /// velocity along it (an inelastic contact: no penetration, no energy gained). Returns the
-    /// corrected position and velocity, and the contact if there was one.
-    pub fn resolve(
+    /// Resolves the hull's contacts at the end of a physics step that moved the vehicle's
+    /// origin from `before_ned_m` to `state`'s position (NED): `state` is corrected in place.
+    ///
+    /// 1. The translation is swept (at the attitude of the step's end): a hull that would pass
+    ///    into a surface stops on it and keeps only the part of its move along it.
+    /// 2. Whatever still overlaps (a turning hull swings its ends into a surface) is pushed
+    ///    out, the deepest overlap first, each push a small move and turn of the whole hull
+    ///    along `M⁻¹ Jᵀ`, J the overlapping point's normal row, so a nose pressed into the
+    ///    floor turns up as much as the body rises, as an impulse there would make it.
+    /// 3. The hull points on a surface take inelastic, frictionless impulses, `Δν = M⁻¹ Jᵀ λ`
+    ///    with every `λ ≥ 0`, until none of them moves into its surface (projected
+    ///    Gauss–Seidel from `λ = 0`). Each such update lowers the kinetic energy
+    ///    `½ νᵀ M ν` (it minimises `½ λᵀ J M⁻¹ Jᵀ λ + λᵀ J ν`, the change of the energy, one
+    ///    `λ` at a time), so a contact never adds energy, however many points share it.
+    ///
+    /// Returns the contact, if the hull struck or overlapped anything: the surface struck
+    /// hardest (by the speed of its point into it), or the deepest overlap.
+    pub fn respond(
         &self,
-        half_extents_m: DVec3,
-        before: DVec3,
-        after: DVec3,
-        world_from_body: DQuat,
-        velocity_ned_mps: DVec3,
-    ) -> (DVec3, DVec3, Option<Contact>) {
-        let Some((toi, n, surface)) = self.sweep(half_extents_m, before, after, world_from_body)
-        else {
-            // The translation is free, but a turning hull may still have swung into a surface.
-            let p = self.depenetrate(half_extents_m, after, world_from_body);
-            if p == after {
-                return (after, velocity_ned_mps, None);
+        hull: &Hull,
+        before_ned_m: DVec3,
+        state: &mut VehicleState,
+    ) -> Option<Contact> {
+        let half = hull.half_extents_m;
+        let after = state.position_ned_m;
+        let mut q = state.world_from_body;
+        let mut struck: Option<(DVec3, Surface)> = None;
+        let mut p = match self.sweep(half, before_ned_m, after, q) {
+            None => after,
+            Some((toi, n, surface)) => {
+                struck = Some((n, surface));
+                // Stop at the contact, then slide: what is left of the move, without its part
+                // into the surface.
+                let contact = before_ned_m + (after - before_ned_m) * toi;
+                let rest = (after - before_ned_m) * (1.0 - toi);
+                let slide = rest - n * rest.dot(n).min(0.0);
+                match self.sweep(half, contact, contact + slide, q) {
+                    None => contact + slide,
+                    Some((t2, _, _)) => contact + slide * t2,
+                }
             }
-            let n = (p - after).normalize_or_zero();
-            let into = velocity_ned_mps.dot(n);
-            let v = velocity_ned_mps - n * into.min(0.0);
-            let surface = self.nearest_surface(half_extents_m, after, world_from_body);
-            return (
-                p,
-                v,
-                surface.map(|surface| Contact {
-                    position_ned_m: p,
-                    surface,
-                    normal_ned: n,
-                    normal_speed_mps: (-into).max(0.0),
-                }),
-            );
         };
-        let into = velocity_ned_mps.dot(n);
-        // Stop at the contact, then slide: what is left of the move, without its part into the
-        // surface.
-        let contact = before + (after - before) * toi;
-        let rest = (after - before) * (1.0 - toi);
-        let slide = rest - n * rest.dot(n).min(0.0);
-        let slid = match self.sweep(half_extents_m, contact, contact + slide, world_from_body) {
-            None => contact + slide,
-            Some((t2, _, _)) => contact + slide * t2,
+        for _ in 0..POSITION_PASSES {
+            let Some(t) = self
+                .touches(hull, p, q, 0.0)
+                .into_iter()
+                .max_by(|a, b| a.depth_m.total_cmp(&b.depth_m))
+            else {
+                break;
+            };
+            if t.depth_m <= DEPTH_TOLERANCE_M {
+                break;
+            }
+            struck = struck.or(Some((t.normal_ned, t.surface)));
+            let (j, wj) = t.jacobian(q, &hull.m_inv);
+            let mu = (t.depth_m + CLEARANCE_M) / dot6(&j, &wj);
+            p += q * DVec3::new(wj[0], wj[1], wj[2]) * mu;
+            q = (q * DQuat::from_scaled_axis(DVec3::new(wj[3], wj[4], wj[5]) * mu)).normalize();
+        }
+        let touches = self.touches(hull, p, q, VELOCITY_MARGIN_M);
+        let rows: Vec<(Vec6, Vec6, f64)> = touches
+            .iter()
+            .map(|t| {
+                let (j, wj) = t.jacobian(q, &hull.m_inv);
+                let a = dot6(&j, &wj);
+                (j, wj, a)
+            })
+            .collect();
+        let mut nu = state.nu;
+        // The hardest-struck point: its speed into its surface before any impulse.
+        let hardest = touches
+            .iter()
+            .zip(&rows)
+            .map(|(t, (j, _, _))| (t, -dot6(j, &nu)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let mut lambda = vec![0.0; rows.len()];
+        for _ in 0..VELOCITY_PASSES {
+            for ((j, wj, a), l) in rows.iter().zip(lambda.iter_mut()) {
+                let next = (*l - dot6(j, &nu) / a).max(0.0);
+                let d = next - *l;
+                if d != 0.0 {
+                    for (v, w) in nu.iter_mut().zip(wj) {
+                        *v += w * d;
+                    }
+                    *l = next;
+                }
+            }
+        }
+        state.position_ned_m = p;
+        state.world_from_body = q;
+        state.nu = nu;
+        let contact = match (hardest, struck) {
+            (Some((t, speed)), _) if speed > 0.0 => Some((t.normal_ned, t.surface, speed)),
+            (_, Some((n, surface))) => Some((n, surface, 0.0)),
+            _ => None,
         };
-        let v = velocity_ned_mps - n * into.min(0.0);
-        (
-            self.depenetrate(half_extents_m, slid, world_from_body),
-            v,
-            Some(Contact {
-                position_ned_m: contact,
-                surface,
-                normal_ned: n,
-                normal_speed_mps: (-into).max(0.0),
-            }),
-        )
+        contact.map(|(normal_ned, surface, speed)| Contact {
+            position_ned_m: p,
+            surface,
+            normal_ned,
+            normal_speed_mps: speed,
+        })
     }
-}
 
-impl CollisionWorld {
-    /// Penetrations of the hull (attitude `world_from_body` at `p`): depth (m) and the unit
-    /// normal pushing the hull out, for each collider it overlaps.
-    fn penetrations(
-        &self,
-        half_extents_m: DVec3,
-        p: DVec3,
-        world_from_body: DQuat,
-    ) -> Vec<(f64, DVec3, Surface)> {
+    /// The hull (at `p`, turned by `q`) against every surface within `margin_m` of it: for
+    /// each collider its deepest point and every probe point inside it or within the margin.
+    fn touches(&self, hull: &Hull, p: DVec3, q: DQuat, margin_m: f64) -> Vec<Touch> {
         use rapier3d_f64::parry::query::contact;
         use rapier3d_f64::parry::shape::Cuboid;
-        let hull = Cuboid::new(half_extents_m);
-        let pose = rapier3d_f64::math::Pose::from_parts(p, world_from_body);
+        let half = hull.half_extents_m;
+        let cuboid = Cuboid::new(half);
+        let pose = rapier3d_f64::math::Pose::from_parts(p, q);
+        let reach = half.length() + margin_m;
         let mut out = Vec::new();
-        for &(h, surface) in &self.surfaces {
+        for (&(h, surface), aabb) in self.surfaces.iter().zip(&self.aabbs) {
             let Some(c) = self.colliders.get(h) else {
                 continue;
             };
-            if let Ok(Some(k)) = contact(c.position(), c.shape(), &pose, &hull, 0.0) {
-                if k.dist < 0.0 {
-                    // normal1 points out of the collider, towards the hull.
-                    out.push((-k.dist, k.normal1, surface));
+            if (p - p.clamp(aabb.0, aabb.1)).length() > reach {
+                continue;
+            }
+            if let Ok(Some(k)) = contact(c.position(), c.shape(), &pose, &cuboid, margin_m) {
+                let n = k.normal1.normalize_or_zero();
+                if n != DVec3::ZERO {
+                    out.push(Touch {
+                        r_body_m: q.conjugate() * (k.point2 - p),
+                        normal_ned: n,
+                        depth_m: -k.dist,
+                        surface,
+                    });
+                }
+            }
+            for r in hull.probe_points() {
+                let at = p + q * r;
+                let found = match (surface, &self.grid) {
+                    (Surface::Terrain, Some(g)) => grid_depth(g, at),
+                    _ => {
+                        let proj = c.shape().project_point(c.position(), at, true);
+                        let gap = proj.point - at;
+                        let d = gap.length();
+                        if d > 1e-9 {
+                            Some(if proj.is_inside {
+                                (d, gap / d)
+                            } else {
+                                (-d, -gap / d)
+                            })
+                        } else {
+                            // On the boundary: the normal from a point a micrometre back
+                            // towards the hull's centre, which is outside the collider.
+                            let back = at + (p - at).normalize_or_zero() * 1e-6;
+                            let proj = c.shape().project_point(c.position(), back, true);
+                            let out = (back - proj.point).normalize_or_zero();
+                            (out != DVec3::ZERO).then_some((0.0, out))
+                        }
+                    }
+                };
+                if let Some((depth_m, normal_ned)) = found.filter(|f| f.0 > -margin_m) {
+                    out.push(Touch {
+                        r_body_m: r,
+                        normal_ned,
+                        depth_m,
+                        surface,
+                    });
                 }
             }
         }
         out
     }
+}
 
-    /// The surface the hull overlaps most deeply, if any.
-    fn nearest_surface(&self, half: DVec3, p: DVec3, q: DQuat) -> Option<Surface> {
-        self.penetrations(half, p, q)
-            .into_iter()
-            .max_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|x| x.2)
+/// How deep a point (NED) is below a grid's surface, along the surface's normal there, and the
+/// normal (NED, up out of the floor); `None` outside the grid's cell centres, where the
+/// heightfield ends.
+fn grid_depth(g: &ElevationGrid, at: DVec3) -> Option<(f64, DVec3)> {
+    let (east, north) = (at.y - g.x0_m, at.x - g.y0_m);
+    let (lo, hi_e, hi_n) = (
+        0.5 * g.cell_m,
+        g.width_m() - 0.5 * g.cell_m,
+        g.height_m() - 0.5 * g.cell_m,
+    );
+    if !(lo..=hi_e).contains(&east) || !(lo..=hi_n).contains(&north) {
+        return None;
     }
-
-    /// `p` moved just far enough that the hull, turned by `world_from_body`, overlaps nothing
-    /// (a few passes, for a hull wedged between two surfaces).
-    pub fn depenetrate(&self, half_extents_m: DVec3, p: DVec3, world_from_body: DQuat) -> DVec3 {
-        let mut p = p;
-        for _ in 0..4 {
-            let pens = self.penetrations(half_extents_m, p, world_from_body);
-            if pens.is_empty() {
-                break;
-            }
-            for (depth, n, _) in pens {
-                p += n * (depth + 1e-6);
-            }
-        }
-        p
-    }
+    let (h, (dh_de, dh_dn)) = g.surface_at(at.y, at.x);
+    let normal = -DVec3::new(dh_dn, dh_de, 1.0).normalize();
+    let below = at.z + h;
+    Some((below * -normal.z, normal))
 }
 
 #[cfg(test)]
@@ -603,20 +802,44 @@ mod obstacle_tests {
     #[test]
     fn a_hull_turned_into_the_floor_is_pushed_out() {
         let w = CollisionWorld::for_terrain(&Terrain::Pool(crate::pool::Pool));
-        let half = DVec3::new(1.0, 0.2, 0.13);
-        // Level, 5 cm above the deep floor at 2.29 m.
+        let mut m_inv = [[0.0; 6]; 6];
+        for (i, row) in m_inv.iter_mut().enumerate() {
+            row[i] = if i < 3 { 1.0 / 50.0 } else { 1.0 / 10.0 };
+        }
+        let hull = Hull {
+            half_extents_m: DVec3::new(1.0, 0.2, 0.13),
+            m_inv,
+        };
+        // Level, 5 cm above the deep floor at 2.29 m: nothing to do.
         let p = DVec3::new(9.0, 8.0, POOL_DEEP_M - 0.13 - 0.05);
-        assert_eq!(w.depenetrate(half, p, DQuat::IDENTITY), p);
-        // Pitched 20° nose down, the nose would be 0.34 m below the floor: pushed up.
-        let q = DQuat::from_rotation_y(-20f64.to_radians());
-        let out = w.depenetrate(half, p, q);
-        assert!(out.z < p.z - 0.2, "pushed up: {out}");
-        assert!(w.penetrations(half, out, q).is_empty());
-        // And resolve reports it as a floor contact though the translation was nil.
-        let (pos, _, contact) = w.resolve(half, p, p, q, DVec3::new(0.0, 0.0, 0.1));
-        assert_eq!(pos, out);
-        let c = contact.expect("a contact");
+        let mut level = VehicleState {
+            position_ned_m: p,
+            world_from_body: DQuat::IDENTITY,
+            nu: [0.0, 0.0, 0.1, 0.0, 0.0, 0.0],
+        };
+        assert_eq!(w.respond(&hull, p, &mut level), None);
+        assert_eq!(level.position_ned_m, p);
+        // Pitched 20° nose down, the nose would be 0.34 m below the floor: pushed out, though
+        // the translation was nil, and reported as a floor contact.
+        let mut nose_down = VehicleState {
+            world_from_body: DQuat::from_rotation_y(-20f64.to_radians()),
+            ..level
+        };
+        let c = w.respond(&hull, p, &mut nose_down).expect("a contact");
         assert_eq!(c.surface, Surface::Floor);
         assert!(c.normal_ned.z < -0.99, "normal up: {}", c.normal_ned);
+        let deepest = w
+            .touches(
+                &hull,
+                nose_down.position_ned_m,
+                nose_down.world_from_body,
+                0.0,
+            )
+            .into_iter()
+            .fold(0.0_f64, |d, t| d.max(t.depth_m));
+        assert!(deepest <= DEPTH_TOLERANCE_M, "still {deepest} m inside");
+        let nose =
+            nose_down.position_ned_m + nose_down.world_from_body * DVec3::new(1.0, 0.0, 0.13);
+        assert!(nose.z <= POOL_DEEP_M + 1e-4, "nose at {nose}");
     }
 }

@@ -3,7 +3,7 @@
 //! obstacles, takes the sensor readings and lets the obstacle avoider look at them (the data
 //! flow of DESIGN.md: … → hydrodynamic step → collision → sensors → recorder).
 
-use crate::collision::{CollisionWorld, Contact, Surface};
+use crate::collision::{CollisionWorld, Contact, Hull, Surface};
 use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
@@ -203,18 +203,14 @@ impl WorldRun {
     pub fn step(&mut self) {
         let before = self.run.sim.state.position_ned_m;
         self.run.step();
-        let s = &mut self.run.sim.state;
-        let q = s.world_from_body;
-        let v_body = DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
-        let (p, v, contact) =
-            self.collision
-                .resolve(self.hull_half_m, before, s.position_ned_m, q, q * v_body);
-        s.position_ned_m = p;
-        if let Some(c) = contact {
-            let v_new = q.conjugate() * v;
-            s.nu[0] = v_new.x;
-            s.nu[1] = v_new.y;
-            s.nu[2] = v_new.z;
+        let hull = Hull {
+            half_extents_m: self.hull_half_m,
+            m_inv: self.run.sim.model.m_inv,
+        };
+        if let Some(c) = self
+            .collision
+            .respond(&hull, before, &mut self.run.sim.state)
+        {
             self.note_contact(c);
         }
         // Sonar switches the step's commands made act on this step's readings, as a switch

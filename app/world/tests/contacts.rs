@@ -6,7 +6,7 @@ use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::environment::{Current, Water};
 use dynasim_sim::math::quat_from_euler_zyx;
 use dynasim_sim::{Mode, Simulation, VehicleModel, VehicleState};
-use dynasim_world::collision::{CollisionWorld, Surface};
+use dynasim_world::collision::{CollisionWorld, Hull, Surface};
 use dynasim_world::pool::POOL_DEEP_M;
 use dynasim_world::Terrain;
 use glam::DVec3;
@@ -36,21 +36,18 @@ fn run(
 ) -> (Vec<(Surface, f64)>, Vec<DVec3>) {
     let mut contacts = Vec::new();
     let mut track = Vec::new();
+    let hull = Hull {
+        half_extents_m: half,
+        m_inv: sim.model.m_inv,
+    };
     for _ in 0..(seconds / sim.dt_s).round() as usize {
         let before = sim.state.position_ned_m;
         sim.step();
-        let q = sim.state.world_from_body;
-        let v_body = DVec3::new(sim.state.nu[0], sim.state.nu[1], sim.state.nu[2]);
-        let (p, v, contact) = world.resolve(half, before, sim.state.position_ned_m, q, q * v_body);
-        sim.state.position_ned_m = p;
-        let v_new = q.conjugate() * v;
-        sim.state.nu[0] = v_new.x;
-        sim.state.nu[1] = v_new.y;
-        sim.state.nu[2] = v_new.z;
+        let contact = world.respond(&hull, before, &mut sim.state);
         if let Some(c) = contact {
             contacts.push((c.surface, c.normal_speed_mps));
         }
-        track.push(p);
+        track.push(sim.state.position_ned_m);
     }
     (contacts, track)
 }
