@@ -69,8 +69,6 @@ pub struct CollisionWorld {
     surfaces: Vec<(ColliderHandle, Surface)>,
     /// Each collider's bounding box (NED, min and max corners).
     aabbs: Vec<(DVec3, DVec3)>,
-    /// The terrain grid, whose floor the hull's points are measured against directly.
-    grid: Option<ElevationGrid>,
 }
 
 impl std::fmt::Debug for CollisionWorld {
@@ -102,7 +100,6 @@ impl CollisionWorld {
             colliders: ColliderSet::new(),
             surfaces: Vec::new(),
             aabbs: Vec::new(),
-            grid: None,
         }
     }
 
@@ -237,7 +234,6 @@ impl CollisionWorld {
             ColliderBuilder::new(SharedShape::new(field)).position(pose),
             Surface::Terrain,
         );
-        self.grid = Some(g.clone());
         self.add_surface(
             DVec3::new(centre.x, centre.y, 0.0),
             DVec3::new(0.5 * g.height_m(), 0.5 * g.width_m(), 0.0),
@@ -690,8 +686,8 @@ impl CollisionWorld {
             }
             for r in hull.probe_points() {
                 let at = p + q * r;
-                let found = match (surface, &self.grid) {
-                    (Surface::Terrain, Some(g)) => grid_depth(g, at),
+                let found = match c.shape().as_heightfield() {
+                    Some(field) => heightfield_depth(field, c.position(), at),
                     _ => {
                         let proj = c.shape().project_point(c.position(), at, true);
                         let gap = proj.point - at;
@@ -726,23 +722,37 @@ impl CollisionWorld {
     }
 }
 
-/// How deep a point (NED) is below a grid's surface, along the surface's normal there, and the
-/// normal (NED, up out of the floor); `None` outside the grid's cell centres, where the
-/// heightfield ends.
-fn grid_depth(g: &ElevationGrid, at: DVec3) -> Option<(f64, DVec3)> {
-    let (east, north) = (at.y - g.x0_m, at.x - g.y0_m);
-    let (lo, hi_e, hi_n) = (
-        0.5 * g.cell_m,
-        g.width_m() - 0.5 * g.cell_m,
-        g.height_m() - 0.5 * g.cell_m,
-    );
-    if !(lo..=hi_e).contains(&east) || !(lo..=hi_n).contains(&north) {
-        return None;
+/// How deep a point (NED) is below a heightfield's surface (its triangle under the point),
+/// along the triangle's normal, and that normal (NED, up out of the floor); `None` outside the
+/// field, which spans the grid's cell centres.
+fn heightfield_depth(
+    field: &HeightField,
+    pose: &rapier3d_f64::math::Pose,
+    at: DVec3,
+) -> Option<(f64, DVec3)> {
+    let local = pose.inverse_transform_point(at);
+    let (i, j) = field.cell_at_point(local)?;
+    let (first, second) = field.triangles_at(i, j);
+    for t in [first, second].into_iter().flatten() {
+        // Barycentric coordinates of the point's projection on the field's plane (x, z).
+        let (ab, ac, ap) = (t.b - t.a, t.c - t.a, local - t.a);
+        let det = ab.x * ac.z - ac.x * ab.z;
+        if det.abs() < 1e-15 {
+            continue;
+        }
+        let u = (ap.x * ac.z - ac.x * ap.z) / det;
+        let v = (ab.x * ap.z - ap.x * ab.z) / det;
+        if u < -1e-9 || v < -1e-9 || u + v > 1.0 + 1e-9 {
+            continue;
+        }
+        let height = t.a.y + u * ab.y + v * ac.y;
+        let mut n = ab.cross(ac).normalize_or_zero();
+        if n.y < 0.0 {
+            n = -n;
+        }
+        return Some(((height - local.y) * n.y, pose.rotation * n));
     }
-    let (h, (dh_de, dh_dn)) = g.surface_at(at.y, at.x);
-    let normal = -DVec3::new(dh_dn, dh_de, 1.0).normalize();
-    let below = at.z + h;
-    Some((below * -normal.z, normal))
+    None
 }
 
 #[cfg(test)]

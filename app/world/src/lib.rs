@@ -14,6 +14,7 @@ pub mod grid;
 pub mod pool;
 pub mod run;
 pub mod terrain;
+pub mod water;
 
 pub use grid::ElevationGrid;
 pub use run::{prepare, WorldRun};

@@ -8,7 +8,7 @@ use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
 use dynasim_sim::sensors::Sensors;
-use dynasim_sim::{Scenario, ScenarioRun};
+use dynasim_sim::{InputError, Scenario, ScenarioRun};
 use glam::DVec3;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -80,18 +80,27 @@ impl std::fmt::Display for WorldEvent {
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
     /// The terrain file is bad.
-    #[error("{0}")]
+    #[error(transparent)]
     Terrain(#[from] GridError),
+    /// The scenario does not fit the terrain (a start outside its water, a mission outside it).
+    #[error(transparent)]
+    Input(#[from] InputError),
 }
 
 /// Resolves the scenario's terrain (a name, or a file relative to the scenario) and, when the
 /// scenario gives no start position, puts the vehicle at the terrain's default start pose.
+/// A start outside the terrain's water, or a mission point outside the terrain, is an error
+/// naming the field and the terrain's extent ([`crate::water`]).
 pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
     let Some(name) = scenario.spec.terrain.clone() else {
         return Ok(None);
     };
-    let terrain = match name.as_str() {
-        "pool" | "harbor" | "bay" => Terrain::load(&name)?,
+    let (terrain, described) = match name.as_str() {
+        "pool" => (Terrain::load(&name)?, "the NPS pool".to_string()),
+        "harbor" | "bay" => (
+            Terrain::load(&name)?,
+            format!("the {name} grid (terrains/{name}.asc)"),
+        ),
         path => {
             let p = Path::new(path);
             let full: PathBuf = if p.is_relative() {
@@ -102,9 +111,11 @@ pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
             } else {
                 p.to_path_buf()
             };
-            Terrain::load(&full.to_string_lossy())?
+            let t = Terrain::load(&full.to_string_lossy())?;
+            (t, format!("the grid {}", full.display()))
         }
     };
+    crate::water::check(scenario, &terrain, &described)?;
     if !scenario.position_given() {
         let start = terrain.default_start();
         scenario.start_at(start.position_ned_m, start.yaw_deg);

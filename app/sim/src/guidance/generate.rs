@@ -54,6 +54,9 @@ const MIN_PIECE_M: f64 = 1e-9;
 const SIMPSON_INTERVALS: usize = 256;
 /// Steps of the arc-length table used to space the samples of a parametric span.
 const TABLE_STEPS: usize = 256;
+/// Most samples a path may have: 250 km at the default 0.25 m spacing, about 50 MB of samples
+/// (and as much again for the mission's legs through them). Checked before sampling.
+pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// How to join the waypoints.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,6 +157,23 @@ pub enum GenerateError {
         /// The value given.
         value: f64,
     },
+    /// The path would need more than [`MAX_SAMPLES`] samples at the spacing asked for.
+    #[error(
+        "the path is {length_m:.1} m long (its longest leg, from ({}, {}, {}) to ({}, {}, {}), is {:.1} m): at spacing_m = {spacing_m} m that is {samples:.0} samples, more than the {limit} allowed; space the samples further apart or bring the waypoints closer",
+        leg.0.x, leg.0.y, leg.0.z, leg.1.x, leg.1.y, leg.1.z, (leg.1 - leg.0).length()
+    )]
+    TooManySamples {
+        /// Length of the whole path (m).
+        length_m: f64,
+        /// The longest leg between consecutive waypoints (m, NED).
+        leg: (DVec3, DVec3),
+        /// The spacing asked for (m).
+        spacing_m: f64,
+        /// Samples it would take.
+        samples: f64,
+        /// [`MAX_SAMPLES`].
+        limit: usize,
+    },
     /// A B-spline degree of 0, or not less than the number of waypoints.
     #[error(
         "B-spline degree {degree} does not fit {waypoints} waypoints; expected 1 <= degree < number of waypoints"
@@ -244,6 +264,28 @@ pub fn generate(
 ) -> Result<SampledPath, GenerateError> {
     positive("spacing_m", spacing_m)?;
     let pieces = build(waypoints, method)?;
+    // Count the samples before taking them: a path of thousands of kilometres at a quarter of
+    // a metre would otherwise fill the memory.
+    let lengths: Vec<f64> = pieces.iter().map(Piece::length_3d_m).collect();
+    let samples: f64 = lengths
+        .iter()
+        .map(|l| (l / spacing_m).ceil().max(1.0))
+        .sum::<f64>()
+        + 1.0;
+    if !(samples <= MAX_SAMPLES as f64) {
+        let leg = waypoints
+            .windows(2)
+            .map(|p| (p[0], p[1]))
+            .max_by(|a, b| (a.1 - a.0).length().total_cmp(&(b.1 - b.0).length()))
+            .unwrap_or_default();
+        return Err(GenerateError::TooManySamples {
+            length_m: lengths.iter().sum(),
+            leg,
+            spacing_m,
+            samples,
+            limit: MAX_SAMPLES,
+        });
+    }
     let mut out = SampledPath::default();
     for (i, piece) in pieces.iter().enumerate() {
         if i > 0 {
@@ -490,6 +532,14 @@ impl Piece {
         }
     }
 
+    /// Length in 3-D (m), as the sampling measures it.
+    fn length_3d_m(&self) -> f64 {
+        match self {
+            Piece::Spiral(s) => s.length_m.hypot(s.z_end - s.start.z),
+            Piece::Param(q) => q.arc_table().3,
+        }
+    }
+
     /// Appends the piece's samples to `out`, its start too when `first`.
     fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
         match self {
@@ -679,10 +729,11 @@ impl Param {
         }
     }
 
-    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
+    /// The arc-length table (horizontal where depth is linear in it, 3-D otherwise): the
+    /// parameters, the cumulative length at each, the total, and the length in 3-D.
+    fn arc_table(&self) -> (Vec<f64>, Vec<f64>, f64, f64) {
         let (t0, t1) = self.range();
         let depth = self.linear_depth();
-        // Arc-length table: horizontal where depth is linear in it, 3-D otherwise.
         let measure = |v: DVec3| {
             if depth.is_some() {
                 horizontal(v)
@@ -706,6 +757,13 @@ impl Param {
             Some((z0, z1)) => total.hypot(z1 - z0),
             None => total,
         };
+        (ts, cum, total, length_3d)
+    }
+
+    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
+        let (t0, t1) = self.range();
+        let depth = self.linear_depth();
+        let (ts, cum, total, length_3d) = self.arc_table();
         let m = steps(length_3d, spacing_m);
         for k in (if first { 0 } else { 1 })..=m {
             let f = k as f64 / m as f64;
@@ -1604,6 +1662,37 @@ mod tests {
         ));
         let msg = GenerateError::TooFewWaypoints { count: 1 }.to_string();
         assert!(msg.contains("at least two"));
+    }
+
+    #[test]
+    fn a_path_needing_more_than_a_million_samples_is_refused_before_sampling() {
+        // The held-out fuzz finding: a start 31 536 km down, a Dubins path to the first waypoint
+        // at the default 0.25 m spacing; 1.3e8 samples (some 13 GB) before the limit.
+        let w = vec![
+            v(9.0, 4.0, 31_536_000.0),
+            v(9.0, 12.0, 1.2),
+            v(5.0, 18.0, 1.4),
+        ];
+        let e = generate(&w, &Method::Dubins { radius_m: 4.0 }, 0.25).unwrap_err();
+        assert!(
+            matches!(e, GenerateError::TooManySamples { limit, leg, .. } if limit == MAX_SAMPLES && leg == (w[0], w[1])),
+            "{e:?}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains("more than the 1000000 allowed")
+                && msg.contains("longest leg, from (9, 4, 31536000) to (9, 12, 1.2)"),
+            "{msg}"
+        );
+        // The limit is where it says: a straight leg of n metres at 1 m is n + 1 samples.
+        let leg = |n: f64| vec![v(0.0, 0.0, 1.0), v(n, 0.0, 1.0)];
+        let max = MAX_SAMPLES as f64;
+        let under = generate(&leg(max - 1.0), &Method::Straight, 1.0).unwrap();
+        assert_eq!(under.points.len(), MAX_SAMPLES);
+        assert!(matches!(
+            generate(&leg(max), &Method::Straight, 1.0),
+            Err(GenerateError::TooManySamples { .. })
+        ));
     }
 
     #[test]

@@ -187,6 +187,11 @@ fn circle(
     })
 }
 
+/// Step of a curve's polyline (m).
+const CURVE_STEP_M: f64 = 0.05;
+/// Most steps a curve may take (50 km): its polyline is held in memory.
+pub const MAX_CURVE_STEPS: usize = 1_000_000;
+
 /// A curve from `start` on `course_deg` whose curvature is the polynomial `coefficients` in
 /// the distance along it, for `length_m`, as a polyline of 0.05 m steps.
 fn curve(
@@ -197,6 +202,15 @@ fn curve(
     length_m: f64,
 ) -> Result<Vec<Segment>, InputError> {
     f.positive("length_m", length_m)?;
+    if length_m > CURVE_STEP_M * MAX_CURVE_STEPS as f64 {
+        return Err(f.invalid(
+            "length_m",
+            format!(
+                "{length_m} m is more than the {} km a curve may run ({MAX_CURVE_STEPS} steps of {CURVE_STEP_M} m)",
+                CURVE_STEP_M * MAX_CURVE_STEPS as f64 / 1000.0
+            ),
+        ));
+    }
     if coefficients.is_empty() || coefficients.iter().any(|c| !c.is_finite()) {
         return Err(f.invalid(
             "curvature_per_m",
@@ -204,7 +218,7 @@ fn curve(
         ));
     }
     // Integrate the heading along s in 0.05 m steps (midpoint rule) into a polyline.
-    let ds = 0.05;
+    let ds = CURVE_STEP_M;
     let n = (length_m / ds).ceil() as usize;
     let h = length_m / n as f64;
     let kappa = |s: f64| coefficients.iter().rev().fold(0.0, |acc, c| acc * s + c);
@@ -219,4 +233,24 @@ fn curve(
         p = next;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn a_curve_longer_than_its_step_limit_is_refused_before_its_polyline_is_made() {
+        let f = Fields::new(Path::new("r.toml")).table("mission.rays[0]");
+        let e = curve(&f, DVec3::ZERO, 0.0, &[0.01], 1e12)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "r.toml: mission.rays[0].length_m: 1000000000000 m is more than the 50 km a curve may run (1000000 steps of 0.05 m)"
+        );
+        let ok = curve(&f, DVec3::ZERO, 0.0, &[0.01], 50_000.0).unwrap();
+        assert_eq!(ok.len(), MAX_CURVE_STEPS);
+    }
 }
