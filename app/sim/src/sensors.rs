@@ -200,10 +200,26 @@ pub fn default_sonars() -> Vec<SonarSpec> {
     ]
 }
 
+/// Most rays in one sonar's beam.
+pub const MAX_RAYS_PER_SONAR: u32 = 64;
+/// Most sonars on a vehicle.
+pub const MAX_SONARS: usize = 32;
+/// Most rays all the sonars together may cast in a step (each beam at most once a step).
+pub const MAX_RAYS_PER_STEP: u32 = 512;
+
 impl SensorsSpec {
     /// Checks every value; errors name `sensors.<field>` of `path`.
     pub fn validate(&self, path: &Path) -> Result<(), InputError> {
         let f = Fields::new(path).table("sensors");
+        if self.sonar.len() > MAX_SONARS {
+            return Err(f.invalid(
+                "sonar",
+                format!(
+                    "{} sonars, more than the {MAX_SONARS} a vehicle may carry",
+                    self.sonar.len()
+                ),
+            ));
+        }
         let mut names = std::collections::BTreeSet::new();
         for (i, s) in self.sonar.iter().enumerate() {
             let sf = f.table(format!("sonar[{i}]"));
@@ -211,6 +227,15 @@ impl SensorsSpec {
                 return Err(sf.invalid("name", format!("sonar `{}` is named twice", s.name)));
             }
             s.validate(&sf)?;
+        }
+        let rays: u32 = self.sonar.iter().map(|s| s.rays).sum();
+        if rays > MAX_RAYS_PER_STEP {
+            return Err(f.invalid(
+                "sonar",
+                format!(
+                    "the beams add up to {rays} rays, more than the {MAX_RAYS_PER_STEP} the sonars may cast in a step"
+                ),
+            ));
         }
         let a = f.table("altimeter");
         a.positive("max_range_m", self.altimeter.max_range_m)?;
@@ -237,8 +262,14 @@ impl SonarSpec {
                 format!("expected a cone under 180 deg, got {}", self.beam_width_deg),
             ));
         }
-        if self.rays == 0 || self.rays > 64 {
-            return Err(f.invalid("rays", format!("expected 1..=64 rays, got {}", self.rays)));
+        if self.rays == 0 || self.rays > MAX_RAYS_PER_SONAR {
+            return Err(f.invalid(
+                "rays",
+                format!(
+                    "expected 1..={MAX_RAYS_PER_SONAR} rays in a beam, got {}",
+                    self.rays
+                ),
+            ));
         }
         f.positive("rate_hz", self.rate_hz)?;
         f.non_negative("noise_sigma_m", self.noise_sigma_m)?;
@@ -567,5 +598,38 @@ mod tests {
         spec.sonar[1].name = "1".into();
         let e = spec.validate(Path::new("s.toml")).unwrap_err().to_string();
         assert!(e.contains("named twice"), "{e}");
+    }
+
+    #[test]
+    fn ray_counts_past_their_limits_are_refused_with_the_limit() {
+        let one = |name: String, rays: u32| SonarSpec {
+            name,
+            rays,
+            beam_width_deg: 10.0,
+            ..default_sonars().remove(0)
+        };
+        let check = |sonar: Vec<SonarSpec>| {
+            SensorsSpec {
+                sonar,
+                ..SensorsSpec::default()
+            }
+            .validate(Path::new("s.toml"))
+            .map_err(|e| e.to_string())
+        };
+        assert_eq!(
+            check(vec![one("a".into(), 65)]).unwrap_err(),
+            "s.toml: sensors.sonar[0].rays: expected 1..=64 rays in a beam, got 65"
+        );
+        assert!(check(vec![one("a".into(), 64)]).is_ok());
+        let many = |n: usize, rays: u32| (0..n).map(|i| one(i.to_string(), rays)).collect();
+        assert_eq!(
+            check(many(33, 1)).unwrap_err(),
+            "s.toml: sensors.sonar: 33 sonars, more than the 32 a vehicle may carry"
+        );
+        assert_eq!(
+            check(many(9, 64)).unwrap_err(),
+            "s.toml: sensors.sonar: the beams add up to 576 rays, more than the 512 the sonars may cast in a step"
+        );
+        assert!(check(many(8, 64)).is_ok() && check(many(32, 16)).is_ok());
     }
 }

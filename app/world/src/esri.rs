@@ -20,8 +20,13 @@ pub struct GridError {
     pub message: String,
 }
 
-/// Largest grid accepted, in cells (a 16384 × 16384 grid).
-pub const MAX_CELLS: usize = 1 << 28;
+/// Largest grid accepted, in cells (a 5000 × 5000 grid: 200 MB of elevations, as much again
+/// for the collision world's heightfield). Checked from the header, before any cell is read.
+pub const MAX_CELLS: usize = 25_000_000;
+
+/// Largest grid file read (bytes): 1 GiB, some 40 characters a cell at [`MAX_CELLS`]. Checked
+/// before the file is read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 fn err(path: &Path, line: usize, message: impl Into<String>) -> GridError {
     GridError {
@@ -31,11 +36,29 @@ fn err(path: &Path, line: usize, message: impl Into<String>) -> GridError {
     }
 }
 
-/// Reads a grid file.
+/// Reads a grid file (at most [`MAX_FILE_BYTES`]).
 pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
+    check_file_size(path)?;
     let text =
         std::fs::read_to_string(path).map_err(|e| err(path, 0, format!("cannot read: {e}")))?;
     parse(path, &text)
+}
+
+/// Refuses a file larger than [`MAX_FILE_BYTES`] before reading it.
+pub(crate) fn check_file_size(path: &Path) -> Result<(), GridError> {
+    let bytes = std::fs::metadata(path)
+        .map_err(|e| err(path, 0, format!("cannot read: {e}")))?
+        .len();
+    if bytes > MAX_FILE_BYTES {
+        return Err(err(
+            path,
+            0,
+            format!(
+                "the file is {bytes} bytes, more than the {MAX_FILE_BYTES} (1 GiB) a grid file may be"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Parses grid text; `path` names it in errors.
@@ -118,7 +141,10 @@ pub fn parse(path: &Path, text: &str) -> Result<ElevationGrid, GridError> {
         return Err(err(
             path,
             1,
-            format!("{ncols} × {nrows} cells is more than the {MAX_CELLS} accepted"),
+            format!(
+                "{ncols} × {nrows} = {} cells is more than the {MAX_CELLS} a grid may have",
+                ncols * nrows
+            ),
         ));
     }
     let (cn, cell) = need("cellsize")?;
@@ -149,9 +175,31 @@ pub fn parse(path: &Path, text: &str) -> Result<ElevationGrid, GridError> {
     let y0 = corner("yllcorner", "yllcenter")?;
     let nodata = get("nodata_value").map(|(_, v)| v);
 
-    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(nrows);
+    // Every cell takes at least a digit and a space: a file too short for its header is refused
+    // before the cells are allocated.
+    let cells = ncols * nrows;
+    if text.len() < 2 * cells - 1 {
+        return Err(err(
+            path,
+            0,
+            format!(
+                "{ncols} × {nrows} cells need at least {} bytes of values, but the file has {} bytes in all",
+                2 * cells - 1,
+                text.len()
+            ),
+        ));
+    }
+    // The file runs north to south; the grid stores south to north: rows are read into place
+    // from the top.
+    let mut elevation_m = vec![0.0; cells];
+    let mut rows = 0;
     for (n, line) in first_data.into_iter().chain(lines) {
-        let mut row = Vec::with_capacity(ncols);
+        if rows == nrows {
+            return Err(err(path, n, format!("more than nrows = {nrows} rows")));
+        }
+        let start = (nrows - 1 - rows) * ncols;
+        let row = &mut elevation_m[start..start + ncols];
+        let mut count = 0;
         for (c, token) in line.split_whitespace().enumerate() {
             let v: f64 = token.parse().map_err(|_| {
                 err(
@@ -177,29 +225,27 @@ pub fn parse(path: &Path, text: &str) -> Result<ElevationGrid, GridError> {
                     ),
                 ));
             }
-            row.push(v);
+            if let Some(cell) = row.get_mut(c) {
+                *cell = v;
+            }
+            count += 1;
         }
-        if row.len() != ncols {
+        if count != ncols {
             return Err(err(
                 path,
                 n,
-                format!("row has {} values, expected ncols = {ncols}", row.len()),
+                format!("row has {count} values, expected ncols = {ncols}"),
             ));
         }
-        rows.push(row);
-        if rows.len() > nrows {
-            return Err(err(path, n, format!("more than nrows = {nrows} rows")));
-        }
+        rows += 1;
     }
-    if rows.len() != nrows {
+    if rows != nrows {
         return Err(err(
             path,
             0,
-            format!("{} rows of values, expected nrows = {nrows}", rows.len()),
+            format!("{rows} rows of values, expected nrows = {nrows}"),
         ));
     }
-    // The file runs north to south; the grid stores south to north.
-    let elevation_m = rows.into_iter().rev().flatten().collect();
     Ok(ElevationGrid {
         ncols,
         nrows,
@@ -300,5 +346,24 @@ mod tests {
         assert!(bad(&OK.replace("ncols 3", "ncols 2.5")).contains("`ncols` = 2.5"));
         assert!(bad(&format!("{OK}7 8 9\n")).contains("more than nrows = 2 rows"));
         assert!(bad(&OK.replace("4 5 6\n", "")).contains("1 rows of values, expected nrows = 2"));
+    }
+
+    #[test]
+    fn a_grid_at_the_cell_limit_still_loads() {
+        // 5000 × 5000 = 25 000 000 cells of "0", the smallest text there is: 50 MB.
+        let row = vec!["0"; 5000].join(" ");
+        let mut text = "ncols 5000\nnrows 5000\nxllcorner 0\nyllcorner 0\ncellsize 1\n".to_string();
+        for _ in 0..5000 {
+            text.push_str(&row);
+            text.push('\n');
+        }
+        let g = parse(Path::new("limit.asc"), &text).unwrap();
+        assert_eq!(g.elevation_m.len(), MAX_CELLS);
+        let over = text.replacen("nrows 5000", "nrows 5001", 1) + &row;
+        let e = parse(Path::new("over.asc"), &over).unwrap_err().to_string();
+        assert!(
+            e.contains("5000 × 5001 = 25005000 cells is more than the 25000000"),
+            "{e}"
+        );
     }
 }

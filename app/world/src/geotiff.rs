@@ -24,8 +24,10 @@ fn err(path: &Path, message: impl Into<String>) -> GridError {
     }
 }
 
-/// Reads a GeoTIFF elevation grid.
+/// Reads a GeoTIFF elevation grid: at most [`crate::esri::MAX_FILE_BYTES`] of file and
+/// [`crate::esri::MAX_CELLS`] pixels, both checked before any pixel is decoded.
 pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
+    crate::esri::check_file_size(path)?;
     let file = std::fs::File::open(path).map_err(|e| err(path, format!("cannot read: {e}")))?;
     let tiff = |e: tiff::TiffError| err(path, format!("not a readable TIFF: {e}"));
     let mut d = Decoder::new(std::io::BufReader::new(file)).map_err(tiff)?;
@@ -35,10 +37,19 @@ pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
         return Err(err(
             path,
             format!(
-                "{ncols} × {nrows} pixels: expected at least 2 × 2 and at most {} cells",
+                "{ncols} × {nrows} pixels: expected at least 2 × 2 and at most the {} cells a grid may have",
                 crate::esri::MAX_CELLS
             ),
         ));
+    }
+    match d.colortype().map_err(tiff)? {
+        tiff::ColorType::Gray(_) => {}
+        other => {
+            return Err(err(
+                path,
+                format!("{other:?} pixels: expected one band of elevations (grey)"),
+            ))
+        }
     }
     let scale = d
         .get_tag_f64_vec(Tag::Unknown(MODEL_PIXEL_SCALE))
