@@ -272,7 +272,7 @@ pub fn generate(
         .map(|l| (l / spacing_m).ceil().max(1.0))
         .sum::<f64>()
         + 1.0;
-    if !(samples <= MAX_SAMPLES as f64) {
+    if samples.is_nan() || samples > MAX_SAMPLES as f64 {
         let leg = waypoints
             .windows(2)
             .map(|p| (p[0], p[1]))
