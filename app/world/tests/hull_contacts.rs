@@ -2,13 +2,13 @@
 //! power (both main screws commanded to their full 1000 rpm, starting at u = 5 m/s) driven
 //! into the NPS pool's walls, its flat floor and its slope, up through the water surface, down
 //! onto the harbor and bay grids and along them into their shoals, and into box, cylinder and
-//! sphere obstacles, 152 runs of 3 s from as many headings and pitches, each run a
+//! sphere obstacles: 168 runs of 3 s from as many headings and pitches, each run a
 //! [`WorldRun`] stepped as `dynasim run` steps it.
 //!
 //! After every physics step (every 0.01 s):
 //! - **Depth.** No point of the hull ends more than 2 cm inside any surface. The hull is the
 //!   box the collision world uses (`length_m` × `beam_m` × `height_m` about the body origin),
-//!   sampled at 528 points over its six faces (corners, edges and a grid over each face), each
+//!   sampled at 670 points over its six faces (corners, edges and a grid over each face), each
 //!   measured against the surfaces themselves, not the colliders: the pool's walls, floor and
 //!   slope from its dimensions (Magrino 1991 §III.C.2.a), the water surface at z = 0, a grid's
 //!   floor by its own height at that point (`ElevationGrid::depth_at_ned`, measured
