@@ -3,12 +3,12 @@
 //! obstacles, takes the sensor readings and lets the obstacle avoider look at them (the data
 //! flow of DESIGN.md: … → hydrodynamic step → collision → sensors → recorder).
 
-use crate::collision::{CollisionWorld, Contact, Surface};
+use crate::collision::{CollisionWorld, Contact, Hull, Surface};
 use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
 use dynasim_sim::sensors::Sensors;
-use dynasim_sim::{Scenario, ScenarioRun};
+use dynasim_sim::{InputError, Scenario, ScenarioRun};
 use glam::DVec3;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -80,7 +80,7 @@ impl std::fmt::Display for WorldEvent {
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
     /// The terrain file is bad.
-    #[error("{0}")]
+    #[error(transparent)]
     Terrain(#[from] GridError),
     /// The grid file the scenario's `terrain` names cannot be used.
     #[error("{}: terrain: {source}", scenario.display())]
@@ -98,16 +98,25 @@ pub enum WorldError {
         /// What was wrong.
         message: String,
     },
+    /// The scenario does not fit the terrain (a start outside its water, a mission outside it).
+    #[error(transparent)]
+    Input(#[from] InputError),
 }
 
 /// Resolves the scenario's terrain (a name, or a file relative to the scenario) and, when the
 /// scenario gives no start position, puts the vehicle at the terrain's default start pose.
+/// A start outside the terrain's water, or a mission point outside the terrain, is an error
+/// naming the field and the terrain's extent ([`crate::water`]).
 pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
     let Some(name) = scenario.spec.terrain.clone() else {
         return Ok(None);
     };
-    let terrain = match name.as_str() {
-        "pool" | "harbor" | "bay" => Terrain::load(&name)?,
+    let (terrain, described) = match name.as_str() {
+        "pool" => (Terrain::load(&name)?, "the NPS pool".to_string()),
+        "harbor" | "bay" => (
+            Terrain::load(&name)?,
+            format!("the {name} grid (terrains/{name}.asc)"),
+        ),
         path => {
             let p = Path::new(path);
             let is_grid = [".asc", ".tif", ".tiff"].iter().any(|x| path.ends_with(x));
@@ -128,12 +137,16 @@ pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
             } else {
                 p.to_path_buf()
             };
-            Terrain::load(&full.to_string_lossy()).map_err(|source| WorldError::TerrainFile {
-                scenario: scenario.path.clone(),
-                source,
-            })?
+            let t = Terrain::load(&full.to_string_lossy()).map_err(|source| {
+                WorldError::TerrainFile {
+                    scenario: scenario.path.clone(),
+                    source,
+                }
+            })?;
+            (t, format!("the grid {}", full.display()))
         }
     };
+    crate::water::check(scenario, &terrain, &described)?;
     if !scenario.position_given() {
         let start = terrain.default_start();
         scenario.start_at(start.position_ned_m, start.yaw_deg);
@@ -232,18 +245,14 @@ impl WorldRun {
     pub fn step(&mut self) {
         let before = self.run.sim.state.position_ned_m;
         self.run.step();
-        let s = &mut self.run.sim.state;
-        let q = s.world_from_body;
-        let v_body = DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
-        let (p, v, contact) =
-            self.collision
-                .resolve(self.hull_half_m, before, s.position_ned_m, q, q * v_body);
-        s.position_ned_m = p;
-        if let Some(c) = contact {
-            let v_new = q.conjugate() * v;
-            s.nu[0] = v_new.x;
-            s.nu[1] = v_new.y;
-            s.nu[2] = v_new.z;
+        let hull = Hull {
+            half_extents_m: self.hull_half_m,
+            m_inv: self.run.sim.model.m_inv,
+        };
+        if let Some(c) = self
+            .collision
+            .respond(&hull, before, &mut self.run.sim.state)
+        {
             self.note_contact(c);
         }
         // Sonar switches the step's commands made act on this step's readings, as a switch

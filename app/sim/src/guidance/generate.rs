@@ -54,6 +54,9 @@ const MIN_PIECE_M: f64 = 1e-9;
 const SIMPSON_INTERVALS: usize = 256;
 /// Steps of the arc-length table used to space the samples of a parametric span.
 const TABLE_STEPS: usize = 256;
+/// Most samples a path may have: 250 km at the default 0.25 m spacing, about 50 MB of samples
+/// (and as much again for the mission's legs through them). Checked before sampling.
+pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// How to join the waypoints.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,17 +119,6 @@ pub struct SampledPath {
 /// Why a path could not be generated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GenerateError {
-    /// The path would take more than [`MAX_PATH_SAMPLES`] samples.
-    #[error(
-        "the path has a piece {length_m} m long: sampled every {spacing_m} m it would take more than {MAX_PATH_SAMPLES} samples; expected a path of at most {} km",
-        MAX_PATH_SAMPLES as f64 * spacing_m / 1000.0
-    )]
-    TooManySamples {
-        /// The piece that did not fit (m).
-        length_m: f64,
-        /// The spacing asked for (m).
-        spacing_m: f64,
-    },
     /// Fewer than two waypoints.
     #[error("a path needs at least two waypoints, got {count}")]
     TooFewWaypoints {
@@ -164,6 +156,23 @@ pub enum GenerateError {
         name: &'static str,
         /// The value given.
         value: f64,
+    },
+    /// The path would need more than [`MAX_SAMPLES`] samples at the spacing asked for.
+    #[error(
+        "the path is {length_m:.1} m long (its longest leg, from ({}, {}, {}) to ({}, {}, {}), is {:.1} m): at spacing_m = {spacing_m} m that is {samples:.0} samples, more than the {limit} allowed; space the samples further apart or bring the waypoints closer",
+        leg.0.x, leg.0.y, leg.0.z, leg.1.x, leg.1.y, leg.1.z, (leg.1 - leg.0).length()
+    )]
+    TooManySamples {
+        /// Length of the whole path (m).
+        length_m: f64,
+        /// The longest leg between consecutive waypoints (m, NED).
+        leg: (DVec3, DVec3),
+        /// The spacing asked for (m).
+        spacing_m: f64,
+        /// Samples it would take.
+        samples: f64,
+        /// [`MAX_SAMPLES`].
+        limit: usize,
     },
     /// A B-spline degree of 0, or not less than the number of waypoints.
     #[error(
@@ -255,17 +264,34 @@ pub fn generate(
 ) -> Result<SampledPath, GenerateError> {
     positive("spacing_m", spacing_m)?;
     let pieces = build(waypoints, method)?;
+    // Count the samples before taking them: a path of thousands of kilometres at a quarter of
+    // a metre would otherwise fill the memory.
+    let lengths: Vec<f64> = pieces.iter().map(Piece::length_3d_m).collect();
+    let samples: f64 = lengths
+        .iter()
+        .map(|l| (l / spacing_m).ceil().max(1.0))
+        .sum::<f64>()
+        + 1.0;
+    if samples.is_nan() || samples > MAX_SAMPLES as f64 {
+        let leg = waypoints
+            .windows(2)
+            .map(|p| (p[0], p[1]))
+            .max_by(|a, b| (a.1 - a.0).length().total_cmp(&(b.1 - b.0).length()))
+            .unwrap_or_default();
+        return Err(GenerateError::TooManySamples {
+            length_m: lengths.iter().sum(),
+            leg,
+            spacing_m,
+            samples,
+            limit: MAX_SAMPLES,
+        });
+    }
     let mut out = SampledPath::default();
     for (i, piece) in pieces.iter().enumerate() {
         if i > 0 {
             out.joints.push(out.points.len().saturating_sub(1));
         }
-        piece
-            .sample(spacing_m, i == 0, &mut out)
-            .map_err(|length_m| GenerateError::TooManySamples {
-                length_m,
-                spacing_m,
-            })?;
+        piece.sample(spacing_m, i == 0, &mut out);
     }
     Ok(out)
 }
@@ -506,9 +532,16 @@ impl Piece {
         }
     }
 
-    /// Appends the piece's samples to `out`, its start too when `first`; the piece's length
-    /// (m) as the error when that would take the path past [`MAX_PATH_SAMPLES`].
-    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) -> Result<(), f64> {
+    /// Length in 3-D (m), as the sampling measures it.
+    fn length_3d_m(&self) -> f64 {
+        match self {
+            Piece::Spiral(s) => s.length_m.hypot(s.z_end - s.start.z),
+            Piece::Param(q) => q.arc_table().3,
+        }
+    }
+
+    /// Appends the piece's samples to `out`, its start too when `first`.
+    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
         match self {
             Piece::Spiral(s) => s.sample(spacing_m, first, out),
             Piece::Param(q) => q.sample(spacing_m, first, out),
@@ -526,10 +559,6 @@ fn push_sample(out: &mut SampledPath, p: DVec3, course: f64, curvature: f64) {
     out.course_rad.push(wrap_pi(course));
     out.curvature_per_m.push(curvature);
 }
-
-/// The most samples a generated path may have: a million (some 50 MB), a path of 100 km at
-/// the missions' 0.1 m spacing.
-pub const MAX_PATH_SAMPLES: usize = 1_000_000;
 
 /// How many steps of about `spacing_m` cover `length_m` (at least one).
 fn steps(length_m: f64, spacing_m: f64) -> usize {
@@ -620,12 +649,9 @@ impl Spiral {
         (sx * h / 3.0, sy * h / 3.0)
     }
 
-    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) -> Result<(), f64> {
+    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
         let length_3d = self.length_m.hypot(self.z_end - self.start.z);
         let m = steps(length_3d, spacing_m);
-        if out.points.len() + m > MAX_PATH_SAMPLES {
-            return Err(length_3d);
-        }
         for k in (if first { 0 } else { 1 })..=m {
             let f = k as f64 / m as f64;
             let sigma = f * self.length_m;
@@ -636,7 +662,6 @@ impl Spiral {
                 self.curvature(sigma),
             );
         }
-        Ok(())
     }
 }
 
@@ -704,10 +729,11 @@ impl Param {
         }
     }
 
-    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) -> Result<(), f64> {
+    /// The arc-length table (horizontal where depth is linear in it, 3-D otherwise): the
+    /// parameters, the cumulative length at each, the total, and the length in 3-D.
+    fn arc_table(&self) -> (Vec<f64>, Vec<f64>, f64, f64) {
         let (t0, t1) = self.range();
         let depth = self.linear_depth();
-        // Arc-length table: horizontal where depth is linear in it, 3-D otherwise.
         let measure = |v: DVec3| {
             if depth.is_some() {
                 horizontal(v)
@@ -731,10 +757,14 @@ impl Param {
             Some((z0, z1)) => total.hypot(z1 - z0),
             None => total,
         };
+        (ts, cum, total, length_3d)
+    }
+
+    fn sample(&self, spacing_m: f64, first: bool, out: &mut SampledPath) {
+        let (t0, t1) = self.range();
+        let depth = self.linear_depth();
+        let (ts, cum, total, length_3d) = self.arc_table();
         let m = steps(length_3d, spacing_m);
-        if out.points.len() + m > MAX_PATH_SAMPLES {
-            return Err(length_3d);
-        }
         for k in (if first { 0 } else { 1 })..=m {
             let f = k as f64 / m as f64;
             let t = if k == m {
@@ -752,7 +782,6 @@ impl Param {
             let (course, curvature) = course_and_curvature(d1, d2, side);
             push_sample(out, p, course, curvature);
         }
-        Ok(())
     }
 }
 
@@ -1633,6 +1662,37 @@ mod tests {
         ));
         let msg = GenerateError::TooFewWaypoints { count: 1 }.to_string();
         assert!(msg.contains("at least two"));
+    }
+
+    #[test]
+    fn a_path_needing_more_than_a_million_samples_is_refused_before_sampling() {
+        // The held-out fuzz finding: a start 31 536 km down, a Dubins path to the first waypoint
+        // at the default 0.25 m spacing; 1.3e8 samples (some 13 GB) before the limit.
+        let w = vec![
+            v(9.0, 4.0, 31_536_000.0),
+            v(9.0, 12.0, 1.2),
+            v(5.0, 18.0, 1.4),
+        ];
+        let e = generate(&w, &Method::Dubins { radius_m: 4.0 }, 0.25).unwrap_err();
+        assert!(
+            matches!(e, GenerateError::TooManySamples { limit, leg, .. } if limit == MAX_SAMPLES && leg == (w[0], w[1])),
+            "{e:?}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains("more than the 1000000 allowed")
+                && msg.contains("longest leg, from (9, 4, 31536000) to (9, 12, 1.2)"),
+            "{msg}"
+        );
+        // The limit is where it says: a straight leg of n metres at 1 m is n + 1 samples.
+        let leg = |n: f64| vec![v(0.0, 0.0, 1.0), v(n, 0.0, 1.0)];
+        let max = MAX_SAMPLES as f64;
+        let under = generate(&leg(max - 1.0), &Method::Straight, 1.0).unwrap();
+        assert_eq!(under.points.len(), MAX_SAMPLES);
+        assert!(matches!(
+            generate(&leg(max), &Method::Straight, 1.0),
+            Err(GenerateError::TooManySamples { .. })
+        ));
     }
 
     #[test]

@@ -112,7 +112,12 @@ impl Scenario {
             Some(w) => water(&f.table("water"), w)?,
         };
         let (model, vehicle_source) = catalog::resolve(path, &spec.vehicle, water)?;
-        let initial_state = initial_state(&f.table("initial"), &spec.initial, &model)?;
+        let initial_state = initial_state(
+            &f.table("initial"),
+            &spec.initial,
+            &model,
+            spec.terrain.is_some(),
+        )?;
         let current = match &spec.current {
             None => Current::none(),
             Some(c) => current(&f.table("current"), c, spec.seed)?,
@@ -178,11 +183,13 @@ fn water(f: &Fields, w: &WaterSpec) -> Result<Water, InputError> {
 }
 
 /// `[initial]`: the state at time 0 (at the origin, heading north, where the file gives no
-/// position or heading); `f` is the table.
+/// position or heading); `f` is the table; `on_terrain` when the scenario names a terrain,
+/// whose water then bounds the start.
 fn initial_state(
     f: &Fields,
     i: &InitialSpec,
     model: &VehicleModel,
+    on_terrain: bool,
 ) -> Result<VehicleState, InputError> {
     let (x, y, z, yaw) = (
         i.x_m.unwrap_or(0.0),
@@ -208,8 +215,11 @@ fn initial_state(
         f.finite(name, v)?;
     }
     f.in_range("pitch_deg", i.pitch_deg, -90.0, 90.0, "deg")?;
-    for (name, v) in [("x_m", x), ("y_m", y), ("z_m", z)] {
-        f.in_range(name, v, -MAX_START_M, MAX_START_M, "m")?;
+    if !on_terrain {
+        // On a terrain, the terrain's own water bounds the start (`dynasim_world::prepare`).
+        for (name, v) in [("x_m", x), ("y_m", y), ("z_m", z)] {
+            f.in_range(name, v, -MAX_START_M, MAX_START_M, "m")?;
+        }
     }
     for (name, v) in [("u_mps", i.u_mps), ("v_mps", i.v_mps), ("w_mps", i.w_mps)] {
         f.in_range(name, v, -MAX_SPEED_MPS, MAX_SPEED_MPS, "m/s")?;
