@@ -470,3 +470,132 @@ fn manoeuvres_prints_the_ittc_figures_as_json_and_a_set_coefficient_changes_them
     assert_eq!(e.lines().count(), 1, "{e}");
     assert!(e.contains("hydro.N.zz") && e.contains("--keys"), "{e}");
 }
+
+/// A scenario whose model diverges: the NPS AUV III with its hull drag `X u|u|` tuned
+/// positive, as a Coefficients-panel edit in a recording does it.
+const DIVERGING: &str =
+    "vehicle = \"nps-auv-iii\"\nduration_s = 30.0\n[initial]\nz_m = 2.0\nu_mps = 1.0\n\
+                         [[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n";
+
+/// The step guard stops a diverging run: a non-zero status, one line naming the time, the step
+/// and the quantity, a CSV of whole rows of finite numbers up to the last good step, and the
+/// rerun recording finished.
+#[test]
+fn run_stops_a_diverging_model_with_a_whole_csv_and_a_failure_status() {
+    let scenario = tmp("diverging.toml");
+    std::fs::write(&scenario, DIVERGING).unwrap();
+    let (csv, rrd) = (tmp("diverging.csv"), tmp("diverging.rrd"));
+    let out = dynasim(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--log-hz",
+        "100",
+        "--rerun",
+        "save",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: t = 1.34 s (step 134): body velocity u_mps = ")
+            && err.contains("after the step, beyond the step guard's bound of ±50 m/s; the run stopped: its last good state is t = 1.33 s (step 133)")
+            && err.contains("diverging.csv ends at its last row before it (134 rows, the last at t = 1.33 s)"),
+        "{err}"
+    );
+    let log = std::fs::read_to_string(&csv).unwrap();
+    assert!(log.ends_with('\n'), "whole lines");
+    let mut lines = log.lines();
+    let width = lines.next().unwrap().split(',').count();
+    let mut rows = 0;
+    let mut last_t = String::new();
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), width, "{line}");
+        for c in cells.iter().filter(|c| !c.is_empty()) {
+            assert!(c.parse::<f64>().unwrap().is_finite(), "{line}");
+        }
+        last_t = cells[0].to_string();
+        rows += 1;
+    }
+    assert_eq!((rows, last_t.as_str()), (134, "1.33"));
+    let s = text(&out.stdout);
+    assert!(
+        s.contains("rerun     41 frames at 30 Hz, up to the failure"),
+        "{s}"
+    );
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 5_000);
+}
+
+/// A mission that fits from the origin but not from the terrain's default start (a Dubins
+/// path whose first leg would be vertical) is caught by `check` and `run`, naming the field
+/// and the start.
+#[test]
+fn a_mission_that_does_not_fit_from_the_terrains_default_start_is_an_error() {
+    let scenario = tmp("pool-dubins-vertical.toml");
+    std::fs::write(
+        &scenario,
+        "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 10.0\n[mission]\nkind = \"waypoints\"\n\
+         law = \"los\"\nspeed_mps = 0.6\nlookahead_m = 2.0\n[mission.path]\nmethod = \"dubins\"\n\
+         radius_m = 4.0\n[[mission.waypoints]]\nx_m = 9.2\ny_m = 17.92\nz_m = 2.0\n\
+         [[mission.waypoints]]\nx_m = 9.2\ny_m = 28.0\nz_m = 2.0\n",
+    )
+    .unwrap();
+    for cmd in ["check", "run"] {
+        let out = dynasim(&[cmd, scenario.to_str().unwrap()]);
+        assert!(!out.status.success(), "{cmd}");
+        let err = text(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("pool-dubins-vertical.toml: mission.path:")
+                && err
+                    .contains("(flown from (9.20, 17.92, 1.15) m NED, the terrain's default start"),
+            "{cmd}: {err}"
+        );
+    }
+}
+
+/// Logs that would be absurdly large are refused before anything is written, with the
+/// estimate and the limit in the message.
+#[test]
+fn a_csv_or_recording_above_its_size_limit_is_refused_with_the_estimate() {
+    let scenario = tmp("long.toml");
+    std::fs::write(&scenario, "vehicle = \"nps-auv\"\nduration_s = 2000000.0\n").unwrap();
+    let csv = tmp("long.csv");
+    let out = dynasim(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--log-hz",
+        "100",
+    ]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("long.csv: the CSV log would be about ")
+            && err.contains("(200000001 rows of ")
+            && err.contains("duration_s = 2000000 at 100 rows a second), above the limit of 2 GB"),
+        "{err}"
+    );
+    assert!(!csv.exists(), "nothing written");
+    let rrd = tmp("long.rrd");
+    let out = dynasim(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--rerun",
+        "save",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("long.rrd: the rerun recording would be about 60.0 GB (60000001 frames")
+            && err.contains("above the limit of 2 GB; lower --rerun-hz or duration_s"),
+        "{err}"
+    );
+    assert!(!rrd.exists(), "nothing written");
+}

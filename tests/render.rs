@@ -59,7 +59,7 @@ fn run_to(source: &str, at_s: f64) -> Option<(SceneRenderer, WorldRun, Tracker)>
     let mut tracker = Tracker::new(0.2);
     tracker.observe(&w);
     while w.run.sim.time_s() + 1e-9 < at_s {
-        w.step();
+        w.step().unwrap();
         tracker.observe(&w);
     }
     Some((r, w, tracker))

@@ -335,6 +335,9 @@ pub fn execute(cli: Cli) -> Result<()> {
                 bail!("--log-hz: expected a rate > 0, got {hz}");
             }
             let terrain = dynasim_world::prepare(&mut scenario)?;
+            if let Some(dynasim_stream::Sink::Save(file)) = &sink {
+                crate::headless::check_rrd_size(&scenario, rerun_hz, file)?;
+            }
             let opts = RunOptions {
                 csv: csv.clone(),
                 log_hz: hz,
@@ -362,10 +365,10 @@ pub fn execute(cli: Cli) -> Result<()> {
                 st.observe(w)?;
                 Ok(())
             };
-            let summary = match &frames {
-                None if sink.is_some() => run_with(&scenario, terrain, &opts, &mut observe_stream)?,
-                None => run(&scenario, terrain, &opts)?,
-                Some(dir) => {
+            let result = match &frames {
+                None if sink.is_some() => run_with(&scenario, terrain, &opts, &mut observe_stream),
+                None => run(&scenario, terrain, &opts),
+                Some(dir) => (|| {
                     let shot = Shot {
                         camera: parse_camera(&camera)?,
                         view,
@@ -392,7 +395,23 @@ pub fn execute(cli: Cli) -> Result<()> {
                         Ok(())
                     })?;
                     println!("frames    {} PNGs in {}", k, dir.display());
-                    summary
+                    Ok(summary)
+                })(),
+            };
+            let summary = match result {
+                Ok(s) => s,
+                Err(e) => {
+                    // What was streamed up to the failure is sent and the file closed.
+                    if let Some(st) = stream {
+                        println!(
+                            "rerun     {} frames at {rerun_hz} Hz, up to the failure",
+                            st.frames
+                        );
+                        if let Err(fe) = st.finish() {
+                            eprintln!("rerun     {fe:#}");
+                        }
+                    }
+                    return Err(e);
                 }
             };
             print!("{}", summary.report(&scenario, csv.as_deref()));

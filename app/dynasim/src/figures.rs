@@ -557,7 +557,7 @@ fn run_scenario(text: &str, every_steps: u64, mut sample: impl FnMut(&ScenarioRu
     let scenario = Scenario::from_toml(Path::new("<figure scenario>"), text)?;
     let mut run = ScenarioRun::new(&scenario);
     while !run.finished() {
-        run.step();
+        run.step()?;
         if run.sim.step_index() % every_steps == 0 {
             sample(&run);
         }
@@ -586,8 +586,14 @@ fn dynamic_box(pts: &[DVec3], s0: f64) -> Result<Vec<(f64, f64)>> {
 }
 
 fn current_run(law: &str) -> Result<Vec<(f64, f64)>> {
+    // Sideslip compensation is plain LOS's (eq. 29); the other laws take no such field.
+    let sideslip = if law == "los" {
+        "sideslip_compensation = false\n"
+    } else {
+        ""
+    };
     let text = format!(
-        "vehicle = \"nps-auv-iii\"\nduration_s = 300.0\n[initial]\ny_m = -5.0\nz_m = 1.0\nu_mps = 0.6\nrpm = 600.0\n[current]\nspeed_mps = 0.2\ndirection_deg = 90.0\n[mission]\nkind = \"waypoints\"\nlaw = \"{law}\"\nspeed_mps = 0.6\nlookahead_m = 3.0\nsideslip_compensation = false\nleg_from_start = false\n[[mission.waypoints]]\nx_m = -100.0\ny_m = 0.0\nz_m = 1.0\n[[mission.waypoints]]\nx_m = 400.0\ny_m = 0.0\nz_m = 1.0\n"
+        "vehicle = \"nps-auv-iii\"\nduration_s = 300.0\n[initial]\ny_m = -5.0\nz_m = 1.0\nu_mps = 0.6\nrpm = 600.0\n[current]\nspeed_mps = 0.2\ndirection_deg = 90.0\n[mission]\nkind = \"waypoints\"\nlaw = \"{law}\"\nspeed_mps = 0.6\nlookahead_m = 3.0\n{sideslip}leg_from_start = false\n[[mission.waypoints]]\nx_m = -100.0\ny_m = 0.0\nz_m = 1.0\n[[mission.waypoints]]\nx_m = 400.0\ny_m = 0.0\nz_m = 1.0\n"
     );
     let mut e = Vec::new();
     run_scenario(&text, 10, |r| {

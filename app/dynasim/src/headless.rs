@@ -1,7 +1,7 @@
 //! Headless runs: a scenario stepped as fast as it goes (or paced to the wall clock), logged
 //! to CSV, summarised.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use dynasim_sim::recorder::CsvRecorder;
 use dynasim_sim::Scenario;
 use dynasim_world::{Terrain, WorldRun};
@@ -47,8 +47,59 @@ pub struct RunSummary {
     pub events: Vec<String>,
 }
 
+/// The largest CSV log a run may write (bytes, estimated before it starts: [`csv_estimate`]).
+pub const CSV_LIMIT_BYTES: f64 = 2e9;
+
+/// Bytes a CSV cell takes in the estimate: a full-precision number (up to 17 significant
+/// digits, sign and point, as `{}` writes an f64) and its comma. The logs of the example
+/// scenarios average 8 (open water) to 13 (the pool, with sensors and a mission) bytes a cell:
+/// many cells are short (zeros, empty sensor cells), so the estimate is high.
+pub const CSV_CELL_BYTES: f64 = 20.0;
+
+/// The largest `.rrd` file a `--rerun save` run may write (bytes, estimated before it
+/// starts: [`rrd_estimate`]).
+pub const RRD_LIMIT_BYTES: f64 = 2e9;
+
+/// Bytes a frame of the rerun stream takes in the estimate: the example scenarios' recordings
+/// take 190 (open water) to 750 (the pool, with sonars, a path and guidance) bytes a frame.
+pub const RRD_FRAME_BYTES: f64 = 1000.0;
+
+/// The frames (one at time 0, then `rerun_hz` a simulated second, at most one a step) and
+/// estimated bytes of a run's `.rrd` recording.
+pub fn rrd_estimate(duration_s: f64, dt_s: f64, rerun_hz: f64) -> (u64, f64) {
+    let frames = (duration_s * rerun_hz.min(1.0 / dt_s)).floor() as u64 + 1;
+    (frames, frames as f64 * RRD_FRAME_BYTES)
+}
+
+/// An error if `--rerun save` of `scenario` at `rerun_hz` would write more than
+/// [`RRD_LIMIT_BYTES`].
+pub fn check_rrd_size(scenario: &Scenario, rerun_hz: f64, file: &Path) -> Result<()> {
+    let (frames, bytes) = rrd_estimate(scenario.spec.duration_s, scenario.spec.dt_s, rerun_hz);
+    if bytes > RRD_LIMIT_BYTES {
+        bail!(
+            "{}: the rerun recording would be about {:.1} GB ({frames} frames at about \
+             {RRD_FRAME_BYTES} bytes a frame: duration_s = {} at {rerun_hz} Hz), above the limit \
+             of {:.0} GB; lower --rerun-hz or duration_s",
+            file.display(),
+            bytes / 1e9,
+            scenario.spec.duration_s,
+            RRD_LIMIT_BYTES / 1e9
+        );
+    }
+    Ok(())
+}
+
+/// The rows (one at time 0, then one every `every_steps`) and estimated bytes of the CSV log
+/// of a run of `total_steps` with `columns` columns.
+pub fn csv_estimate(total_steps: u64, every_steps: u64, columns: usize) -> (u64, f64) {
+    let rows = total_steps / every_steps.max(1) + 1;
+    (rows, rows as f64 * columns as f64 * CSV_CELL_BYTES)
+}
+
 /// Runs a scenario (prepared by [`dynasim_world::prepare`]) in its terrain to its end,
-/// logging each world event to stderr as it happens.
+/// logging each world event to stderr as it happens. A step the guard refuses (a non-finite
+/// or impossible value: [`dynasim_sim::guard`]) ends the run with an error naming it; the CSV
+/// then ends, with whole lines, at its last row before that step.
 pub fn run(scenario: &Scenario, terrain: Option<Terrain>, opts: &RunOptions) -> Result<RunSummary> {
     run_with(scenario, terrain, opts, &mut |_| Ok(()))
 }
@@ -66,6 +117,21 @@ pub fn run_with(
     let every = ((1.0 / (opts.log_hz * dt)).round() as u64).max(1);
     let mut recorder = match &opts.csv {
         Some(p) => {
+            let columns =
+                dynasim_sim::recorder::columns(&world.run).len() + world.csv_columns().len();
+            let (rows, bytes) = csv_estimate(world.run.total_steps, every, columns);
+            if bytes > CSV_LIMIT_BYTES {
+                bail!(
+                    "{}: the CSV log would be about {:.1} GB ({rows} rows of {columns} columns at \
+                     about {CSV_CELL_BYTES} bytes a cell: duration_s = {} at {} rows a second), \
+                     above the limit of {:.0} GB; lower --log-hz or duration_s",
+                    p.display(),
+                    bytes / 1e9,
+                    scenario.spec.duration_s,
+                    1.0 / (every as f64 * dt),
+                    CSV_LIMIT_BYTES / 1e9
+                );
+            }
             let f = std::fs::File::create(p)
                 .with_context(|| format!("{}: cannot create", p.display()))?;
             Some(
@@ -96,7 +162,20 @@ pub fn run_with(
         if world.finished() {
             break;
         }
-        world.step();
+        if let Err(e) = world.step() {
+            for e in &world.events[logged..] {
+                eprintln!("{e}");
+            }
+            match (&opts.csv, recorder.as_ref()) {
+                (Some(p), Some(rec)) => bail!(
+                    "{e}; {} ends at its last row before it ({} rows, the last at t = {:.2} s)",
+                    p.display(),
+                    rec.rows(),
+                    rec.rows().saturating_sub(1) as f64 * every as f64 * dt
+                ),
+                _ => bail!("{e}"),
+            }
+        }
         let run = &world.run;
         let p = run.sim.state.position_ned_m;
         distance_m += (p - last).length();

@@ -109,7 +109,7 @@ pub fn render_at(
     let mut tracker = Tracker::new(0.2);
     tracker.observe(&w);
     while !w.finished() && w.run.sim.time_s() + 0.5 * w.run.sim.dt_s < at_s {
-        w.step();
+        w.step()?;
         tracker.observe(&w);
     }
     picture(&mut r, &w, &tracker, shot)

@@ -25,7 +25,7 @@ fn measure(name: &str, text: &str, at_s: f64) {
     let mut tracker = Tracker::new(0.2);
     tracker.observe(&w);
     while w.run.sim.time_s() < at_s {
-        w.step();
+        w.step().unwrap();
         tracker.observe(&w);
     }
     let o = overlay(&w, &tracker);

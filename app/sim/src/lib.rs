@@ -21,6 +21,7 @@ pub mod controls;
 pub mod dynamics;
 pub mod environment;
 pub mod error;
+pub mod guard;
 pub mod guidance;
 pub mod holds;
 pub mod manoeuvres;

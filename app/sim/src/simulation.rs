@@ -6,6 +6,7 @@ use crate::autopilot::{Autopilot, AutopilotOutput, Measured};
 use crate::dynamics::{kinematic_step, ActuatorValues, VehicleState};
 use crate::environment::Current;
 use crate::error::InputError;
+use crate::guard::{self, Phase, StepError};
 use crate::guidance::NavState;
 use crate::holds::{rpm_for_thrust, HoldChanges, Holds, Hover};
 use crate::math::{euler_zyx_from_quat, Vec6};
@@ -56,6 +57,10 @@ pub struct Simulation {
     step_index: u64,
     last_values: ActuatorValues,
     step_acceleration: Vec6,
+    /// The step the guard refused; once set, every step is refused with it.
+    fault: Option<StepError>,
+    /// The actuators' actual values before the step, to put back if it is refused.
+    saved_actuals: Vec<f64>,
 }
 
 impl Simulation {
@@ -79,6 +84,8 @@ impl Simulation {
             step_index: 0,
             last_values,
             step_acceleration: [0.0; 6],
+            fault: None,
+            saved_actuals: Vec::new(),
         }
     }
 
@@ -122,29 +129,115 @@ impl Simulation {
         self.step_index as f64 * self.dt_s
     }
 
-    /// Advances one physics step.
-    pub fn step(&mut self) {
+    /// Advances one physics step, checked by the step guard ([`crate::guard`]): a step that
+    /// makes a non-finite value or a body velocity beyond the guard's bounds is refused, the
+    /// simulation stays at its last good state (state, actuators, current, step count), and
+    /// this step and every later one return the error.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        if let Some(f) = &self.fault {
+            return Err(f.clone());
+        }
         let dt = self.dt_s;
+        self.saved_actuals.clear();
+        self.saved_actuals
+            .extend(self.actuators.actuators.iter().map(|a| a.actual));
         self.actuators.advance(dt);
         let values = self.actuators.values();
         let current = self.current.velocity_ned_mps();
-        let nu_before = self.state.nu;
-        self.state = match self.mode {
+        let next = match self.mode {
             Mode::Dynamic => self.model.rk4_step(&self.state, current, &values, dt),
             Mode::Kinematic => {
                 kinematic_step(&self.state, &self.kinematic_velocity(&values), current, dt)
             }
         };
+        let speed_limit = guard::speed_limit_mps(current.length());
+        let (n_fins, n_props) = (self.model.fin_count(), self.model.propellers.len());
+        if !(guard::values_ok(&values, n_fins, n_props) && guard::state_ok(&next, speed_limit)) {
+            let e = self
+                .diagnose(&next, &values, current)
+                .at(self.step_index + 1, dt);
+            for (a, &v) in self.actuators.actuators.iter_mut().zip(&self.saved_actuals) {
+                a.actual = v;
+            }
+            self.fault = Some(e.clone());
+            return Err(e);
+        }
         for (a, (after, before)) in self
             .step_acceleration
             .iter_mut()
-            .zip(self.state.nu.iter().zip(&nu_before))
+            .zip(next.nu.iter().zip(&self.state.nu))
         {
             *a = (after - before) / dt;
         }
+        self.state = next;
         self.current.advance(dt);
         self.last_values = values;
         self.step_index += 1;
+        Ok(())
+    }
+
+    /// The first bad quantity of a refused step (the slow path: it evaluates the forces
+    /// again): in the state the step started from, the actuators, the forces at the start,
+    /// the state it made.
+    fn diagnose(
+        &self,
+        next: &VehicleState,
+        values: &ActuatorValues,
+        current: DVec3,
+    ) -> guard::Culprit {
+        let limit = guard::speed_limit_mps(current.length());
+        if let Some(c) = guard::state_culprit(&self.state, limit, Phase::Start) {
+            return c;
+        }
+        if let Some(c) = guard::actuator_culprit(&self.actuators) {
+            return c;
+        }
+        let a = match self.mode {
+            Mode::Dynamic => self.model.acceleration(&self.state, current, values),
+            Mode::Kinematic => self.kinematic_velocity(values),
+        };
+        if let Some(mut c) = guard::force_culprit(&a) {
+            if self.mode == Mode::Kinematic {
+                c.quantity = "commanded kinematic velocity".into();
+                c.unit = "";
+            }
+            return c;
+        }
+        guard::state_culprit(next, limit, Phase::AfterStep).unwrap_or(guard::Culprit {
+            quantity: "state".into(),
+            value: f64::NAN,
+            unit: "",
+            phase: Phase::AfterStep,
+            limit: None,
+        })
+    }
+
+    /// Checks `candidate`, a state the world made from this one after the step (a contact
+    /// resolved), as the step guard checks a step: `Ok` to keep it; otherwise the simulation
+    /// keeps its state, is faulted, and the error names the first bad quantity.
+    pub fn guard_state(&mut self, candidate: &VehicleState, phase: Phase) -> Result<(), StepError> {
+        if let Some(f) = &self.fault {
+            return Err(f.clone());
+        }
+        let limit = guard::speed_limit_mps(self.current.velocity_ned_mps().length());
+        if guard::state_ok(candidate, limit) {
+            return Ok(());
+        }
+        let c = guard::state_culprit(candidate, limit, phase).unwrap_or(guard::Culprit {
+            quantity: "state".into(),
+            value: f64::NAN,
+            unit: "",
+            phase,
+            limit: None,
+        });
+        let e = c.at(self.step_index, self.dt_s);
+        self.fault = Some(e.clone());
+        Err(e)
+    }
+
+    /// The step the guard refused, if one was.
+    pub fn fault(&self) -> Option<&StepError> {
+        self.fault.as_ref()
     }
 
     /// Body accelerations over the last step (m/s², rad/s²): the change of the body
@@ -277,8 +370,11 @@ impl ScenarioRun {
         );
         sim.start_group_at("main", scenario.initial_rpm);
         let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
-        let mission = spec.mission.as_ref().and_then(|m| {
-            // Validated when the scenario was loaded.
+        // A scenario builds its mission from where it starts: checked when it was loaded and
+        // again when it was moved ([`Scenario::start_at`]). Should it not build all the same
+        // (the scenario's fields edited by hand since), the run refuses to step rather than
+        // fly without it.
+        let mission = match spec.mission.as_ref().map(|m| {
             MissionRun::new(
                 m,
                 &scenario.path,
@@ -287,8 +383,23 @@ impl ScenarioRun {
                 scenario.initial_rpm,
                 spec.dt_s,
             )
-            .ok()
-        });
+        }) {
+            None => None,
+            Some(Ok(m)) => Some(m),
+            Some(Err(e)) => {
+                sim.fault = Some(StepError {
+                    t_s: 0.0,
+                    step: 0,
+                    dt_s: spec.dt_s,
+                    quantity: format!("the mission cannot be built: {e}"),
+                    value: f64::NAN,
+                    unit: "",
+                    phase: Phase::Setup,
+                    limit: None,
+                });
+                None
+            }
+        };
         let hold_autopilot = scenario
             .model
             .spec
@@ -369,8 +480,12 @@ impl ScenarioRun {
 
     /// Applies what is due now (commands and casualties at or before the current time, within
     /// half a step: [`crate::scenario::is_due`]; each command through [`ScenarioRun::apply`]),
-    /// runs guidance and the autopilots, then takes one step.
-    pub fn step(&mut self) {
+    /// runs guidance and the autopilots, then takes one step. A step the guard refuses
+    /// ([`Simulation::step`]) ends the run: this and every later step return its error.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        if let Some(f) = self.sim.fault() {
+            return Err(f.clone());
+        }
         let (now, dt) = (self.sim.time_s(), self.sim.dt_s);
         let t = now + 0.5 * dt;
         while let Some(c) = self
@@ -397,7 +512,7 @@ impl ScenarioRun {
         } else if self.holds.any() || self.holds.hover.is_some() {
             self.hold();
         }
-        self.sim.step();
+        self.sim.step()
     }
 
     fn group_command(&self, group: &str) -> f64 {

@@ -50,7 +50,7 @@ fn a_pillar_on_the_path_is_passed_and_the_path_taken_up_again() {
     let mut events = Vec::new();
     let mut nearest = f64::INFINITY;
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
         let st = r.sim.state;
         sensors.update(r.sim.time_s(), r.sim.dt_s, &st, &pillar);
         let m = r.mission.as_mut().unwrap();

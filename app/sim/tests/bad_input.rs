@@ -264,3 +264,236 @@ fn coefficient_edits_in_commands_name_the_coefficient_and_the_reason() {
         "{e}"
     );
 }
+
+/// A waypoint mission flown by `law`, with `extra` lines in its table.
+fn law_mission(law: &str, extra: &str) -> String {
+    let needs = match law {
+        "spatial-tracking" if !extra.starts_with("s0_m") => "s0_m = 3.0\n",
+        "spatial-tracking" | "cross-track" => "",
+        _ if extra.starts_with("lookahead_m") || extra.starts_with("lookahead_min_m") => "",
+        _ => "lookahead_m = 3.0\n",
+    };
+    format!(
+        "vehicle = \"nps-auv-iii\"\nduration_s = 10.0\n[mission]\nkind = \"waypoints\"\n\
+         law = \"{law}\"\nspeed_mps = 0.6\n{needs}{extra}\n\
+         [[mission.waypoints]]\nx_m = 10.0\ny_m = 0.0\nz_m = 1.0\n\
+         [[mission.waypoints]]\nx_m = 20.0\ny_m = 0.0\nz_m = 1.0\n"
+    )
+}
+
+/// Every law-specific `[mission]` field given to a law that does not use it is an error naming
+/// the field and the laws that use it (before, `ilos_ki` and the rest were silently ignored).
+#[test]
+fn a_field_of_another_guidance_law_is_named_with_the_laws_that_use_it() {
+    let cases = [
+        ("ilos_ki = 0.05", "los", "is used by law \"ilos\" only"),
+        (
+            "ilos_limit = 0.5",
+            "ilos-borhaug",
+            "is used by law \"ilos\" only",
+        ),
+        (
+            "borhaug_kappa = 0.3",
+            "ilos",
+            "is used by law \"ilos-borhaug\" only",
+        ),
+        (
+            "sideslip_compensation = false",
+            "course-los",
+            "is used by law \"los\" only",
+        ),
+        (
+            "s0_m = 4.0",
+            "los",
+            "is used by law \"spatial-tracking\" only",
+        ),
+        (
+            "curvature_limit_per_m = 0.3",
+            "cross-track",
+            "is used by law \"spatial-tracking\" only",
+        ),
+        (
+            "curvature_rate_limit_per_m_s = 0.6",
+            "ilos",
+            "is used by law \"spatial-tracking\" only",
+        ),
+        (
+            "limiters = false",
+            "los",
+            "is used by law \"spatial-tracking\" only",
+        ),
+        (
+            "cross_track_gains = [1.0, 5.07, 0.75]",
+            "spatial-tracking",
+            "is used by law \"cross-track\" only",
+        ),
+        (
+            "cross_track_min_speed_mps = 0.1",
+            "los",
+            "is used by law \"cross-track\" only",
+        ),
+        (
+            "lookahead_m = 3.0",
+            "spatial-tracking",
+            "is used by law \"los\", \"ilos\", \"ilos-borhaug\" or \"course-los\" only",
+        ),
+        (
+            "lookahead_min_m = 1.0\nlookahead_max_m = 4.0\nlookahead_gamma_per_m2 = 0.1",
+            "cross-track",
+            "is used by law \"los\", \"ilos\", \"ilos-borhaug\" or \"course-los\" only",
+        ),
+        (
+            "vertical = \"los\"\nvertical_lookahead_m = 2.0",
+            "spatial-tracking",
+            "is used by law \"los\", \"ilos\", \"ilos-borhaug\" or \"course-los\" only",
+        ),
+        (
+            "aoa_compensation = false",
+            "cross-track",
+            "is used by law \"los\", \"ilos\", \"ilos-borhaug\" or \"course-los\" only",
+        ),
+    ];
+    for (line, law, expected) in cases {
+        let field = line.split(' ').next().unwrap();
+        let e = scenario_error(&law_mission(law, line));
+        assert!(
+            e.contains(&format!(
+                "mission.{field}: {expected}; law \"{law}\" does not use it"
+            )),
+            "{line} with {law}: {e}"
+        );
+        // The same field with a law that uses it is accepted (the angle-of-attack switch
+        // with the vertical LOS it belongs to).
+        let user = expected.split('"').nth(1).unwrap();
+        let ok_line = match field {
+            "aoa_compensation" => format!("vertical = \"los\"\nvertical_lookahead_m = 2.0\n{line}"),
+            _ => line.to_string(),
+        };
+        Scenario::from_toml(Path::new("ok.toml"), &law_mission(user, &ok_line))
+            .unwrap_or_else(|e| panic!("{line} with {user}: {e}"));
+    }
+    // The same holds for a mission started by a command, named by the command's field.
+    let e = scenario_error(&format!(
+        "{OK}[[commands]]\nat_s = 1.0\nmission_start = {{ kind = \"box\", speed_mps = 0.4, depth_m = 1.0, ilos_ki = 0.05 }}\n"
+    ));
+    assert!(
+        e.contains("commands[0].mission_start.ilos_ki: is used by law \"ilos\" only"),
+        "{e}"
+    );
+}
+
+/// The vertical LOS fields need vertical LOS; γ needs the time-varying lookahead.
+#[test]
+fn fields_of_an_unused_part_of_a_law_are_named() {
+    for line in ["vertical_lookahead_m = 2.0", "aoa_compensation = true"] {
+        let e = scenario_error(&law_mission("los", line));
+        let field = line.split(' ').next().unwrap();
+        assert!(
+            e.contains(&format!(
+                "mission.{field}: is used by vertical LOS only; give vertical = \"los\""
+            )),
+            "{e}"
+        );
+    }
+    let e = scenario_error(&law_mission("ilos", "lookahead_gamma_per_m2 = 0.1"));
+    assert!(
+        e.contains("mission.lookahead_gamma_per_m2: is used by the time-varying lookahead only"),
+        "{e}"
+    );
+    let e = scenario_error(&law_mission(
+        "ilos",
+        "lookahead_min_m = 1.0\nlookahead_max_m = 4.0",
+    ));
+    assert!(
+        e.contains("mission.lookahead_gamma_per_m2: the time-varying lookahead needs"),
+        "{e}"
+    );
+    Scenario::from_toml(
+        Path::new("ok.toml"),
+        &law_mission(
+            "los",
+            "vertical = \"los\"\nvertical_lookahead_m = 2.0\naoa_compensation = false",
+        ),
+    )
+    .unwrap();
+}
+
+/// A Dubins path needs horizontal legs: from the origin (where the scenario is checked when
+/// it gives no start) the first leg slopes, but from (9.2, 17.92, 1.145), the NPS pool's
+/// default start, the first waypoint lies straight below. Moving the start checks the mission
+/// again: before, the run flew with no mission at all.
+#[test]
+fn a_mission_that_does_not_fit_from_a_moved_start_is_an_error() {
+    let text = "vehicle = \"nps-auv-iii\"\nduration_s = 10.0\n[mission]\nkind = \"waypoints\"\n\
+                law = \"los\"\nspeed_mps = 0.6\nlookahead_m = 2.0\n[mission.path]\nmethod = \"dubins\"\n\
+                radius_m = 4.0\n[[mission.waypoints]]\nx_m = 9.2\ny_m = 17.92\nz_m = 2.0\n\
+                [[mission.waypoints]]\nx_m = 9.2\ny_m = 28.0\nz_m = 2.0\n";
+    let mut s = Scenario::from_toml(Path::new("pool.toml"), text).unwrap();
+    let pool_start = glam::DVec3::new(9.2, 17.92, 1.145);
+    let e = s.start_at(pool_start, 90.0).unwrap_err().to_string();
+    assert!(!e.contains('\n'), "{e}");
+    assert!(
+        e.starts_with("pool.toml: mission.path:")
+            && e.contains("(flown from (9.20, 17.92, 1.15) m NED, the terrain's default start"),
+        "{e}"
+    );
+    assert_eq!(
+        s.initial_state.position_ned_m,
+        glam::DVec3::ZERO,
+        "left where it was"
+    );
+    // The same mission started by a command is checked from the new start too.
+    let cmd = text
+        .replace(
+            "[mission]",
+            "[[commands]]\nat_s = 1.0\n[commands.mission_start]",
+        )
+        .replace("[mission.path]", "[commands.mission_start.path]")
+        .replace(
+            "[[mission.waypoints]]",
+            "[[commands.mission_start.waypoints]]",
+        );
+    let mut s = Scenario::from_toml(Path::new("pool.toml"), &cmd).unwrap();
+    let e = s.start_at(pool_start, 90.0).unwrap_err().to_string();
+    assert!(e.contains("commands[0].mission_start.path:"), "{e}");
+    // A start it fits from is taken.
+    let mut s = Scenario::from_toml(Path::new("pool.toml"), text).unwrap();
+    s.start_at(glam::DVec3::new(9.2, 4.0, 1.0), 90.0).unwrap();
+    assert_eq!(
+        s.initial_state.position_ned_m,
+        glam::DVec3::new(9.2, 4.0, 1.0)
+    );
+}
+
+/// A start faster than the step guard allows is refused when the file is read, not at the
+/// first step.
+#[test]
+fn an_initial_velocity_beyond_the_step_guard_is_named() {
+    let e = scenario_error(&format!("{OK}[initial]\nu_mps = 60.0\n"));
+    assert!(
+        e.contains("initial.u_mps: 60 m/s is beyond the step guard's bound of ±50 m/s"),
+        "{e}"
+    );
+    let e = scenario_error(&format!("{OK}[initial]\nr_degps = -1200.0\n"));
+    assert!(
+        e.contains("initial.r_degps: -1200 deg/s is beyond the step guard's bound of ±1146 deg/s"),
+        "{e}"
+    );
+}
+
+/// The step-count limit: 1e9 steps is the most a scenario may take.
+#[test]
+fn a_run_of_more_steps_than_the_limit_is_refused_with_the_count() {
+    let e = scenario_error("vehicle = \"nps-auv\"\nduration_s = 20000000.0\n");
+    assert!(
+        e.contains(
+            "duration_s: 20000000 s at dt_s = 0.01 s is 2.000e9 steps, above the limit of 1e9"
+        ),
+        "{e}"
+    );
+    Scenario::from_toml(
+        Path::new("ok.toml"),
+        "vehicle = \"nps-auv\"\nduration_s = 10000000.0\n",
+    )
+    .unwrap();
+}

@@ -18,7 +18,7 @@ fn fly(text: &str, skip_s: f64) -> (Vec<f64>, Vec<glam::DVec3>) {
     let mut errors = Vec::new();
     let mut track = Vec::new();
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
         if r.sim.step_index() % 10 == 0 {
             track.push(r.sim.state.position_ned_m);
             if r.sim.time_s() >= skip_s {
@@ -30,6 +30,12 @@ fn fly(text: &str, skip_s: f64) -> (Vec<f64>, Vec<glam::DVec3>) {
 }
 
 fn cross_current(law: &str, mode: &str, extra: &str) -> String {
+    // Sideslip compensation is plain LOS's (eq. 29): the other laws take no such field.
+    let sideslip = if law == "los" {
+        "sideslip_compensation = false"
+    } else {
+        ""
+    };
     format!(
         r#"
 vehicle = "nps-auv-iii"
@@ -47,7 +53,7 @@ kind = "waypoints"
 law = "{law}"
 speed_mps = 0.6
 lookahead_m = 3.0
-sideslip_compensation = false
+{sideslip}
 {extra}
 [[mission.waypoints]]
 x_m = 0.0
@@ -160,7 +166,7 @@ fn patterns_repeat_and_waypoint_missions_end() {
     let mut r = ScenarioRun::new(&s);
     let mut legs = Vec::new();
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
         let leg = r.mission.as_ref().unwrap().mission.follower.active();
         if legs.last() != Some(&leg) {
             legs.push(leg);
@@ -186,7 +192,7 @@ fn box_button_pattern_flies_spatial_tracking_round_the_box_in_the_pool() {
     let mut legs = vec![0];
     let mut late_errors = Vec::new();
     while !r.finished() && legs.len() < 7 {
-        r.step();
+        r.step().unwrap();
         let m = r.mission.as_ref().unwrap();
         let leg = m.mission.follower.active();
         if legs.last() != Some(&leg) {
@@ -294,7 +300,7 @@ speed_mps = 0.4
     let s = load(text);
     let mut r = ScenarioRun::new(&s);
     while r.sim.time_s() < 39.99 {
-        r.step();
+        r.step().unwrap();
         let (_, _, yaw) = r.sim.euler_rad();
         assert!(yaw.abs() < 1e-3, "course held at 0: {yaw}");
         assert!(
@@ -309,7 +315,7 @@ speed_mps = 0.4
         );
     }
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
     }
     let (_, _, yaw) = r.sim.euler_rad();
     assert!(
@@ -332,7 +338,7 @@ speed_mps = 0.4
     let s = load(&off);
     let mut r = ScenarioRun::new(&s);
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
     }
     assert!(
         r.sim.state.nu[5] < -0.05,
@@ -364,7 +370,7 @@ hover = true
     let mut r = ScenarioRun::new(&s);
     let mut worst: f64 = 0.0;
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
         let p = r.sim.state.position_ned_m;
         worst = worst.max((p - glam::DVec3::new(10.0, 9.0, 1.2)).length());
     }
@@ -505,7 +511,7 @@ fn depth_change(vehicle: &str, speed: f64, rpm: f64, depth: f64, control: &str) 
     let mut r = ScenarioRun::new(&s);
     let mut z = Vec::new();
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
         if r.sim.step_index() % 100 == 0 {
             z.push(r.sim.state.position_ned_m.z);
         }
@@ -550,7 +556,7 @@ fn rays_missions_fly_the_thesis_ray_kinds() {
     let s = load(&text);
     let mut r = ScenarioRun::new(&s);
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
     }
     let m = r.mission.as_ref().unwrap();
     assert_eq!(m.mission.follower.active(), 1, "on the circle");

@@ -127,8 +127,8 @@ fn a_command_at_a_steps_time_does_what_the_live_control_did_then() {
             if b.sim.step_index() == 200 {
                 live(&mut b);
             }
-            a.step();
-            b.step();
+            a.step().unwrap();
+            b.step().unwrap();
             assert_eq!(
                 fingerprint(&a),
                 fingerprint(&b),
@@ -140,7 +140,7 @@ fn a_command_at_a_steps_time_does_what_the_live_control_did_then() {
         let untouched = {
             let mut c = ScenarioRun::new(&load(POOL_RUN));
             while !c.finished() {
-                c.step();
+                c.step().unwrap();
             }
             fingerprint(&c)
         };
@@ -171,12 +171,12 @@ mode = "kinematic"
     );
     let mut r = ScenarioRun::new(&s);
     while r.sim.time_s() < 20.005 {
-        r.step();
+        r.step().unwrap();
     }
     assert_eq!(r.take_sonar_switches(), vec![(0, false)]);
     assert!(r.mission.is_some(), "the box flies from 20 s");
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
     }
     assert!(r.mission.is_none() && r.sim.mode == Mode::Kinematic);
     assert!(r.sim.actuators.actuators.iter().all(|a| a.command == 0.0));
@@ -192,14 +192,14 @@ fn a_command_acts_at_the_first_step_within_half_a_step_after_it() {
         ));
         let mut r = ScenarioRun::new(&s);
         while r.sim.step_index() < step {
-            r.step();
+            r.step().unwrap();
             assert_eq!(
                 r.commanded("main"),
                 Some(0.0),
                 "{at_s}: not before step {step}"
             );
         }
-        r.step();
+        r.step().unwrap();
         assert_eq!(r.commanded("main"), Some(100.0), "{at_s}: at step {step}");
     }
     // A step's own time falls on that step, however far into the run.
@@ -217,10 +217,10 @@ fn a_sonar_switch_is_handed_to_the_world_at_its_step() {
     ));
     let mut r = ScenarioRun::new(&s);
     while r.sim.step_index() < 100 {
-        r.step();
+        r.step().unwrap();
         assert!(r.take_sonar_switches().is_empty());
     }
-    r.step();
+    r.step().unwrap();
     assert_eq!(r.take_sonar_switches(), vec![(1, false), (0, true)]);
     assert!(r.take_sonar_switches().is_empty());
 }
@@ -237,8 +237,8 @@ fn a_manual_command_under_a_hold_does_not_reset_the_hold() {
         if b.sim.step_index() == 300 {
             assert!(b.sim.command_group("stern_plane", 5f64.to_radians()));
         }
-        a.step();
-        b.step();
+        a.step().unwrap();
+        b.step().unwrap();
     }
     assert_eq!(fingerprint(&a), fingerprint(&b));
 }

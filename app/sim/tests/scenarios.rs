@@ -12,7 +12,7 @@ fn load(text: &str) -> Scenario {
 fn run_to_end(s: &Scenario) -> ScenarioRun {
     let mut r = ScenarioRun::new(s);
     while !r.finished() {
-        r.step();
+        r.step().unwrap();
     }
     r
 }
@@ -27,7 +27,7 @@ fn csv(s: &Scenario, every: u64) -> Vec<u8> {
         if r.finished() {
             break;
         }
-        r.step();
+        r.step().unwrap();
     }
     rec.into_inner()
 }
@@ -215,10 +215,10 @@ rpms = { thruster_lateral_fwd = 200.0 }
     let mut r = ScenarioRun::new(&s);
     let idx = |n: &str| s.model.actuator_index(n).unwrap();
     while r.sim.time_s() < 4.999 {
-        r.step();
+        r.step().unwrap();
     }
     assert_eq!(r.sim.actuators.actuators[idx("screw_port")].command, 300.0);
-    r.step();
+    r.step().unwrap();
     let a = &r.sim.actuators.actuators;
     assert_eq!(a[idx("screw_port")].command, 500.0);
     assert_eq!(
@@ -240,7 +240,7 @@ fn every_recorded_row_is_on_disk_before_the_next_step() {
     for k in 1..=25u64 {
         rec.record(&r).unwrap();
         for _ in 0..10 {
-            r.step();
+            r.step().unwrap();
         }
         let on_disk = std::fs::read_to_string(&path).unwrap();
         assert!(on_disk.ends_with('\n'));
@@ -268,7 +268,7 @@ fn live_controls_steer_start_and_stop_a_mission() {
     let steps = |r: &mut ScenarioRun, n: usize| {
         for _ in 0..n {
             assert!(!r.finished(), "an endless run never finishes");
-            r.step();
+            r.step().unwrap();
         }
     };
     // Manual: full starboard rudder (positive turns to port in this convention: Magrino 1991).

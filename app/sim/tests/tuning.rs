@@ -52,7 +52,7 @@ fn run(model: VehicleModel, swap: Option<VehicleModel>) -> Vec<String> {
                 assert_eq!(sim.actuators, actuators, "no jump in the actuators");
             }
         }
-        sim.step();
+        sim.step().unwrap();
         out.push(format!("{:?} {:?}", sim.state, sim.actuators));
     }
     out
@@ -237,8 +237,8 @@ fn a_coefficients_command_swaps_the_model_at_its_step() {
             by_hand.sim.set_model(tuned.clone()).unwrap();
             assert_eq!(run.sim.state, by_hand.sim.state, "the same run up to 3 s");
         }
-        run.step();
-        by_hand.step();
+        run.step().unwrap();
+        by_hand.step().unwrap();
     }
     assert_eq!(run.sim.state, by_hand.sim.state);
     assert_eq!(run.sim.model.spec, tuned.spec);

@@ -89,7 +89,7 @@ fn trimmed_vehicles_hold_speed_depth_and_heading_for_a_minute() {
         sim.start_group_at("rudder", tr.rudder_rad);
         sim.start_group_at("stern_plane", tr.stern_plane_rad);
         for _ in 0..6000 {
-            sim.step();
+            sim.step().unwrap();
         }
         let (_, _, yaw) = euler_zyx_from_quat(sim.state.world_from_body);
         assert!(
@@ -205,7 +205,7 @@ fn kinematic_mode_flies_the_commanded_circle_without_dynamics() {
     sim.start_group_at("rudder", rudder_limit);
     let mut pts = Vec::new();
     for _ in 0..6000 {
-        sim.step();
+        sim.step().unwrap();
         let p = sim.state.position_ned_m;
         pts.push((p.x, p.y, p.z));
     }
@@ -239,10 +239,10 @@ fn step_acceleration_is_the_velocity_change_over_the_step() {
     let rudder = m.group("rudder").unwrap()[0];
     sim.actuators.command(rudder, m.actuators[rudder].limit);
     for _ in 0..200 {
-        sim.step();
+        sim.step().unwrap();
     }
     let (before, a0) = (sim.state.nu, sim.acceleration());
-    sim.step();
+    sim.step().unwrap();
     let (after, a1, mean) = (sim.state.nu, sim.acceleration(), sim.step_acceleration());
     for i in 0..6 {
         assert_eq!(mean[i], (after[i] - before[i]) / 0.01, "dof {i}");

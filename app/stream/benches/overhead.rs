@@ -42,7 +42,7 @@ fn run(s: &Scenario, terrain: Option<dynasim_world::Terrain>, rrd: Option<&Path>
         if w.finished() {
             break;
         }
-        w.step();
+        w.step().unwrap();
     }
     let frames = st.as_ref().map_or(0, |s| s.frames);
     if let Some(st) = st {

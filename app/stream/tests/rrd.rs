@@ -53,7 +53,7 @@ fn a_saved_run_reads_back_with_its_entities_poses_and_fin_values() {
         if w.finished() {
             break;
         }
-        w.step();
+        w.step().unwrap();
     }
     assert_eq!(st.frames, 301, "10 s at 30 Hz, both ends");
     st.finish().unwrap();
@@ -162,7 +162,7 @@ fn a_stream_dropped_without_finish_keeps_its_frames() {
     let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &s.spec.obstacles, 30.0).unwrap();
     for _ in 0..200 {
         st.observe(&w).unwrap();
-        w.step();
+        w.step().unwrap();
     }
     let frames = st.frames;
     assert_eq!(frames, 60, "2 s at 30 Hz");
@@ -171,6 +171,40 @@ fn a_stream_dropped_without_finish_keeps_its_frames() {
     let store = read_back(&file);
     let pose_rows = pose_rows(&store);
     assert_eq!(pose_rows as u64, frames);
+}
+
+/// A run the step guard stops (a model tuned to diverge: hull drag `X u|u|` positive) reads
+/// back with one pose a frame up to its last good step, every pose finite.
+#[test]
+fn a_run_stopped_by_the_step_guard_reads_back_to_its_last_good_frame() {
+    let text = "vehicle = \"nps-auv-iii\"\nduration_s = 30.0\n[initial]\nz_m = 2.0\nu_mps = 1.0\n\
+                [[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n";
+    let s = Scenario::from_toml(Path::new("diverging.toml"), text).unwrap();
+    let file = std::env::temp_dir().join(format!("dynasim-test-guard-{}.rrd", std::process::id()));
+    let mut w = WorldRun::new(&s, None);
+    let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &[], 30.0).unwrap();
+    let e = loop {
+        st.observe(&w).unwrap();
+        if let Err(e) = w.step() {
+            break e;
+        }
+    };
+    assert_eq!(e.step, 134, "{e}");
+    let frames = st.frames;
+    assert_eq!(frames, 41, "1.33 s at 30 Hz, both ends");
+    st.finish().unwrap();
+
+    let store = read_back(&file);
+    assert_eq!(pose_rows(&store) as u64, frames);
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    for c in store
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/world/vehicle" && !c.is_static())
+    {
+        for p in c.iter_slices::<[f32; 3]>(translation) {
+            assert!(p.iter().flatten().all(|x| x.is_finite()), "{p:?}");
+        }
+    }
 }
 
 /// The chunks of the recording saved in `file` (then removed), read with rerun's own decoder.
@@ -212,7 +246,7 @@ fn a_live_session_gets_plots_for_a_late_mission_and_restarts_along_the_timelines
     let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &[], 30.0).unwrap();
     let steps = |w: &mut WorldRun, st: &mut RerunStream, n: usize| {
         for _ in 0..n {
-            w.step();
+            w.step().unwrap();
             st.observe(w).unwrap();
         }
     };

@@ -315,3 +315,58 @@ fn the_status_line_names_time_warp_terrain_vehicle_and_leg() {
         assert!(s.contains(part), "{part:?} missing from {s:?}");
     }
 }
+
+/// A model that diverges (hull drag `X u|u|` tuned positive, as a recording of a
+/// Coefficients-panel edit replays it) stops the live run at its last good state: the status
+/// line says why until Reset, no step runs after it, the window goes on drawing.
+#[test]
+fn the_step_guard_stops_the_live_run_and_the_status_line_says_why() {
+    let text = "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 30.0\n[initial]\nz_m = 1.0\n\
+                u_mps = 1.0\n[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n";
+    let s = Scenario::from_toml(Path::new("diverging.toml"), text).unwrap();
+    let mut h = harness(App::new(Session::prepare(s).unwrap()));
+    h.state_mut().clock.set_warp(10.0);
+    for _ in 0..100 {
+        h.state_mut().advance(0.05);
+        h.run();
+        if h.state().world.run.sim.fault().is_some() {
+            break;
+        }
+    }
+    let app = h.state();
+    let fault = app
+        .world
+        .run
+        .sim
+        .fault()
+        .expect("the guard stopped the run")
+        .clone();
+    assert!(fault.to_string().contains("body velocity u_mps"), "{fault}");
+    let status = app.status_text();
+    assert!(
+        status.contains(&format!("STOPPED (Reset starts again): {fault}")),
+        "{status}"
+    );
+    let notice = app.notice.as_ref().expect("a notice");
+    assert!(
+        notice.error && notice.text.starts_with("run stopped: t = "),
+        "{}",
+        notice.text
+    );
+    assert!(app.clock.paused);
+    assert!(app.world.run.sim.state.nu[0].is_finite());
+    let steps = app.world.run.sim.step_index();
+    h.state_mut().clock.set_paused(false);
+    assert_eq!(h.state_mut().advance(0.05), 0, "no step after the fault");
+    h.state_mut().clock.set_paused(true);
+    h.state_mut().single_step();
+    h.run();
+    assert_eq!(h.state().world.run.sim.step_index(), steps);
+    h.state_mut().reset();
+    h.run();
+    assert!(
+        h.state().world.run.sim.fault().is_none(),
+        "Reset starts again"
+    );
+    assert_eq!(h.state().time_s(), 0.0);
+}

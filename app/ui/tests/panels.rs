@@ -65,7 +65,7 @@ fn advance(h: &mut Harness<'_, Bench>, steps: usize) {
 /// Steps the run `steps` times without drawing.
 fn advance_quietly(h: &mut Harness<'_, Bench>, steps: usize) {
     for _ in 0..steps {
-        h.state_mut().world.step();
+        h.state_mut().world.step().unwrap();
     }
 }
 

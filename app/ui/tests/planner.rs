@@ -175,7 +175,7 @@ fn a_saved_plan_runs_headless() {
     let terrain = prepare(&mut s).unwrap();
     let mut w = WorldRun::new(&s, terrain);
     for _ in 0..2000 {
-        w.step();
+        w.step().unwrap();
     }
     let f = &w.run.mission.as_ref().unwrap().mission.follower;
     assert!(f.active() >= 1 || f.done(), "the first leg was flown");

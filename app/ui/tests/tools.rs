@@ -115,7 +115,7 @@ fn a_recorded_session_replays_headless_to_the_same_csv_byte_for_byte() {
     let mut headless = csv_for(&replay);
     row(&mut headless, &mut replay);
     for _ in 0..steps {
-        replay.step();
+        replay.step().unwrap();
         row(&mut headless, &mut replay);
     }
     let (a, b) = (live.into_inner(), headless.into_inner());
@@ -308,7 +308,7 @@ fn the_ghost_flies_the_base_vehicle_on_the_same_commands() {
         let terrain = prepare(&mut s).unwrap();
         let mut w = WorldRun::new(&s, terrain);
         while w.run.sim.step_index() < app.world.run.sim.step_index() {
-            w.step();
+            w.step().unwrap();
         }
         w
     };

@@ -7,6 +7,7 @@ use crate::collision::{CollisionWorld, Contact, Surface};
 use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
+use dynasim_sim::guard::{Phase, StepError};
 use dynasim_sim::sensors::Sensors;
 use dynasim_sim::{Scenario, ScenarioRun};
 use glam::DVec3;
@@ -82,10 +83,14 @@ pub enum WorldError {
     /// The terrain file is bad.
     #[error("{0}")]
     Terrain(#[from] GridError),
+    /// The scenario does not fit the terrain (its mission from the terrain's default start).
+    #[error("{0}")]
+    Scenario(#[from] dynasim_sim::InputError),
 }
 
 /// Resolves the scenario's terrain (a name, or a file relative to the scenario) and, when the
-/// scenario gives no start position, puts the vehicle at the terrain's default start pose.
+/// scenario gives no start position, puts the vehicle at the terrain's default start pose
+/// (an error if its mission does not fit from there: [`Scenario::start_at`]).
 pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
     let Some(name) = scenario.spec.terrain.clone() else {
         return Ok(None);
@@ -107,7 +112,7 @@ pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
     };
     if !scenario.position_given() {
         let start = terrain.default_start();
-        scenario.start_at(start.position_ned_m, start.yaw_deg);
+        scenario.start_at(start.position_ned_m, start.yaw_deg)?;
     }
     Ok(Some(terrain))
 }
@@ -199,22 +204,29 @@ impl WorldRun {
     }
 
     /// One tick: guidance, autopilots and the hydrodynamic step (the scenario run), then
-    /// contacts, then the sonar switches of the step's commands, sensors and the avoider.
-    pub fn step(&mut self) {
+    /// contacts, then the sonar switches of the step's commands, sensors and the avoider. A
+    /// step the guard refuses ([`dynasim_sim::guard`]: a non-finite or impossible value in the
+    /// hydrodynamic step or after the contact) ends the run: this and every later tick return
+    /// its error, and the world keeps its last readings.
+    pub fn step(&mut self) -> Result<(), StepError> {
         let before = self.run.sim.state.position_ned_m;
-        self.run.step();
-        let s = &mut self.run.sim.state;
+        self.run.step()?;
+        let mut s = self.run.sim.state;
         let q = s.world_from_body;
         let v_body = DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
         let (p, v, contact) =
             self.collision
                 .resolve(self.hull_half_m, before, s.position_ned_m, q, q * v_body);
         s.position_ned_m = p;
-        if let Some(c) = contact {
+        if contact.is_some() {
             let v_new = q.conjugate() * v;
             s.nu[0] = v_new.x;
             s.nu[1] = v_new.y;
             s.nu[2] = v_new.z;
+        }
+        self.run.sim.guard_state(&s, Phase::AfterContact)?;
+        self.run.sim.state = s;
+        if let Some(c) = contact {
             self.note_contact(c);
         }
         // Sonar switches the step's commands made act on this step's readings, as a switch
@@ -223,6 +235,7 @@ impl WorldRun {
             self.sensors.switch_sonar(i, on);
         }
         self.sense();
+        Ok(())
     }
 
     /// Counts a step in contact; logs it when it starts a collision with that surface.

@@ -38,7 +38,7 @@ fn run(
     let mut track = Vec::new();
     for _ in 0..(seconds / sim.dt_s).round() as usize {
         let before = sim.state.position_ned_m;
-        sim.step();
+        sim.step().unwrap();
         let q = sim.state.world_from_body;
         let v_body = DVec3::new(sim.state.nu[0], sim.state.nu[1], sim.state.nu[2]);
         let (p, v, contact) = world.resolve(half, before, sim.state.position_ned_m, q, q * v_body);

@@ -235,7 +235,7 @@ fn live_session(dir: &Path) -> Live {
                 .unwrap_or_else(|e| panic!("valid after the change at {t} s: {e}"));
             after_each_change.push((t, now));
         }
-        w.step();
+        w.step().unwrap();
         if k % 100 == 0 {
             writer.mark(w.run.sim.time_s()).unwrap();
         }
@@ -262,7 +262,7 @@ fn replay(path: &Path) -> (Vec<u8>, Vec<String>) {
         if w.finished() {
             break;
         }
-        w.step();
+        w.step().unwrap();
     }
     let events = w.events.iter().map(ToString::to_string).collect();
     (csv.into_inner(), events)

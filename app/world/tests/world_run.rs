@@ -52,7 +52,7 @@ fn the_avoider_takes_the_box_round_a_pillar_and_rejoins_the_leg() {
     let mut rejoined_at = None;
     let mut back_on_leg = None;
     while w.run.sim.time_s() < 60.0 {
-        w.step();
+        w.step().unwrap();
         let p = w.run.sim.state.position_ned_m;
         min_gap = min_gap.min(pillar_gap_m(p));
         if rejoined_at.is_none() {
@@ -103,7 +103,7 @@ fn without_the_avoider_the_box_runs_into_the_pillar() {
     let (s, t) = load(&obstacle_scenario(false));
     let mut w = WorldRun::new(&s, t);
     while w.run.sim.time_s() < 40.0 {
-        w.step();
+        w.step().unwrap();
         // The hull never passes into the pillar.
         assert!(pillar_gap_m(w.run.sim.state.position_ned_m) > -0.05);
     }
@@ -124,7 +124,7 @@ fn a_collision_is_in_the_csv_row_after_it() {
             let cells = w.csv_cells();
             rec.record_with(&w.run, &cells).unwrap();
         }
-        w.step();
+        w.step().unwrap();
     }
     let text = String::from_utf8(rec.into_inner()).unwrap();
     let mut lines = text.lines();
@@ -225,7 +225,7 @@ fn world_runs_are_deterministic() {
         let (s, t) = load(&obstacle_scenario(true));
         let mut w = WorldRun::new(&s, t);
         while w.run.sim.time_s() < 20.0 {
-            w.step();
+            w.step().unwrap();
         }
         (
             w.run.sim.state,

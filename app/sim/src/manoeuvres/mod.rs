@@ -52,12 +52,19 @@ fn command_group(sim: &mut Simulation, group: &str, value: f64) -> Result<(), St
     }
 }
 
-fn run_for(sim: &mut Simulation, seconds: f64, mut each: impl FnMut(&Simulation)) {
+/// Steps `sim` for `seconds`, calling `each` after every step; a step the guard refuses ends
+/// it with the guard's message.
+fn run_for(
+    sim: &mut Simulation,
+    seconds: f64,
+    mut each: impl FnMut(&Simulation),
+) -> Result<(), String> {
     let steps = (seconds / sim.dt_s).round() as u64;
     for _ in 0..steps {
-        sim.step();
+        sim.step().map_err(|e| e.to_string())?;
         each(sim);
     }
+    Ok(())
 }
 
 /// Surge speed after `seconds` at `rpm` with the fins at zero, from `u0_mps`.
@@ -68,7 +75,7 @@ pub fn steady_speed(
     seconds: f64,
 ) -> Result<f64, String> {
     let mut sim = simulation(model, u0_mps, rpm)?;
-    run_for(&mut sim, seconds, |_| {});
+    run_for(&mut sim, seconds, |_| {})?;
     Ok(sim.state.nu[0])
 }
 
@@ -134,7 +141,7 @@ pub fn turning_circle(
             let p = s.state.position_ned_m;
             track.push((p.x, p.y, p.z));
         }
-    });
+    })?;
     let nu = sim.state.nu;
     let speed = (nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]).sqrt();
     let (roll, pitch, _) = euler_zyx_from_quat(sim.state.world_from_body);
@@ -215,7 +222,7 @@ pub fn zigzag(
         seconds,
         overshoots: usize::MAX,
     };
-    let z = fly_zigzag(&mut sim, &plan, &|| false);
+    let z = fly_zigzag(&mut sim, &plan, &|| false)?;
     Ok(ZigZag {
         overshoots_rad: z.overshoots_rad().to_vec(),
         switch_times_s: z.reversal_times_s().to_vec(),
@@ -235,7 +242,11 @@ struct ZigZagPlan<'a> {
 
 /// Flies `plan` from where `sim` is (t = 0 now); `stop` is asked once a simulated second and
 /// ends the run when it says so.
-fn fly_zigzag(sim: &mut Simulation, plan: &ZigZagPlan, stop: &dyn Fn() -> bool) -> ZigZagLogic {
+fn fly_zigzag(
+    sim: &mut Simulation,
+    plan: &ZigZagPlan,
+    stop: &dyn Fn() -> bool,
+) -> Result<ZigZagLogic, String> {
     let start_time = sim.time_s();
     let mut tracker = TurnTracker::new(track_point(sim));
     let mut logic = ZigZagLogic::new(plan.switch_rad);
@@ -247,7 +258,7 @@ fn fly_zigzag(sim: &mut Simulation, plan: &ZigZagPlan, stop: &dyn Fn() -> bool) 
     let steps = (plan.seconds / sim.dt_s).round() as u64;
     let per_second = (1.0 / sim.dt_s).round().max(1.0) as u64;
     for k in 1..=steps {
-        sim.step();
+        sim.step().map_err(|e| e.to_string())?;
         tracker.push(track_point(sim));
         if let Some(sign) = logic.update(sim.time_s() - start_time, tracker.heading_change_rad()) {
             command(sim, sign);
@@ -256,7 +267,7 @@ fn fly_zigzag(sim: &mut Simulation, plan: &ZigZagPlan, stop: &dyn Fn() -> bool) 
             break;
         }
     }
-    logic
+    Ok(logic)
 }
 
 /// Pitch (rad) and depth (m) samples of a dive response.
@@ -300,7 +311,7 @@ pub fn dive_response(
                 s.state.position_ned_m.z,
             ));
         }
-    });
+    })?;
     Ok(DiveResponse { samples })
 }
 

@@ -168,7 +168,7 @@ fn compute(
             seconds: ZIGZAG_MAX_S,
             overshoots: ZIGZAG_OVERSHOOTS,
         };
-        let z: ZigZagLogic = fly_zigzag(&mut sim, &plan, &stop);
+        let z: ZigZagLogic = fly_zigzag(&mut sim, &plan, &stop)?;
         overshoots_deg = z.overshoots_rad().iter().map(|o| o.to_degrees()).collect();
     }
     if stop() {
@@ -268,7 +268,7 @@ fn fly_turn(
     // Over the last whole second (rad/s).
     let mut heading_rate = 0.0;
     for k in 1..=steps {
-        sim.step();
+        sim.step().map_err(|e| e.to_string())?;
         tracker.push(track_point(&sim));
         if k % 10 == 0 {
             let p = sim.state.position_ned_m;
@@ -329,7 +329,7 @@ fn fly_dive(
     let per_second = (1.0 / DT_S).round() as u64;
     let steps = (DIVE_TIME_S / DT_S).round() as u64;
     for k in 1..=steps {
-        sim.step();
+        sim.step().map_err(|e| e.to_string())?;
         if k % per_second == 0 && stop() {
             return Err(CANCELLED.into());
         }

@@ -8,14 +8,158 @@ use crate::guidance::los::{HorizontalLaw, LineOfSight, Lookahead, Vertical};
 use crate::guidance::spatial::{Limiter, SpatialTracking};
 use crate::guidance::GuidanceLaw;
 
+/// The LOS family: the laws that steer by a lookahead point.
+const LOS_FAMILY: &[LawName] = &[
+    LawName::Los,
+    LawName::Ilos,
+    LawName::IlosBorhaug,
+    LawName::CourseLos,
+];
+
+impl LawName {
+    /// The name as the file writes it (`law = "ilos-borhaug"`).
+    pub fn file_name(self) -> &'static str {
+        match self {
+            LawName::Los => "los",
+            LawName::Ilos => "ilos",
+            LawName::IlosBorhaug => "ilos-borhaug",
+            LawName::CourseLos => "course-los",
+            LawName::SpatialTracking => "spatial-tracking",
+            LawName::CrossTrack => "cross-track",
+        }
+    }
+}
+
+/// `"los", "ilos" or "course-los"`.
+fn law_list(laws: &[LawName]) -> String {
+    let names: Vec<String> = laws
+        .iter()
+        .map(|l| format!("\"{}\"", l.file_name()))
+        .collect();
+    match names.as_slice() {
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+        [] => String::new(),
+    }
+}
+
 impl MissionSpec {
-    /// The guidance law; the fields of the LOS family (lookahead, vertical steering) are
-    /// checked whichever law is flown.
+    /// The law-specific fields of `[mission]`: name, whether the table gives it, and the laws
+    /// that use it.
+    fn law_fields(&self) -> [(&'static str, bool, &'static [LawName]); 17] {
+        const SPATIAL: &[LawName] = &[LawName::SpatialTracking];
+        const CROSS: &[LawName] = &[LawName::CrossTrack];
+        [
+            ("lookahead_m", self.lookahead_m.is_some(), LOS_FAMILY),
+            (
+                "lookahead_min_m",
+                self.lookahead_min_m.is_some(),
+                LOS_FAMILY,
+            ),
+            (
+                "lookahead_max_m",
+                self.lookahead_max_m.is_some(),
+                LOS_FAMILY,
+            ),
+            (
+                "lookahead_gamma_per_m2",
+                self.lookahead_gamma_per_m2.is_some(),
+                LOS_FAMILY,
+            ),
+            ("vertical", self.vertical.is_some(), LOS_FAMILY),
+            (
+                "vertical_lookahead_m",
+                self.vertical_lookahead_m.is_some(),
+                LOS_FAMILY,
+            ),
+            (
+                "aoa_compensation",
+                self.aoa_compensation.is_some(),
+                LOS_FAMILY,
+            ),
+            (
+                "sideslip_compensation",
+                self.sideslip_compensation.is_some(),
+                &[LawName::Los],
+            ),
+            ("ilos_ki", self.ilos_ki.is_some(), &[LawName::Ilos]),
+            ("ilos_limit", self.ilos_limit.is_some(), &[LawName::Ilos]),
+            (
+                "borhaug_kappa",
+                self.borhaug_kappa.is_some(),
+                &[LawName::IlosBorhaug],
+            ),
+            ("s0_m", self.s0_m.is_some(), SPATIAL),
+            (
+                "curvature_limit_per_m",
+                self.curvature_limit_per_m.is_some(),
+                SPATIAL,
+            ),
+            (
+                "curvature_rate_limit_per_m_s",
+                self.curvature_rate_limit_per_m_s.is_some(),
+                SPATIAL,
+            ),
+            ("limiters", self.limiters.is_some(), SPATIAL),
+            ("cross_track_gains", self.cross_track_gains.is_some(), CROSS),
+            (
+                "cross_track_min_speed_mps",
+                self.cross_track_min_speed_mps.is_some(),
+                CROSS,
+            ),
+        ]
+    }
+
+    /// Every law-specific field the table gives is one its law uses: an error names the
+    /// first that is not, and the laws that use it. Within the LOS family, the vertical LOS
+    /// fields need `vertical = "los"` and the lookahead's γ the time-varying lookahead.
+    fn check_law_fields(&self, f: &Fields) -> Result<(), InputError> {
+        for (name, given, laws) in self.law_fields() {
+            if given && !laws.contains(&self.law) {
+                return Err(f.invalid(
+                    name,
+                    format!(
+                        "is used by law {} only; law \"{}\" does not use it (remove it or change law)",
+                        law_list(laws),
+                        self.law.file_name()
+                    ),
+                ));
+            }
+        }
+        if self.vertical != Some(VerticalName::Los) {
+            for (name, given) in [
+                ("vertical_lookahead_m", self.vertical_lookahead_m.is_some()),
+                ("aoa_compensation", self.aoa_compensation.is_some()),
+            ] {
+                if given {
+                    return Err(f.invalid(
+                        name,
+                        "is used by vertical LOS only; give vertical = \"los\" or remove it",
+                    ));
+                }
+            }
+        }
+        if self.lookahead_gamma_per_m2.is_some()
+            && self.lookahead_min_m.is_none()
+            && self.lookahead_max_m.is_none()
+        {
+            return Err(f.invalid(
+                "lookahead_gamma_per_m2",
+                "is used by the time-varying lookahead only; give lookahead_min_m and \
+                 lookahead_max_m with it",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The guidance law; a law-specific field given to a law that does not use it is an
+    /// error ([`MissionSpec::check_law_fields`]).
     pub(super) fn law(
         &self,
         f: &Fields,
         full_rudder_curvature_per_m: f64,
     ) -> Result<Box<dyn GuidanceLaw>, InputError> {
+        self.check_law_fields(f)?;
         let lookahead = self.lookahead(f)?;
         let spatial = self.spatial(f, full_rudder_curvature_per_m)?;
         let cross_track = self.cross_track(f)?;
@@ -37,16 +181,25 @@ impl MissionSpec {
                 "give either lookahead_m or lookahead_min_m/lookahead_max_m, not both",
             )),
             (None, Some(_), _) | (None, _, Some(_)) => {
-                let min = f.above_zero_or("lookahead_min_m", self.lookahead_min_m, 0.0)?;
-                let max = f.above_zero_or("lookahead_max_m", self.lookahead_max_m, 0.0)?;
+                let needed = |name: &str, v: Option<f64>| {
+                    v.ok_or_else(|| {
+                        f.invalid(
+                            name,
+                            "the time-varying lookahead needs lookahead_min_m, lookahead_max_m \
+                             and lookahead_gamma_per_m2, each > 0",
+                        )
+                    })
+                    .and_then(|v| f.above_zero(name, v))
+                };
+                let min = needed("lookahead_min_m", self.lookahead_min_m)?;
+                let max = needed("lookahead_max_m", self.lookahead_max_m)?;
                 if max < min {
                     return Err(f.invalid(
                         "lookahead_max_m",
                         format!("{max} is below lookahead_min_m = {min}"),
                     ));
                 }
-                let gamma =
-                    f.above_zero_or("lookahead_gamma_per_m2", self.lookahead_gamma_per_m2, 0.0)?;
+                let gamma = needed("lookahead_gamma_per_m2", self.lookahead_gamma_per_m2)?;
                 Ok(Lookahead::Varying {
                     min_m: min,
                     max_m: max,
@@ -83,15 +236,6 @@ impl MissionSpec {
         full_rudder_curvature_per_m: f64,
     ) -> Result<Option<SpatialTracking>, InputError> {
         if self.law != LawName::SpatialTracking {
-            if self.s0_m.is_some() {
-                return Err(f.invalid(
-                    "s0_m",
-                    format!(
-                        "s0_m is spatial tracking's; law {:?} does not use it",
-                        self.law
-                    ),
-                ));
-            }
             return Ok(None);
         }
         let s0 = self.s0_m.ok_or_else(|| {
@@ -101,7 +245,7 @@ impl MissionSpec {
             )
         })?;
         let s0 = f.above_zero("s0_m", s0)?;
-        let limiter = if self.limiters {
+        let limiter = if self.limiters.unwrap_or(true) {
             let max = f.above_zero_or(
                 "curvature_limit_per_m",
                 self.curvature_limit_per_m,
@@ -154,7 +298,7 @@ impl MissionSpec {
                 sideslip_compensation: false,
             },
             LawName::Los => HorizontalLaw::Plain {
-                sideslip_compensation: self.sideslip_compensation,
+                sideslip_compensation: self.sideslip_compensation.unwrap_or(true),
             },
             LawName::Ilos => HorizontalLaw::Integral {
                 ki: f.above_zero_or("ilos_ki", self.ilos_ki, 0.02)?,
@@ -169,7 +313,7 @@ impl MissionSpec {
 
     /// Vertical steering of the LOS family: a depth autopilot or vertical LOS.
     fn vertical(&self, f: &Fields) -> Result<Vertical, InputError> {
-        Ok(match self.vertical {
+        Ok(match self.vertical.unwrap_or_default() {
             VerticalName::Depth => Vertical::Depth,
             VerticalName::Los => Vertical::Los {
                 lookahead_m: f
@@ -180,7 +324,7 @@ impl MissionSpec {
                             "vertical = \"los\" needs vertical_lookahead_m > 0",
                         )
                     })?,
-                aoa_compensation: self.aoa_compensation,
+                aoa_compensation: self.aoa_compensation.unwrap_or(true),
             },
         })
     }

@@ -52,18 +52,18 @@ pub struct MissionSpec {
     /// and γ (1/m²).
     #[serde(default)]
     pub lookahead_gamma_per_m2: Option<f64>,
-    /// Subtract the sideslip (eq. 29).
-    #[serde(default = "yes")]
-    pub sideslip_compensation: bool,
-    /// Vertical steering.
+    /// Subtract the sideslip (eq. 29; plain LOS only; on when omitted).
     #[serde(default)]
-    pub vertical: VerticalName,
+    pub sideslip_compensation: Option<bool>,
+    /// Vertical steering of the LOS family (a depth autopilot when omitted).
+    #[serde(default)]
+    pub vertical: Option<VerticalName>,
     /// Vertical LOS lookahead (m).
     #[serde(default)]
     pub vertical_lookahead_m: Option<f64>,
-    /// Add the angle of attack to the vertical LOS (eq. 51).
-    #[serde(default = "yes")]
-    pub aoa_compensation: bool,
+    /// Add the angle of attack to the vertical LOS (eq. 51; on when omitted).
+    #[serde(default)]
+    pub aoa_compensation: Option<bool>,
     /// Integral gain of `ilos` (1/(m·s)).
     #[serde(default)]
     pub ilos_ki: Option<f64>,
@@ -134,9 +134,10 @@ pub struct MissionSpec {
     /// The slowest cross-track guidance may ask the vehicle to go (m/s; default 0, as App. A).
     #[serde(default)]
     pub cross_track_min_speed_mps: Option<f64>,
-    /// Switch spatial tracking's limiters off (the point-mass runs of the thesis's ch. V).
-    #[serde(default = "yes")]
-    pub limiters: bool,
+    /// Spatial tracking's curvature limiters; `false` switches them off (the point-mass runs
+    /// of the thesis's ch. V); on when omitted.
+    #[serde(default)]
+    pub limiters: Option<bool>,
 }
 
 fn default_law() -> LawName {
@@ -162,10 +163,10 @@ impl MissionSpec {
             lookahead_min_m: None,
             lookahead_max_m: None,
             lookahead_gamma_per_m2: None,
-            sideslip_compensation: yes(),
-            vertical: VerticalName::default(),
+            sideslip_compensation: None,
+            vertical: None,
             vertical_lookahead_m: None,
-            aoa_compensation: yes(),
+            aoa_compensation: None,
             ilos_ki: None,
             ilos_limit: None,
             borhaug_kappa: None,
@@ -188,7 +189,7 @@ impl MissionSpec {
             curvature_rate_limit_per_m_s: None,
             cross_track_gains: None,
             cross_track_min_speed_mps: None,
-            limiters: yes(),
+            limiters: None,
         }
     }
 

@@ -75,8 +75,45 @@ impl Scenario {
     }
 
     /// Starts the vehicle at `position_ned_m` and, unless the file gives its heading, at
-    /// `yaw_deg`: a terrain's default start pose for a scenario that gives no position.
-    pub fn start_at(&mut self, position_ned_m: DVec3, yaw_deg: f64) {
+    /// `yaw_deg`: a terrain's default start pose for a scenario that gives no position. The
+    /// mission and every `mission_start` command are checked again from the new start (a
+    /// path from the start can fit from one place and not from another); on an error the
+    /// scenario is left as it was. Move a scenario's start only so: [`crate::ScenarioRun::new`]
+    /// relies on its mission building from where it starts.
+    pub fn start_at(&mut self, position_ned_m: DVec3, yaw_deg: f64) -> Result<(), InputError> {
+        let where_ = |e: InputError| match e {
+            InputError::Invalid {
+                path,
+                field,
+                message,
+            } => InputError::Invalid {
+                path,
+                field,
+                message: format!(
+                    "{message} (flown from ({:.2}, {:.2}, {:.2}) m NED, the terrain's default \
+                     start, as the file gives no [initial] x_m, y_m, z_m)",
+                    position_ned_m.x, position_ned_m.y, position_ned_m.z
+                ),
+            },
+            other => other,
+        };
+        let f = Fields::new(&self.path);
+        if let Some(m) = &self.spec.mission {
+            check_mission(&f, m, &self.model, position_ned_m).map_err(where_)?;
+        }
+        for (k, c) in self.spec.commands.iter().enumerate() {
+            if c.mission_start.is_some() {
+                let cf = f.table(format!("commands[{k}]"));
+                operator::resolve_mission(
+                    &cf,
+                    c,
+                    &crate::holds::HoldChanges::default(),
+                    &self.model,
+                    position_ned_m,
+                )
+                .map_err(where_)?;
+            }
+        }
         let i = &self.spec.initial;
         self.initial_state.position_ned_m = position_ned_m;
         let yaw = i.yaw_deg.unwrap_or(yaw_deg);
@@ -85,6 +122,7 @@ impl Scenario {
             i.pitch_deg.to_radians(),
             yaw.to_radians(),
         );
+        Ok(())
     }
 
     /// Reads and validates a scenario file.
@@ -147,6 +185,12 @@ impl Scenario {
     }
 }
 
+/// The most physics steps a scenario may take: at the default dt of 0.01 s, 116 days of
+/// simulated time; a headless run steps 0.1 million (in a terrain, with sensors) to 1 million
+/// (open water) steps a second on one core of a 2020s machine, so the limit bounds a run's
+/// computing time at about three hours. The window's endless session is not bound by it.
+pub const MAX_STEPS: f64 = 1e9;
+
 /// The run's length, step and log rate.
 fn check_timing(f: &Fields, spec: &ScenarioSpec) -> Result<(), InputError> {
     f.positive("duration_s", spec.duration_s)?;
@@ -157,10 +201,16 @@ fn check_timing(f: &Fields, spec: &ScenarioSpec) -> Result<(), InputError> {
             format!("expected a step of at most 1 s, got {}", spec.dt_s),
         ));
     }
-    if spec.duration_s / spec.dt_s > 1e10 {
+    let steps = spec.duration_s / spec.dt_s;
+    if steps > MAX_STEPS {
         return Err(f.invalid(
             "duration_s",
-            "more than 1e10 steps; shorten the run or enlarge dt_s",
+            format!(
+                "{} s at dt_s = {} s is {steps:.3e} steps, above the limit of {MAX_STEPS:.0e} \
+                 (a quarter of an hour to three hours of computing at 0.1 to 1 million steps \
+                 a second); shorten the run or enlarge dt_s",
+                spec.duration_s, spec.dt_s
+            ),
         ));
     }
     if let Some(hz) = spec.log_hz {
@@ -208,6 +258,29 @@ fn initial_state(
         f.finite(name, v)?;
     }
     f.in_range("pitch_deg", i.pitch_deg, -90.0, 90.0, "deg")?;
+    // The step guard's bounds (crate::guard): a start beyond them would stop at the first step.
+    let (speed, rate) = (
+        crate::guard::SPEED_LIMIT_MPS,
+        crate::guard::RATE_LIMIT_RADPS.to_degrees(),
+    );
+    for (name, v, limit, unit) in [
+        ("u_mps", i.u_mps, speed, "m/s"),
+        ("v_mps", i.v_mps, speed, "m/s"),
+        ("w_mps", i.w_mps, speed, "m/s"),
+        ("p_degps", i.p_degps, rate, "deg/s"),
+        ("q_degps", i.q_degps, rate, "deg/s"),
+        ("r_degps", i.r_degps, rate, "deg/s"),
+    ] {
+        if v.abs() > limit {
+            return Err(f.invalid(
+                name,
+                format!(
+                    "{v} {unit} is beyond the step guard's bound of ±{limit:.0} {unit}, more than \
+                     any of these vehicles can reach"
+                ),
+            ));
+        }
+    }
     if i.rpm != 0.0 && model.group("main").is_none() {
         return Err(f.invalid(
             "rpm",

@@ -37,6 +37,11 @@ impl App {
         let run = &self.world.run;
         let mut parts = vec![format!("t = {:.2} s", run.sim.time_s())];
         let warp = self.clock.warp;
+        if let Some(f) = run.sim.fault() {
+            // The step guard stopped the run: it stays so until Reset.
+            parts.push(format!("STOPPED (Reset starts again): {f}"));
+            return parts.join("  │  ");
+        }
         let mut w = if self.clock.paused {
             "PAUSED".to_string()
         } else {

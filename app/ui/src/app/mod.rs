@@ -236,13 +236,14 @@ impl App {
         self.world.run.sim.time_s()
     }
 
-    /// Runs the physics steps a frame `wall_dt_s` after the last owes (none while paused),
-    /// within the clock's wall budget; returns how many ran.
+    /// Runs the physics steps a frame `wall_dt_s` after the last owes (none while paused, nor
+    /// once the step guard has stopped the run), within the clock's wall budget; returns how
+    /// many ran.
     pub fn advance(&mut self, wall_dt_s: f64) -> u64 {
         let owed = self.clock.owed_steps(wall_dt_s);
         let started = Instant::now();
         let mut done = 0;
-        while done < owed && !self.exit {
+        while done < owed && !self.exit && self.world.run.sim.fault().is_none() {
             self.step_once();
             done += 1;
             if done % 16 == 0 && started.elapsed().as_secs_f64() > self.clock.budget_s {
@@ -281,7 +282,13 @@ impl App {
                 return;
             }
         }
-        self.world.step();
+        if let Err(e) = self.world.step() {
+            // The step guard refused the step: the run stops at its last good state, shown
+            // on the status line until Reset.
+            self.clock.set_paused(true);
+            self.say(format!("run stopped: {e}"), true);
+            return;
+        }
         self.tracker.observe(&self.world);
         self.step_ghost();
         let sim = &self.world.run.sim;

@@ -58,7 +58,11 @@ impl App {
     /// A step of the ghost beside the run's.
     pub(super) fn step_ghost(&mut self) {
         if let Some(g) = self.ghost.as_mut() {
-            g.world.step();
+            if let Err(e) = g.world.step() {
+                self.ghost = None;
+                self.say(format!("the base vehicle's ghost stopped: {e}"), true);
+                return;
+            }
             g.tracker.observe(&g.world);
         }
     }
@@ -278,7 +282,7 @@ impl App {
         let mut tracker = Tracker::new(0.2);
         tracker.observe(&world);
         while world.run.sim.step_index() < self.world.run.sim.step_index() {
-            world.step();
+            world.step().ok()?;
             tracker.observe(&world);
         }
         Some(Ghost { world, tracker })
