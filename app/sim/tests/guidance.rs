@@ -604,3 +604,20 @@ fn rays_missions_fly_the_thesis_ray_kinds() {
         "{e}"
     );
 }
+
+/// Found by the soak (tests/soak.rs in the world crate): a repeating mission whose loop is
+/// smaller than its turn-before distance has every leg due at once, and the follower went round
+/// the loop for ever within one guidance update (the run hung). It now switches at most one
+/// lap per update and the run goes on.
+#[test]
+fn a_repeating_loop_smaller_than_the_switching_distance_does_not_hang() {
+    let text = "vehicle = \"nps-auv-iii\"\nduration_s = 5.0\n[initial]\nx_m = 5.0\ny_m = 5.0\n\
+                z_m = 1.0\nu_mps = 0.6\nrpm = 600.0\n[mission]\nkind = \"waypoints\"\nlaw = \"los\"\n\
+                speed_mps = 0.6\nlookahead_m = 3.0\nswitch_radius_m = 4.0\nrepeat = true\n\
+                [[mission.waypoints]]\nx_m = 5.0\ny_m = 5.5\nz_m = 1.0\n\
+                [[mission.waypoints]]\nx_m = 5.5\ny_m = 5.5\nz_m = 1.0\n\
+                [[mission.waypoints]]\nx_m = 5.5\ny_m = 5.0\nz_m = 1.0\n";
+    let (e, _) = fly(text, 0.0);
+    assert_eq!(e.len(), 50, "every guidance update of the 5 s ran");
+    assert!(e.iter().all(|x| x.is_finite()));
+}

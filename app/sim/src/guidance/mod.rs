@@ -172,6 +172,10 @@ impl PathFollower {
     /// Returns the errors and whether the segment changed.
     pub fn update(&mut self, p: DVec3) -> (PathErrors, bool) {
         let mut changed = false;
+        // At most one lap of switches per update: inside a loop whose every segment is within
+        // the switching distance (a repeating mission with waypoints close together), every
+        // segment is due, and the follower would go round for ever.
+        let mut switches = 0;
         loop {
             let e = self.segments[self.active].errors(p);
             let left = e.length_m - e.along_m;
@@ -182,20 +186,22 @@ impl PathFollower {
                 _ => left <= 0.0,
             };
             if due && e.length_m.is_finite() {
-                if self.active + 1 < self.segments.len() {
-                    self.active += 1;
-                    changed = true;
-                    continue;
+                let next = if self.active + 1 < self.segments.len() {
+                    Some(self.active + 1)
+                } else {
+                    self.loop_to
+                        .filter(|&i| i < self.segments.len() && i != self.active)
+                };
+                match next {
+                    Some(i) if switches < self.segments.len() => {
+                        self.active = i;
+                        changed = true;
+                        switches += 1;
+                        continue;
+                    }
+                    Some(_) => {}
+                    None => self.done = true,
                 }
-                if let Some(i) = self
-                    .loop_to
-                    .filter(|&i| i < self.segments.len() && i != self.active)
-                {
-                    self.active = i;
-                    changed = true;
-                    continue;
-                }
-                self.done = true;
             }
             return (e, changed);
         }
