@@ -6,6 +6,7 @@
 mod common;
 use common::vehicle;
 use dynasim_sim::environment::Current;
+use dynasim_sim::guard::Phase;
 use dynasim_sim::recorder::CsvRecorder;
 use dynasim_sim::{Mode, Scenario, ScenarioRun, Simulation};
 use std::path::Path;
@@ -140,4 +141,27 @@ fn a_run_whose_mission_cannot_be_built_refuses_to_step() {
         "{e}"
     );
     assert_eq!(run.sim.step_index(), 0);
+}
+
+/// The world checks the state it makes after a contact the same way: a bad one is named with
+/// the phase, refused, and stops the run.
+#[test]
+fn a_bad_state_after_a_contact_is_refused_and_named() {
+    let mut sim = cruising();
+    for _ in 0..5 {
+        sim.step().unwrap();
+    }
+    let mut candidate = sim.state;
+    sim.guard_state(&candidate, Phase::AfterContact).unwrap();
+    candidate.position_ned_m.x = f64::NAN;
+    let e = sim
+        .guard_state(&candidate, Phase::AfterContact)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("t = 0.05 s (step 5): position x_m = NaN after the contact was resolved;"),
+        "{e}"
+    );
+    assert!(sim.state.position_ned_m.x.is_finite(), "not kept");
+    assert_eq!(sim.step().unwrap_err().to_string(), e, "the run is over");
 }
