@@ -367,7 +367,7 @@ fn record_until_killed(path: &Path) -> ! {
             out.flush().unwrap();
             k += 1;
         }
-        run.step();
+        run.step().unwrap();
         if step % 100 == 0 {
             writer.mark(run.sim.time_s()).unwrap();
         }

@@ -7,6 +7,7 @@ use crate::collision::{CollisionWorld, Contact, Hull, Surface};
 use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
+use dynasim_sim::guard::{Phase, StepError};
 use dynasim_sim::sensors::Sensors;
 use dynasim_sim::{InputError, Scenario, ScenarioRun};
 use glam::DVec3;
@@ -149,7 +150,7 @@ pub fn prepare(scenario: &mut Scenario) -> Result<Option<Terrain>, WorldError> {
     crate::water::check(scenario, &terrain, &described)?;
     if !scenario.position_given() {
         let start = terrain.default_start();
-        scenario.start_at(start.position_ned_m, start.yaw_deg);
+        scenario.start_at(start.position_ned_m, start.yaw_deg)?;
     }
     Ok(Some(terrain))
 }
@@ -241,18 +242,22 @@ impl WorldRun {
     }
 
     /// One tick: guidance, autopilots and the hydrodynamic step (the scenario run), then
-    /// contacts, then the sonar switches of the step's commands, sensors and the avoider.
-    pub fn step(&mut self) {
+    /// contacts, then the sonar switches of the step's commands, sensors and the avoider. A
+    /// step the guard refuses ([`dynasim_sim::guard`]: a non-finite or impossible value in the
+    /// hydrodynamic step or after the contact) ends the run: this and every later tick return
+    /// its error, and the world keeps its last readings.
+    pub fn step(&mut self) -> Result<(), StepError> {
         let before = self.run.sim.state.position_ned_m;
-        self.run.step();
+        self.run.step()?;
         let hull = Hull {
             half_extents_m: self.hull_half_m,
             m_inv: self.run.sim.model.m_inv,
         };
-        if let Some(c) = self
-            .collision
-            .respond(&hull, before, &mut self.run.sim.state)
-        {
+        let mut s = self.run.sim.state;
+        let contact = self.collision.respond(&hull, before, &mut s);
+        self.run.sim.guard_state(&s, Phase::AfterContact)?;
+        self.run.sim.state = s;
+        if let Some(c) = contact {
             self.note_contact(c);
         }
         // Sonar switches the step's commands made act on this step's readings, as a switch
@@ -261,6 +266,7 @@ impl WorldRun {
             self.sensors.switch_sonar(i, on);
         }
         self.sense();
+        Ok(())
     }
 
     /// Counts a step in contact; logs it when it starts a collision with that surface.

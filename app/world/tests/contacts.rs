@@ -42,7 +42,7 @@ fn run(
     };
     for _ in 0..(seconds / sim.dt_s).round() as usize {
         let before = sim.state.position_ned_m;
-        sim.step();
+        sim.step().unwrap();
         let contact = world.respond(&hull, before, &mut sim.state);
         if let Some(c) = contact {
             contacts.push((c.surface, c.normal_speed_mps));

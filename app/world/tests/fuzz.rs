@@ -22,6 +22,10 @@ use mutate::{apply, dictionary, edit, fuzz, words, Edit};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// How a stop by the step's guard is marked among the outcomes: it names the simulated time,
+/// the step and the first bad quantity rather than the file, and counts as refused.
+const GUARD: &str = "stopped by the guard: ";
+
 /// Physics steps a valid scenario is run for (the inputs, not the dynamics, are under test
 /// here; the soak runs scenarios to their end).
 const STEPS: u64 = 30;
@@ -35,6 +39,14 @@ fn scratch(t: usize, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dynasim-fuzz-{}-{t}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
+}
+
+/// What the outcome's error must name: the file, or (a guard stop) the guard's mark.
+fn named(outcome: &Result<(), String>, file: &'static str) -> &'static str {
+    match outcome {
+        Err(e) if e.starts_with(GUARD) => GUARD,
+        _ => file,
+    }
 }
 
 fn leak(v: Vec<String>) -> &'static [String] {
@@ -90,7 +102,9 @@ fn scenario_outcome(path: &Path) -> Result<(), String> {
     let mut w = WorldRun::new(&s, terrain);
     let steps = STEPS.min((s.spec.duration_s / s.spec.dt_s) as u64);
     for _ in 0..steps {
-        w.step();
+        // A valid file flown into numbers beyond the possible is stopped by the step's guard
+        // with a one-line error naming the time, the step and the quantity.
+        w.step().map_err(|e| format!("{GUARD}{e}"))?;
     }
     let st = &w.run.sim.state;
     let finite = st.position_ned_m.is_finite()
@@ -166,7 +180,7 @@ fn fuzzed_scenario_files_end_in_a_run_or_a_one_line_error() {
                 String::from_utf8_lossy(&bytes)
             );
         }
-        tally.check(&outcome, "scenario.toml")
+        tally.check(&outcome, named(&outcome, "scenario.toml"))
     });
     assert!(
         t.accepted > t.cases / 20 && t.refused > t.cases / 20,
@@ -214,7 +228,7 @@ fn vehicle_outcome(path: &Path) -> Result<(), String> {
         sim.command_group(g, if g == "main" { 1000.0 } else { 0.3 });
     }
     for _ in 0..STEPS {
-        sim.step();
+        sim.step().map_err(|e| format!("{GUARD}{e}"))?;
     }
     Ok(())
 }
@@ -239,7 +253,7 @@ fn fuzzed_vehicle_files_end_in_a_model_or_a_one_line_error() {
         if let Err(e) = &outcome {
             prop_assert!(!e.starts_with("accepted with"), "{e}");
         }
-        tally.check(&outcome, "vehicle.toml")
+        tally.check(&outcome, named(&outcome, "vehicle.toml"))
     });
     assert!(
         t.accepted > t.cases / 20 && t.refused > t.cases / 20,

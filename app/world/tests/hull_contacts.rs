@@ -284,8 +284,8 @@ fn fly(c: &Case) -> Flight {
         let (ke0, contacts0) = (kinetic_energy_j(&m, &before.nu), w.contact_steps);
         // The same step without the contact response, to weigh the response on its own.
         let mut free = w.run.sim.clone();
-        free.step();
-        w.step();
+        free.step().unwrap();
+        w.step().unwrap();
         f.steps += 1;
         measure(&w, &mut f, true);
         if w.contact_steps == contacts0 {
