@@ -492,11 +492,15 @@ struct Touch {
 
 impl Touch {
     /// The Jacobian row of the point's speed along the normal, `J ν` (body frame), and
-    /// `M⁻¹ Jᵀ`.
+    /// `M⁻¹ Jᵀ`. The hull is a body of revolution about its x axis: a frictionless push on it
+    /// passes through that axis, so it has no rolling moment (and rolling moves no point of a
+    /// round hull into a surface). The collision box's corners stand in for the round hull's
+    /// points, so their lever arm about the axis is dropped: with it, a strike converted the
+    /// energy of the approach into roll (the soak saw 20 rad/s after a grazing contact).
     fn jacobian(&self, q: DQuat, m_inv: &Mat6) -> (Vec6, Vec6) {
         let n = q.conjugate() * self.normal_ned;
         let a = self.r_body_m.cross(n);
-        let j = [n.x, n.y, n.z, a.x, a.y, a.z];
+        let j = [n.x, n.y, n.z, 0.0, a.y, a.z];
         (j, mat6_mul_vec(m_inv, &j))
     }
 }

@@ -266,6 +266,12 @@ fn fly(c: &Case) -> Flight {
                 );
             }
             if check_speed && depth > -ON_SURFACE_M {
+                // The hull is a body of revolution: rolling slides its surface along itself
+                // and moves no point of it into a surface, so the roll rate is left out of
+                // the point's speed, as the contact response leaves it out of the push
+                // (`Touch::jacobian`). The depth above is of the box's own points, roll
+                // included.
+                let om = DVec3::new(0.0, om.y, om.z);
                 let into = -(st.world_from_body * (v + om.cross(*b))).dot(n);
                 f.fastest_into_mps = f.fastest_into_mps.max(into);
             }
