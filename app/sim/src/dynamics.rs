@@ -162,6 +162,7 @@ impl VehicleModel {
                 crossflow[5] += s.x_m * fy;
             }
         }
+        crossflow[3] -= self.roll_drag_nms2 * wr.x * wr.x.abs();
 
         // Fins as lifting surfaces.
         let mut fin_force = DVec3::ZERO;

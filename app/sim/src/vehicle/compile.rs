@@ -4,7 +4,7 @@
 
 use super::actuator_tables::{fins, groups, propellers, slipstream};
 use super::spec::{AddedMassSpec, CrossflowSpec, HydroSpec, KinematicSpec, MassSpec};
-use super::spec::{PerStrip, Scaling, VehicleSpec};
+use super::spec::{FinSpec, PerStrip, Scaling, VehicleSpec};
 use super::terms::{parse_monomial, Polynomial, Term, MAX_FINS};
 use super::{Kinematic, Strip, VehicleModel, MAX_PROPELLERS};
 use crate::environment::Water;
@@ -59,7 +59,9 @@ impl VehicleModel {
             Some(k) => Some(kinematic(&f.table("kinematic"), k)?),
         };
         debug_assert_eq!(fin_names.len() + propellers.len(), actuators.len());
+        let roll_drag_nms2 = fin_roll_drag(&spec.fins, half_rho);
         Ok(VehicleModel {
+            roll_drag_nms2,
             water,
             mass_kg: spec.mass.mass_kg,
             weight_n: mass.weight_n,
@@ -82,6 +84,32 @@ impl VehicleModel {
             spec,
         })
     }
+}
+
+/// Drag coefficient of a fin plate moving broadside (a flat plate, Hoerner).
+const FIN_PLATE_CD: f64 = 1.2;
+
+/// The fins' drag against rolling, `K = ½ρ C_D Σ chord (r_tip⁴ − r_root⁴)/4` (N·m·s²): a fin
+/// whose span runs out from the axis sweeps broadside through the water as the hull rolls, each
+/// strip at radius r meeting p·r. The published derivatives damp roll only in proportion to the
+/// forward speed (K_p u p), so without it a vehicle stopped against a wall with its screws
+/// turning spun up in roll without bound (the soak saw 20 rad/s).
+fn fin_roll_drag(fins: &[FinSpec], half_rho: f64) -> f64 {
+    fins.iter()
+        .map(|fin| {
+            let c = DVec3::from_array(fin.position_m);
+            let axis = DVec3::from_array(fin.span_axis).normalize_or_zero();
+            // The span's radial part: a fin along the hull sweeps nothing.
+            let radial = DVec3::new(0.0, axis.y, axis.z).length();
+            let r = DVec3::new(0.0, c.y, c.z).length();
+            let (r0, r1) = (
+                (r - 0.5 * fin.span_m * radial).max(0.0),
+                r + 0.5 * fin.span_m * radial,
+            );
+            FIN_PLATE_CD * fin.chord_m * (r1.powi(4) - r0.powi(4)) / 4.0
+        })
+        .sum::<f64>()
+        * half_rho
 }
 
 /// The hull's size and the vehicle's name.

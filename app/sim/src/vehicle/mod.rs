@@ -149,6 +149,8 @@ pub struct VehicleModel {
     pub polynomial: Polynomial,
     /// Cross-flow strips.
     pub strips: Vec<Strip>,
+    /// The fins' drag against rolling (N·m·s²): a moment −K p|p|.
+    pub roll_drag_nms2: f64,
     /// Fin lifting surfaces.
     pub fin_lifts: Vec<FinLift>,
     /// Propellers, in actuator order after the fins.
