@@ -15,10 +15,9 @@ use clap::{CommandFactory, Parser};
 use dynasim::cli::{execute, Cli, Command};
 use dynasim::render_cmd::{parse_camera, parse_size, parse_time_s};
 use dynasim_scene::camera::{parse_view, ExternalView};
-use mutate::{cases, runner, Tally, AWKWARD};
+use mutate::{fuzz, AWKWARD};
 use proptest::prelude::*;
-use std::cell::{Cell, RefCell};
-use std::time::Instant;
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 
 /// How many `manoeuvres` commands a run carries out (each flies three manoeuvres).
 const MANOEUVRES_RUNS: u32 = 60;
@@ -142,37 +141,29 @@ fn fuzzed_command_lines_end_in_a_parse_a_run_or_a_one_line_error() {
     // The commands that read files take them relative to the package root.
     std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).unwrap();
     let strategy = argv(flags(), values());
-    let tally = RefCell::new(Tally::default());
-    let executed = Cell::new(0u64);
-    let manoeuvres = Cell::new(0u32);
-    let started = Instant::now();
-    let mut r = runner(cases(400), 5);
-    let result = r.run(&strategy, |args| {
-        let outcome = match Cli::try_parse_from(&args) {
+    let executed = AtomicU64::new(0);
+    let manoeuvres = AtomicU32::new(0);
+    // accepted: parsed (and, when carried out, ran); refused: parsed, then a one-line error;
+    // the rest clap refused with its usage message.
+    fuzz("command line", 5, 400, strategy, |_, args, tally| {
+        let Ok(cli) = Cli::try_parse_from(&args) else {
             // clap's own messages (usage, help) are several lines by design: they name the
             // flag, and `dynasim` prints them as clap formats them.
-            Err(_) => {
-                tally.borrow_mut().cases += 1;
-                return Ok(());
+            tally.cases += 1;
+            return Ok(());
+        };
+        let quick = match &cli.command {
+            Some(Command::Check { .. } | Command::Vehicles | Command::PathReport { .. }) => true,
+            Some(Command::Manoeuvres { .. }) => {
+                manoeuvres.fetch_add(1, Ordering::Relaxed) < MANOEUVRES_RUNS
             }
-            Ok(cli) => {
-                let quick = match &cli.command {
-                    Some(
-                        Command::Check { .. } | Command::Vehicles | Command::PathReport { .. },
-                    ) => true,
-                    Some(Command::Manoeuvres { .. }) if manoeuvres.get() < MANOEUVRES_RUNS => {
-                        manoeuvres.set(manoeuvres.get() + 1);
-                        true
-                    }
-                    _ => false,
-                };
-                if quick {
-                    executed.set(executed.get() + 1);
-                    execute(cli).map_err(|e| format!("{e:#}"))
-                } else {
-                    Ok(())
-                }
-            }
+            _ => false,
+        };
+        let outcome = if quick {
+            executed.fetch_add(1, Ordering::Relaxed);
+            execute(cli).map_err(|e| format!("{e:#}"))
+        } else {
+            Ok(())
         };
         if let Err(e) = &outcome {
             prop_assert!(
@@ -180,21 +171,17 @@ fn fuzzed_command_lines_end_in_a_parse_a_run_or_a_one_line_error() {
                 "{args:?}: error on more than one line: {e}"
             );
         }
-        let mut t = tally.borrow_mut();
-        t.cases += 1;
+        tally.cases += 1;
         if outcome.is_ok() {
-            t.accepted += 1;
+            tally.accepted += 1;
         } else {
-            t.refused += 1;
+            tally.refused += 1;
         }
         Ok(())
     });
-    // accepted: parsed (and, when carried out, ran); refused: parsed, then a one-line error;
-    // the rest clap refused with its usage message.
-    tally.borrow().report("command line", started);
-    println!("fuzz command line: {} carried out", executed.get());
-    result.unwrap();
-    assert!(executed.get() > 0, "some commands were carried out");
+    let executed = executed.into_inner();
+    println!("fuzz command line: {executed} carried out");
+    assert!(executed > 0, "some commands were carried out");
 }
 
 #[test]
@@ -205,10 +192,7 @@ fn fuzzed_option_values_end_in_a_value_or_a_one_line_error() {
         2 => "[0-9a-z .,=xX+-]{0,16}",
         1 => any::<String>(),
     ];
-    let tally = RefCell::new(Tally::default());
-    let started = Instant::now();
-    let mut r = runner(cases(2000), 6);
-    let result = r.run(&strategy, |text| {
+    fuzz("option values", 6, 2000, strategy, |_, text, tally| {
         let checks: [Result<(), String>; 4] = [
             parse_size(&text)
                 .map(|(w, h)| assert!((16..=8192).contains(&w) && (16..=8192).contains(&h)))
@@ -234,10 +218,8 @@ fn fuzzed_option_values_end_in_a_value_or_a_one_line_error() {
                 .map_err(|e| format!("{e:#}")),
         ];
         for c in &checks {
-            tally.borrow_mut().check(c, "")?;
+            tally.check(c, "")?;
         }
         Ok(())
     });
-    tally.borrow().report("option values", started);
-    result.unwrap();
 }

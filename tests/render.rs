@@ -155,6 +155,16 @@ fn shot(camera: CameraKind, view: Option<&str>) -> Shot {
     }
 }
 
+/// A change made to what a golden's scene draws.
+type Change = fn(&mut Overlay, &Camera);
+
+/// The vehicle a hull length across the view, a hull length ahead, or gone.
+const MOVED_OR_GONE: [(&str, Change); 3] = [
+    ("vehicle one hull length across", one_hull_length_across),
+    ("vehicle one hull length ahead", one_hull_length_ahead),
+    ("no vehicle", no_vehicle),
+];
+
 /// A golden's scene, ready to draw as it is or changed.
 struct Drawn {
     r: SceneRenderer,
@@ -223,6 +233,14 @@ impl Drawn {
         differs_beyond(&stored, p, g.whole)
             || g.vehicle
                 .is_some_and(|tol| differs_beyond_in(&stored, p, self.vehicle_box, tol))
+    }
+
+    /// [`Drawn::assert_caught`] for each of `changes` (the camera staying where it was).
+    fn assert_each_caught(&mut self, g: Golden, changes: &[(&str, Change)]) {
+        for &(what, change) in changes {
+            let p = self.changed(false, change);
+            self.assert_caught(g, what, &p);
+        }
     }
 
     /// Asserts that the scene unchanged passes the golden `g` and that `changed` (the scene
@@ -442,17 +460,7 @@ fn pool_external_vehicle_moved_or_gone_fails_its_golden() {
     let Some(mut d) = pool_external() else {
         return;
     };
-    for (what, change) in [
-        (
-            "vehicle one hull length across",
-            one_hull_length_across as fn(&mut Overlay, &Camera),
-        ),
-        ("vehicle one hull length ahead", one_hull_length_ahead),
-        ("no vehicle", no_vehicle),
-    ] {
-        let p = d.changed(false, change);
-        d.assert_caught(POOL_EXTERNAL, what, &p);
-    }
+    d.assert_each_caught(POOL_EXTERNAL, &MOVED_OR_GONE);
 }
 
 #[test]
@@ -460,16 +468,7 @@ fn follow_view_vehicle_moved_fails_its_golden() {
     let Some(mut d) = pool_obstacle_follow() else {
         return;
     };
-    for (what, change) in [
-        (
-            "vehicle one hull length across",
-            one_hull_length_across as fn(&mut Overlay, &Camera),
-        ),
-        ("vehicle one hull length ahead", one_hull_length_ahead),
-    ] {
-        let p = d.changed(false, change);
-        d.assert_caught(POOL_OBSTACLE_FOLLOW, what, &p);
-    }
+    d.assert_each_caught(POOL_OBSTACLE_FOLLOW, &MOVED_OR_GONE[..2]);
 }
 
 #[test]
@@ -486,17 +485,7 @@ fn harbor_overview_vehicle_moved_or_gone_fails_its_golden() {
     let Some(mut d) = harbor_overview() else {
         return;
     };
-    for (what, change) in [
-        (
-            "vehicle one hull length across",
-            one_hull_length_across as fn(&mut Overlay, &Camera),
-        ),
-        ("vehicle one hull length ahead", one_hull_length_ahead),
-        ("no vehicle", no_vehicle),
-    ] {
-        let p = d.changed(false, change);
-        d.assert_caught(HARBOR_OVERVIEW, what, &p);
-    }
+    d.assert_each_caught(HARBOR_OVERVIEW, &MOVED_OR_GONE);
 }
 
 /// In the bay overview a hull length is a fraction of a pixel (no pixel changes by more than

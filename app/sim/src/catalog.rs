@@ -73,6 +73,21 @@ pub fn builtin_text(name: &str) -> Option<&'static str> {
     BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
+/// How errors name the built-in vehicle `name`: `assets/vehicles/NAME.toml (built-in)`.
+pub fn builtin_label(name: &str) -> PathBuf {
+    PathBuf::from(format!("assets/vehicles/{name}.toml (built-in)"))
+}
+
+/// The file (or, for a built-in, the label) a vehicle that [`resolve`] found at `source` is
+/// named by: what its `VehicleModel` and its errors name.
+pub fn source_path(source: &str, name: &str) -> PathBuf {
+    if source == "built-in" {
+        builtin_label(name)
+    } else {
+        PathBuf::from(source)
+    }
+}
+
 /// Loads the vehicle a scenario at `scenario_path` names; returns it and where it came from.
 pub fn resolve(
     scenario_path: &Path,
@@ -100,7 +115,7 @@ pub fn resolve(
         return Ok((model, p.display().to_string()));
     }
     if let Some(text) = builtin_text(vehicle) {
-        let label = PathBuf::from(format!("assets/vehicles/{vehicle}.toml (built-in)"));
+        let label = builtin_label(vehicle);
         let model = VehicleModel::from_toml(&label, text, water)?;
         return Ok((model, "built-in".to_string()));
     }
@@ -147,7 +162,7 @@ pub fn list() -> Vec<Entry> {
         if out.iter().any(|e| e.name == name) {
             continue;
         }
-        let label = PathBuf::from(format!("assets/vehicles/{name}.toml"));
+        let label = builtin_label(name);
         let description = VehicleModel::from_toml(&label, text, Water::default())
             .map(|m| m.spec.description)
             .map_err(|e| e.to_string());

@@ -2,19 +2,13 @@
 //! line) and what was expected.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+use common::scenario_error;
+
 use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::environment::Water;
 use dynasim_sim::{Scenario, VehicleModel};
 use std::path::Path;
-
-fn scenario_error(text: &str) -> String {
-    let e = Scenario::from_toml(Path::new("bad.toml"), text)
-        .expect_err("must be rejected")
-        .to_string();
-    assert!(!e.contains('\n'), "one line: {e}");
-    assert!(e.starts_with("bad.toml"), "names the file: {e}");
-    e
-}
 
 fn vehicle_error(edit: impl Fn(&str) -> String) -> String {
     let text = edit(builtin_text("nps-auv-iii").unwrap());

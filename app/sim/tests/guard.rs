@@ -5,24 +5,14 @@
 
 mod common;
 use common::vehicle;
-use dynasim_sim::environment::Current;
 use dynasim_sim::guard::Phase;
 use dynasim_sim::recorder::CsvRecorder;
-use dynasim_sim::{Mode, Scenario, ScenarioRun, Simulation};
+use dynasim_sim::{Scenario, ScenarioRun, Simulation};
 use std::path::Path;
 
+/// The NPS AUV III at pool speed with a little rudder.
 fn cruising() -> Simulation {
-    let mut sim = Simulation::new(
-        vehicle("nps-auv-iii"),
-        Default::default(),
-        Current::none(),
-        Mode::Dynamic,
-        0.01,
-    );
-    sim.state.nu[0] = 0.6;
-    sim.start_group_at("main", 600.0);
-    sim.command_group("rudder", 0.2);
-    sim
+    common::underway(vehicle("nps-auv-iii"), 0.6, 600.0, 0.2)
 }
 
 /// A state set to NaN from outside the step is named as it was found, and the run is stopped

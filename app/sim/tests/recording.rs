@@ -4,6 +4,9 @@
 //! and its numbers read back exactly; bad command fields are named.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+use common::scenario_error;
+
 use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::holds::{HoldChange, HoldChanges};
 use dynasim_sim::mission::{MissionKind, MissionSpec};
@@ -18,15 +21,6 @@ fn scenarios_dir() -> PathBuf {
 
 fn load(text: &str) -> Scenario {
     Scenario::from_toml(Path::new("test.toml"), text).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn scenario_error(text: &str) -> String {
-    let e = Scenario::from_toml(Path::new("bad.toml"), text)
-        .expect_err("must be rejected")
-        .to_string();
-    assert!(!e.contains('\n'), "one line: {e}");
-    assert!(e.starts_with("bad.toml"), "names the file: {e}");
-    e
 }
 
 /// Everything a run's future depends on, bit for bit.

@@ -5,11 +5,11 @@
 mod common;
 use common::{compile, rel, spec, vehicle};
 use dynasim_sim::catalog::builtin_text;
-use dynasim_sim::environment::{Current, Water};
+use dynasim_sim::environment::Water;
 use dynasim_sim::manoeuvres::{standard_figures, FigureRequest, FiguresJob};
 use dynasim_sim::simulation::ModelSwapError;
 use dynasim_sim::vehicle::tuning::Tuning;
-use dynasim_sim::{Mode, Simulation, VehicleModel};
+use dynasim_sim::{Simulation, VehicleModel};
 use std::path::Path;
 
 fn tuning(name: &str) -> Tuning {
@@ -24,16 +24,7 @@ fn tuning(name: &str) -> Tuning {
 /// NPS AUV III at pool speed with full rudder and some stern plane: every degree of freedom
 /// moves.
 fn turning(model: VehicleModel) -> Simulation {
-    let mut sim = Simulation::new(
-        model,
-        Default::default(),
-        Current::none(),
-        Mode::Dynamic,
-        0.01,
-    );
-    sim.state.nu[0] = 0.6;
-    sim.start_group_at("main", 600.0);
-    sim.command_group("rudder", 0.6);
+    let mut sim = common::underway(model, 0.6, 600.0, 0.6);
     sim.command_group("stern_plane", 0.1);
     sim
 }

@@ -13,10 +13,8 @@ mod mutate;
 use dynasim_sim::Scenario;
 use dynasim_ui::script::Script;
 use dynasim_ui::{App, Session};
-use mutate::{apply, cases, dictionary, edit, runner, words, Tally};
-use std::cell::RefCell;
+use mutate::{apply, dictionary, edit, fuzz, threads, words};
 use std::path::Path;
-use std::time::Instant;
 
 #[test]
 fn fuzzed_operator_scripts_end_in_a_session_or_a_one_line_error() {
@@ -59,36 +57,44 @@ fn fuzzed_operator_scripts_end_in_a_session_or_a_one_line_error() {
     let session =
         Session::prepare(Scenario::load(&root.join("assets/scenarios/session.toml")).unwrap())
             .unwrap();
-    let path =
-        std::env::temp_dir().join(format!("dynasim-fuzz-script-{}.toml", std::process::id()));
+    let path = |thread: usize| {
+        std::env::temp_dir().join(format!(
+            "dynasim-fuzz-script-{}-{thread}.toml",
+            std::process::id()
+        ))
+    };
     let strategy = (
         0..seeds.len(),
         proptest::collection::vec(edit(lines, words), 1..5),
     );
-    let tally = RefCell::new(Tally::default());
-    let started = Instant::now();
-    let mut r = runner(cases(100), 7);
-    let result = r.run(&strategy, |(i, edits)| {
-        std::fs::write(&path, apply(&seeds[i], &edits)).unwrap();
-        let outcome = Script::load(&path).map(|script| {
-            // Carried out on a session, a frame of 0.1 s at a time, up to 4 s.
-            let mut app = App::new(session.clone());
-            app.script = Some(script);
-            for _ in 0..40 {
-                app.advance(0.1);
-                if app.exit {
-                    break;
+    fuzz(
+        "operator script",
+        7,
+        100,
+        strategy,
+        |thread, (i, edits), tally| {
+            let path = path(thread);
+            std::fs::write(&path, apply(&seeds[i], &edits)).unwrap();
+            let outcome = Script::load(&path).map(|script| {
+                // Carried out on a session, a frame of 0.1 s at a time, up to 4 s.
+                let mut app = App::new(session.clone());
+                app.script = Some(script);
+                for _ in 0..40 {
+                    app.advance(0.1);
+                    if app.exit {
+                        break;
+                    }
                 }
-            }
-            let st = &app.world.run.sim.state;
-            assert!(
-                st.position_ned_m.is_finite() && st.nu.iter().all(|x| x.is_finite()),
-                "{st:?}"
-            );
-        });
-        tally.borrow_mut().check(&outcome, "dynasim-fuzz-script")
-    });
-    let _ = std::fs::remove_file(&path);
-    tally.borrow().report("operator script", started);
-    result.unwrap();
+                let st = &app.world.run.sim.state;
+                assert!(
+                    st.position_ned_m.is_finite() && st.nu.iter().all(|x| x.is_finite()),
+                    "{st:?}"
+                );
+            });
+            tally.check(&outcome, "dynasim-fuzz-script")
+        },
+    );
+    for thread in 0..threads() as usize {
+        let _ = std::fs::remove_file(path(thread));
+    }
 }

@@ -157,7 +157,7 @@ pub fn parse(path: &Path, text: &str) -> Result<ElevationGrid, GridError> {
     }
     let corner = |corner: &str, center: &str| -> Result<f64, GridError> {
         let within = |n: usize, v: f64| {
-            let far = crate::geotiff::MAX_COORD_M;
+            let far = crate::grid::MAX_COORD_M;
             if v.is_finite() && v.abs() <= far {
                 Ok(v)
             } else {

@@ -24,9 +24,6 @@ fn err(path: &Path, message: impl Into<String>) -> GridError {
     }
 }
 
-/// How far from the origin a grid's corner may be (m): a local frame, not a whole-Earth one.
-pub const MAX_COORD_M: f64 = 1.0e8;
-
 /// Reads a GeoTIFF elevation grid: at most [`crate::esri::MAX_FILE_BYTES`] of file and
 /// [`crate::esri::MAX_CELLS`] pixels, both checked before any pixel is decoded.
 pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
@@ -130,14 +127,15 @@ pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
     let y0 = y_top - nrows as f64 * sy;
     if ![x0, y0, y_top]
         .iter()
-        .all(|v| v.is_finite() && v.abs() <= MAX_COORD_M)
+        .all(|v| v.is_finite() && v.abs() <= crate::grid::MAX_COORD_M)
     {
         return Err(err(
             path,
             format!(
                 "tie point {:?} puts the grid's corner at ({x0}, {y0}) m: expected finite \
-                 coordinates within {MAX_COORD_M} m of the origin",
-                &tie[..6]
+                 coordinates within {} m of the origin",
+                &tie[..6],
+                crate::grid::MAX_COORD_M
             ),
         ));
     }

@@ -3,6 +3,9 @@
 //! the surface the collision world's heightfield is made of and the renderer draws, so that the
 //! floor depth the grid reports is the floor the hull strikes.
 
+/// How far from the origin a grid's corner may be (m): a local frame, not a whole-Earth one.
+pub const MAX_COORD_M: f64 = 1.0e8;
+
 /// Elevations on a regular grid (m, positive up; the water surface is 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElevationGrid {

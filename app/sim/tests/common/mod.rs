@@ -3,9 +3,10 @@
 #![allow(dead_code)]
 
 use dynasim_sim::catalog::builtin_text;
+use dynasim_sim::environment::Current;
 use dynasim_sim::environment::Water;
 use dynasim_sim::vehicle::spec::VehicleSpec;
-use dynasim_sim::VehicleModel;
+use dynasim_sim::{Mode, Scenario, Simulation, VehicleModel};
 use std::path::Path;
 
 /// A built-in vehicle.
@@ -29,4 +30,30 @@ pub fn compile(spec: VehicleSpec) -> VehicleModel {
 /// `|a - b| / |b|`.
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
+}
+
+/// The error a bad scenario `text` (read as `bad.toml`) gives: one line, naming the file.
+pub fn scenario_error(text: &str) -> String {
+    let e = Scenario::from_toml(Path::new("bad.toml"), text)
+        .expect_err("must be rejected")
+        .to_string();
+    assert!(!e.contains('\n'), "one line: {e}");
+    assert!(e.starts_with("bad.toml"), "names the file: {e}");
+    e
+}
+
+/// `model` in still water at `u_mps`, the main screws at `rpm` and the rudders at
+/// `rudder_rad`, stepped at 0.01 s.
+pub fn underway(model: VehicleModel, u_mps: f64, rpm: f64, rudder_rad: f64) -> Simulation {
+    let mut sim = Simulation::new(
+        model,
+        Default::default(),
+        Current::none(),
+        Mode::Dynamic,
+        0.01,
+    );
+    sim.state.nu[0] = u_mps;
+    sim.start_group_at("main", rpm);
+    sim.command_group("rudder", rudder_rad);
+    sim
 }

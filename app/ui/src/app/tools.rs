@@ -250,13 +250,9 @@ impl App {
     /// The vehicle file Read File took as the base, when it is not the session's own.
     fn read_base(&self) -> Option<&Path> {
         let s = &self.start.scenario;
-        let own = if s.vehicle_source == "built-in" {
-            format!("assets/vehicles/{}.toml (built-in)", s.model.spec.name)
-        } else {
-            s.vehicle_source.clone()
-        };
+        let own = dynasim_sim::catalog::source_path(&s.vehicle_source, &s.model.spec.name);
         let t = self.tuned.as_ref()?;
-        (t.tuning.path() != Path::new(&own)).then(|| t.tuning.path())
+        (t.tuning.path() != own).then(|| t.tuning.path())
     }
 
     /// The base vehicle at the session's start, brought to now by the same changes.

@@ -180,6 +180,21 @@ fn quoted_words(text: &str) -> Vec<(usize, usize)> {
     out
 }
 
+/// A byte edit made on `b` (any other edit leaves it as it is).
+fn byte_edit(b: &mut Vec<u8>, e: &Edit) {
+    match *e {
+        Edit::Byte(k, v) if !b.is_empty() => {
+            let n = b.len();
+            b[k % n] = v;
+        }
+        Edit::Cut(k) => {
+            let n = b.len().max(1);
+            b.truncate(k % n);
+        }
+        _ => {}
+    }
+}
+
 /// `text` with `edits` made in order.
 pub fn apply(text: &str, edits: &[Edit]) -> Vec<u8> {
     let mut t = text.to_string();
@@ -187,17 +202,7 @@ pub fn apply(text: &str, edits: &[Edit]) -> Vec<u8> {
     for e in edits {
         if let Some(b) = bytes.as_mut() {
             // Past a byte edit the text may not be UTF-8: only byte edits go on.
-            match e {
-                Edit::Byte(k, v) if !b.is_empty() => {
-                    let n = b.len();
-                    b[k % n] = *v;
-                }
-                Edit::Cut(k) => {
-                    let n = b.len().max(1);
-                    b.truncate(k % n);
-                }
-                _ => {}
-            }
+            byte_edit(b, e);
             continue;
         }
         let mut lines: Vec<&str> = t.lines().collect();
@@ -246,17 +251,7 @@ pub fn apply(text: &str, edits: &[Edit]) -> Vec<u8> {
             }
             Edit::Byte(..) | Edit::Cut(_) => {
                 let mut b = t.clone().into_bytes();
-                match e {
-                    Edit::Byte(k, v) if !b.is_empty() => {
-                        let n = b.len();
-                        b[k % n] = *v;
-                    }
-                    Edit::Cut(k) => {
-                        let n = b.len().max(1);
-                        b.truncate(k % n);
-                    }
-                    _ => {}
-                }
+                byte_edit(&mut b, e);
                 bytes = Some(b);
                 continue;
             }

@@ -93,8 +93,7 @@ impl Tuning {
             let text = crate::catalog::builtin_text(name).ok_or_else(|| {
                 InputError::invalid(Path::new(name), "vehicle", "no such built-in vehicle")
             })?;
-            let label = PathBuf::from(format!("assets/vehicles/{name}.toml (built-in)"));
-            Tuning::from_text(&label, text, water)
+            Tuning::from_text(&crate::catalog::builtin_label(name), text, water)
         } else {
             Tuning::read(Path::new(source), water)
         }
