@@ -43,7 +43,7 @@ pub fn print(path: &Path, all: bool) -> Result<()> {
     };
     let start = scenario.initial_state.position_ned_m;
     let mut waypoints: Vec<DVec3> = Vec::new();
-    if mission.leg_from_start
+    if mission.leg_from_start()
         && mission
             .waypoints
             .first()

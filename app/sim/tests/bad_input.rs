@@ -376,6 +376,91 @@ fn a_field_of_another_guidance_law_is_named_with_the_laws_that_use_it() {
     );
 }
 
+/// A mission of `kind` at 0.6 m/s with `extra` lines in its table (and the waypoints or rays
+/// the kind needs).
+fn kind_mission(kind: &str, extra: &str) -> String {
+    let body = match kind {
+        "waypoints" => {
+            "[[mission.waypoints]]\nx_m = 10.0\ny_m = 0.0\nz_m = 1.0\n\
+                        [[mission.waypoints]]\nx_m = 20.0\ny_m = 0.0\nz_m = 1.0\n"
+        }
+        "rays" => {
+            "[[mission.rays]]\nkind = \"half-line\"\nx_m = 10.0\ny_m = 0.0\nz_m = 1.0\n\
+                   course_deg = 0.0\nlength_m = 20.0\n"
+        }
+        _ => "",
+    };
+    format!(
+        "vehicle = \"nps-auv-iii\"\nduration_s = 10.0\nterrain = \"pool\"\n[mission]\n\
+         kind = \"{kind}\"\nspeed_mps = 0.6\nlookahead_m = 3.0\n{extra}\n{body}"
+    )
+}
+
+/// Every kind-specific `[mission]` field given to a kind that does not use it is an error
+/// naming the field and the kinds that use it (before, `path`, `leg_from_start` and `repeat`
+/// on a pattern or rays, `pattern_scale` off a pattern and `loiter_clockwise` without a loiter
+/// were silently ignored).
+#[test]
+fn a_field_of_another_mission_kind_is_named_with_the_kinds_that_use_it() {
+    let waypoints_only = "is used by a \"waypoints\" mission only";
+    let patterns_only = "is used by a \"box\" or \"snake\" or \"figure8\" mission only";
+    let cases = [
+        (
+            "path = { method = \"clothoid\" }",
+            "box",
+            waypoints_only,
+            "waypoints",
+        ),
+        (
+            "leg_from_start = false",
+            "snake",
+            waypoints_only,
+            "waypoints",
+        ),
+        ("leg_from_start = true", "rays", waypoints_only, "waypoints"),
+        ("repeat = true", "figure8", waypoints_only, "waypoints"),
+        ("repeat = false", "rays", waypoints_only, "waypoints"),
+        ("loiter_radius_m = 5.0", "rays", waypoints_only, "waypoints"),
+        ("pattern_scale = 2.0", "waypoints", patterns_only, "box"),
+        ("pattern_scale = 2.0", "rays", patterns_only, "snake"),
+        ("depth_m = 1.0", "rays", patterns_only, "figure8"),
+    ];
+    for (line, kind, expected, user) in cases {
+        let field = line.split(' ').next().unwrap();
+        let e = scenario_error(&kind_mission(kind, line));
+        assert!(
+            e.contains(&format!(
+                "mission.{field}: {expected}; a \"{kind}\" mission does not use it"
+            )),
+            "{line} on {kind}: {e}"
+        );
+        Scenario::from_toml(Path::new("ok.toml"), &kind_mission(user, line))
+            .unwrap_or_else(|e| panic!("{line} on {user}: {e}"));
+    }
+    // Which way to loiter needs a loiter.
+    let e = scenario_error(&kind_mission("waypoints", "loiter_clockwise = false"));
+    assert!(
+        e.contains("mission.loiter_clockwise: says which way to loiter, but no loiter_radius_m"),
+        "{e}"
+    );
+    Scenario::from_toml(
+        Path::new("ok.toml"),
+        &kind_mission(
+            "waypoints",
+            "loiter_radius_m = 5.0\nloiter_clockwise = false",
+        ),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // The pattern's and the waypoints' own reasons stay.
+    let e = scenario_error(&kind_mission("box", "loiter_radius_m = 5.0"));
+    assert!(
+        e.contains("a repeating pattern has no end to loiter at"),
+        "{e}"
+    );
+    let e = scenario_error(&kind_mission("waypoints", "depth_m = 1.0"));
+    assert!(e.contains("gives the depth of each waypoint"), "{e}");
+}
+
 /// The vertical LOS fields need vertical LOS; γ needs the time-varying lookahead.
 #[test]
 fn fields_of_an_unused_part_of_a_law_are_named() {

@@ -261,3 +261,54 @@ fn step_acceleration_is_the_velocity_change_over_the_step() {
     }
     assert!(mean[0].abs() > 1e-4, "the vehicle speeds up: {mean:?}");
 }
+
+/// Rolling is damped whichever way the water passes the hull. Written as `u*p`, a linear roll
+/// damping derivative turns into a driving moment going astern: the soak found the NPS AUV III
+/// pressed nose-first against the pool wall by a current from astern spinning up past 20 rad/s.
+/// Each built-in vehicle, coasting ahead or astern and rolled at 0.5 rad/s, must never gain
+/// roll energy (rotation plus the righting moment's potential) and must lose half of it within
+/// fifteen seconds.
+#[test]
+fn rolling_is_damped_ahead_and_astern() {
+    for (name, _) in BUILTIN {
+        let m = vehicle(name);
+        for u_mps in [0.8, -0.5] {
+            let mut sim = Simulation::new(
+                m.clone(),
+                Default::default(),
+                Current::none(),
+                Mode::Dynamic,
+                0.01,
+            );
+            sim.state.nu[0] = u_mps;
+            sim.state.nu[3] = 0.5;
+            let ixx = m.m_rb[3][3] + m.m_a[3][3];
+            let righting_nm = m.weight_n * m.cg_m.z - m.buoyancy_n * m.cb_m.z;
+            let energy = |s: &Simulation| {
+                let (roll, _, _) = euler_zyx_from_quat(s.state.world_from_body);
+                0.5 * ixx * s.state.nu[3].powi(2) + righting_nm * (1.0 - roll.cos())
+            };
+            let e0 = energy(&sim);
+            let (mut u_end, mut e_max) = (0.0, e0);
+            for _ in 0..1500 {
+                sim.step().unwrap();
+                u_end = sim.state.nu[0];
+                e_max = e_max.max(energy(&sim));
+            }
+            let e1 = energy(&sim);
+            assert!(
+                e_max < 1.01 * e0,
+                "{name} from {u_mps} m/s: roll energy grew from {e0:.3} J to {e_max:.3} J"
+            );
+            assert!(
+                e1 < 0.5 * e0,
+                "{name} at {u_end:.2} m/s: roll energy {e0:.2} J -> {e1:.2} J"
+            );
+            assert!(
+                u_end.signum() == u_mps.signum(),
+                "{name}: no longer going {} at the end ({u_end} m/s)",
+                if u_mps > 0.0 { "ahead" } else { "astern" }
+            );
+        }
+    }
+}

@@ -684,6 +684,6 @@ mod tests {
             m.waypoints[1].z_m, 1.2,
             "a new waypoint takes the last one's depth"
         );
-        assert!(m.leg_from_start, "flown from where the vehicle is");
+        assert!(m.leg_from_start(), "flown from where the vehicle is");
     }
 }

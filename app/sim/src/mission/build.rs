@@ -29,6 +29,7 @@ impl MissionSpec {
         full_rudder_curvature_per_m: f64,
     ) -> Result<Mission, InputError> {
         let f = Fields::new(path).table("mission");
+        self.check_kind_fields(&f)?;
         f.positive("speed_mps", self.speed_mps)?;
         f.positive("rate_hz", self.rate_hz)?;
         let points = self.points(&f)?;
@@ -41,6 +42,58 @@ impl MissionSpec {
             period_s: 1.0 / self.rate_hz,
             gains: self.autopilot,
         })
+    }
+
+    /// Every kind-specific field the table gives is one its kind uses: an error names the
+    /// first that is not and the kinds that use it.
+    fn check_kind_fields(&self, f: &Fields) -> Result<(), InputError> {
+        use MissionKind::{Box, Figure8, Snake, Waypoints};
+        const PATTERNS: &[MissionKind] = &[Box, Snake, Figure8];
+        let fields: [(&str, bool, &[MissionKind]); 6] = [
+            ("pattern_scale", self.pattern_scale.is_some(), PATTERNS),
+            ("path", self.path.is_some(), &[Waypoints]),
+            (
+                "leg_from_start",
+                self.leg_from_start.is_some(),
+                &[Waypoints],
+            ),
+            ("repeat", self.repeat.is_some(), &[Waypoints]),
+            (
+                "loiter_radius_m",
+                self.loiter_radius_m.is_some(),
+                &[Waypoints],
+            ),
+            ("depth_m", self.depth_m.is_some(), PATTERNS),
+        ];
+        for (name, given, kinds) in fields {
+            if given && !kinds.contains(&self.kind) {
+                let names: Vec<String> = kinds
+                    .iter()
+                    .map(|k| format!("\"{}\"", k.file_name()))
+                    .collect();
+                let why = match (name, self.kind) {
+                    ("loiter_radius_m", Box | Snake | Figure8) => {
+                        "a repeating pattern has no end to loiter at".to_string()
+                    }
+                    ("depth_m", Waypoints) => {
+                        "a waypoints mission gives the depth of each waypoint (z_m)".to_string()
+                    }
+                    _ => format!(
+                        "is used by a {} mission only; a \"{}\" mission does not use it (remove it or change kind)",
+                        names.join(" or "),
+                        self.kind.file_name()
+                    ),
+                };
+                return Err(f.invalid(name, why));
+            }
+        }
+        if self.loiter_clockwise.is_some() && self.loiter_radius_m.is_none() {
+            return Err(f.invalid(
+                "loiter_clockwise",
+                "says which way to loiter, but no loiter_radius_m asks for a loiter",
+            ));
+        }
+        Ok(())
     }
 
     /// The waypoints of a `waypoints` mission with the speed on the leg to each; none for the
@@ -57,12 +110,6 @@ impl MissionSpec {
                 ));
             }
             return Ok(Vec::new());
-        }
-        if self.depth_m.is_some() {
-            return Err(f.invalid(
-                "depth_m",
-                "a waypoints mission gives the depth of each waypoint (z_m)",
-            ));
         }
         let mut points = Vec::new();
         for (i, w) in self.waypoints.iter().enumerate() {
@@ -166,7 +213,7 @@ impl MissionSpec {
         full_rudder_curvature_per_m: f64,
         switching: Switching,
     ) -> Result<PathFollower, InputError> {
-        let from = if self.leg_from_start {
+        let from = if self.leg_from_start() {
             start
         } else {
             points[0].0
@@ -179,8 +226,8 @@ impl MissionSpec {
         };
         let (first, last) = (points[0], points[points.len() - 1]);
         // The leg that starts at the first waypoint, where a repeat begins again.
-        let first_leg = usize::from(self.leg_from_start && (first.0 - start).length() > 1e-6);
-        if self.repeat {
+        let first_leg = usize::from(self.leg_from_start() && (first.0 - start).length() > 1e-6);
+        if self.repeats() {
             if self.loiter_radius_m.is_some() {
                 return Err(f.invalid(
                     "loiter_radius_m",
@@ -199,12 +246,12 @@ impl MissionSpec {
             segments.push(Segment::Circle {
                 center: last.0,
                 radius_m: f.above_zero("loiter_radius_m", r)?,
-                clockwise: self.loiter_clockwise,
+                clockwise: self.loiter_clockwise(),
             });
             speeds.push(last.1);
         }
         let mut follower = PathFollower::new(segments, speeds, switching);
-        if self.repeat {
+        if self.repeats() {
             follower.loop_to = Some(first_leg);
         }
         Ok(follower)
@@ -220,7 +267,7 @@ impl MissionSpec {
         points: &[(DVec3, f64)],
         full_rudder_curvature_per_m: f64,
     ) -> Result<Legs, InputError> {
-        if self.repeat {
+        if self.repeats() {
             return Err(f.invalid(
                 "repeat",
                 "a generated path does not repeat; use straight legs",
@@ -254,12 +301,6 @@ impl MissionSpec {
         start: DVec3,
         switching: Switching,
     ) -> Result<PathFollower, InputError> {
-        if self.loiter_radius_m.is_some() {
-            return Err(f.invalid(
-                "loiter_radius_m",
-                "a repeating pattern has no end to loiter at",
-            ));
-        }
         let depth = f.non_negative("depth_m", self.depth_m.unwrap_or(1.0))?;
         let scale = f.positive("pattern_scale", self.pattern_scale.unwrap_or(1.0))?;
         let pattern = pattern_segments(self.kind, depth, scale);

@@ -79,6 +79,17 @@ impl MissionKind {
             MissionKind::Box | MissionKind::Snake | MissionKind::Figure8
         )
     }
+
+    /// The name the file gives it (`kind = "figure8"`).
+    pub fn file_name(self) -> &'static str {
+        match self {
+            MissionKind::Waypoints => "waypoints",
+            MissionKind::Box => "box",
+            MissionKind::Snake => "snake",
+            MissionKind::Figure8 => "figure8",
+            MissionKind::Rays => "rays",
+        }
+    }
 }
 
 /// Guidance laws by name.

@@ -85,9 +85,9 @@ pub struct MissionSpec {
     /// Loiter on a circle of this radius around the last waypoint when done (m).
     #[serde(default)]
     pub loiter_radius_m: Option<f64>,
-    /// Loiter clockwise seen from above.
-    #[serde(default = "yes")]
-    pub loiter_clockwise: bool,
+    /// Loiter clockwise seen from above (the default; needs `loiter_radius_m`).
+    #[serde(default)]
+    pub loiter_clockwise: Option<bool>,
     /// Waypoints of a `waypoints` mission.
     #[serde(default)]
     pub waypoints: Vec<WaypointSpec>,
@@ -96,12 +96,12 @@ pub struct MissionSpec {
     pub rays: Vec<RaySpec>,
     /// Begin with a leg from the vehicle's start to the first waypoint (default); with false
     /// the path begins at the first waypoint and the vehicle joins it from wherever it is.
-    #[serde(default = "yes")]
-    pub leg_from_start: bool,
+    #[serde(default)]
+    pub leg_from_start: Option<bool>,
     /// Fly the waypoints over and over, closing the loop back to the first (the thesis's box);
     /// otherwise the vehicle holds the last leg's line after the last waypoint, or loiters.
     #[serde(default)]
-    pub repeat: bool,
+    pub repeat: Option<bool>,
     /// Depth control: the PID cascade (default) or sliding mode (Lekkas & Fossen §5.3.2).
     #[serde(default)]
     pub depth_control: DepthControl,
@@ -151,6 +151,21 @@ fn yes() -> bool {
 }
 
 impl MissionSpec {
+    /// Whether a waypoint mission begins with a leg from the vehicle's start (the default).
+    pub fn leg_from_start(&self) -> bool {
+        self.leg_from_start.unwrap_or(true)
+    }
+
+    /// Whether a waypoint mission flies its waypoints over and over.
+    pub fn repeats(&self) -> bool {
+        self.repeat.unwrap_or(false)
+    }
+
+    /// Whether the loiter circle runs clockwise seen from above (the default).
+    pub fn loiter_clockwise(&self) -> bool {
+        self.loiter_clockwise.unwrap_or(true)
+    }
+
     /// A `[mission]` table giving only `kind` and `speed_mps`: every other field its default,
     /// as the file would read (law LOS, 10 Hz, turn-before switching, ...).
     pub fn new(kind: MissionKind, speed_mps: f64) -> MissionSpec {
@@ -174,11 +189,11 @@ impl MissionSpec {
             switch_radius_m: None,
             rate_hz: default_rate(),
             loiter_radius_m: None,
-            loiter_clockwise: yes(),
+            loiter_clockwise: None,
             waypoints: Vec::new(),
             rays: Vec::new(),
-            leg_from_start: yes(),
-            repeat: false,
+            leg_from_start: None,
+            repeat: None,
             depth_control: DepthControl::default(),
             sliding_mode: None,
             pattern_scale: None,
