@@ -205,10 +205,45 @@ pub enum Command {
         #[arg(long)]
         all: bool,
     },
+    /// Run a recovery study's matrix (the REMUS 100 recovery onto a moving platform): every
+    /// run on every core, results in DIR/runs.csv (one row per run), DIR/cells.csv (a summary
+    /// per cell) and PNG plots; `dynasim sweep merge SHARD_DIR... --out DIR` combines shards.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        /// Combine shards instead.
+        #[command(subcommand)]
+        merge: Option<SweepCommand>,
+        /// The study file (e.g. assets/studies/recovery-matrix.toml).
+        study: Option<PathBuf>,
+        /// Directory to write the results into.
+        #[arg(long, default_value = "sweep")]
+        out: PathBuf,
+        /// Run only shard K of N (1-based): the runs whose index is K−1 modulo N.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Worker threads (all cores when omitted).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Write the sources' guidance figures as PNG plots.
     Figures {
         /// Directory to write them into.
         #[arg(long, default_value = "figures")]
+        out: PathBuf,
+    },
+}
+
+/// `dynasim sweep`'s own commands.
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Combine shard directories (each written by `sweep --shard K/N`) into what one unsharded
+    /// sweep writes.
+    Merge {
+        /// The shard directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Directory to write the merged results into.
+        #[arg(long, default_value = "sweep")]
         out: PathBuf,
     },
 }
@@ -452,6 +487,28 @@ pub fn execute(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::PathReport { scenario, all } => crate::path_report::print(&scenario, all),
+        Command::Sweep {
+            merge,
+            study,
+            out,
+            shard,
+            threads,
+        } => match (merge, study) {
+            (Some(SweepCommand::Merge { dirs, out }), _) => crate::sweep::merge(&dirs, &out),
+            (None, Some(study)) => {
+                let shard = shard
+                    .as_deref()
+                    .map(crate::sweep::parse_shard)
+                    .transpose()?;
+                if threads == Some(0) {
+                    bail!("--threads: expected at least 1");
+                }
+                crate::sweep::sweep(&study, &out, shard, threads)
+            }
+            (None, None) => bail!(
+                "sweep: give a study file (e.g. assets/studies/recovery-matrix.toml) or `merge`"
+            ),
+        },
         Command::Figures { out } => {
             for f in crate::figures::write_all(&out)? {
                 println!("{}: {}", f.path.display(), f.note);

@@ -1,6 +1,6 @@
 //! The `dynasim` application: the interactive window ([`window`], [`session`]) and the
 //! command-line entry points over the simulation core (headless runs, offscreen pictures, file
-//! checks, vehicle listing, path reports, figures).
+//! checks, vehicle listing, path reports, figures, recovery sweeps).
 
 pub mod cli;
 pub mod figures;
@@ -10,6 +10,7 @@ pub mod path_report;
 pub mod plot;
 pub mod render_cmd;
 pub mod session;
+pub mod sweep;
 pub mod window;
 
 /// The embedded default scenario, run by `dynasim run` without a file.

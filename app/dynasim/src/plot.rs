@@ -14,6 +14,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Colour index into [`PALETTE`].
     pub color: usize,
+    /// Drawn as dots (a scatter) instead of a line.
+    pub dots: bool,
 }
 
 impl Series {
@@ -23,6 +25,15 @@ impl Series {
             label: label.into(),
             points,
             color,
+            dots: false,
+        }
+    }
+
+    /// A scatter of dots.
+    pub fn dots(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Series {
+        Series {
+            dots: true,
+            ..Series::new(label, points, color)
         }
     }
 }
@@ -160,7 +171,20 @@ fn draw_into(
             ))
             .map_err(|e| err(&e))?;
     }
-    for s in &plot.series {
+    for s in plot.series.iter().filter(|s| s.dots) {
+        let color = PALETTE[s.color % PALETTE.len()];
+        chart
+            .draw_series(
+                s.points
+                    .iter()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .map(|&p| Circle::new(p, 3, color.filled())),
+            )
+            .map_err(|e| err(&e))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| Circle::new((x + 12, y), 4, color.filled()));
+    }
+    for s in plot.series.iter().filter(|s| !s.dots) {
         let color = PALETTE[s.color % PALETTE.len()];
         chart
             .draw_series(LineSeries::new(

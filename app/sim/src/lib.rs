@@ -30,6 +30,7 @@ pub mod mission;
 pub mod obstacle;
 pub mod recorder;
 pub mod recording;
+pub mod recovery;
 pub mod scenario;
 pub mod sensors;
 pub mod simulation;

@@ -146,9 +146,6 @@ fn default_law() -> LawName {
 fn default_rate() -> f64 {
     10.0
 }
-fn yes() -> bool {
-    true
-}
 
 impl MissionSpec {
     /// Whether a waypoint mission begins with a leg from the vehicle's start (the default).

@@ -1,0 +1,427 @@
+//! One recovery run: plan from the start, fly the plan with the controllers on the navigation
+//! estimate, and judge the arrival at the recovery point.
+
+use super::control::{Commands, ControlGains, Controller, PathErrors, Tracker};
+use super::nav::{NavErrors, Navigator};
+use super::plan::{plan, Plan, PlanParams};
+use super::platform::{Cage, Platform};
+use crate::dynamics::{ActuatorValues, VehicleState};
+use crate::environment::Current;
+use crate::math::{euler_zyx_from_quat, quat_from_euler_zyx, wrap_pi};
+use crate::{Mode, Simulation, VehicleModel};
+use glam::DVec3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Success bounds of the study (§2.5): ±0.4 m in position, ±10° in orientation.
+pub const POSITION_BOUND_M: f64 = 0.4;
+/// Orientation bound (deg).
+pub const BEARING_BOUND_DEG: f64 = 10.0;
+
+/// Everything one run needs.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The vehicle (its `[kinematic]` speed per rpm gives the screw's feed-forward).
+    pub model: VehicleModel,
+    /// The platform.
+    pub platform: Platform,
+    /// Its cage.
+    pub cage: Cage,
+    /// The planner's parameters.
+    pub plan: PlanParams,
+    /// Sensor errors.
+    pub nav: NavErrors,
+    /// USBL refresh interval (s).
+    pub refresh_s: f64,
+    /// Controller.
+    pub gains: ControlGains,
+    /// Physics step (s).
+    pub dt_s: f64,
+    /// Longest run (s).
+    pub max_time_s: f64,
+    /// The vehicle is lost when its bow is farther than this from the plan (m).
+    pub lost_m: f64,
+    /// Start position in the platform's frame (m).
+    pub start_m: DVec3,
+    /// Start heading relative to the platform's (rad).
+    pub start_yaw_rad: f64,
+    /// Start pitch (rad).
+    pub start_pitch_rad: f64,
+}
+
+/// Why a run failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FailureKind {
+    /// The start could not be planned.
+    Plan,
+    /// The hull entered a forbidden zone (its name).
+    Forbidden(&'static str),
+    /// It arrived outside the success bounds.
+    Missed,
+    /// It did not arrive in time.
+    Timeout,
+    /// Its bow went farther than the limit from the plan.
+    Lost,
+    /// The step guard stopped it.
+    Guard,
+}
+
+impl FailureKind {
+    /// One word for the results table.
+    pub fn label(&self) -> String {
+        match self {
+            FailureKind::Plan => "plan".into(),
+            FailureKind::Forbidden(zone) => format!("forbidden: {zone}"),
+            FailureKind::Missed => "missed".into(),
+            FailureKind::Timeout => "timeout".into(),
+            FailureKind::Lost => "lost".into(),
+            FailureKind::Guard => "guard".into(),
+        }
+    }
+}
+
+/// A failure, when and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    /// What.
+    pub kind: FailureKind,
+    /// In words.
+    pub message: String,
+    /// When (s).
+    pub time_s: f64,
+    /// Where the bow was, in the platform's frame (m).
+    pub position_m: DVec3,
+}
+
+/// What a run ended with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Arrived within the bounds and touched nothing forbidden.
+    pub success: bool,
+    /// Time the bow reached the recovery point's plane (s).
+    pub arrival_time_s: Option<f64>,
+    /// Final horizontal position error (m; positive to starboard).
+    pub position_error_h_m: f64,
+    /// Final vertical position error (m; positive deep).
+    pub position_error_v_m: f64,
+    /// Final yaw misalignment with the cage's axis (deg).
+    pub bearing_error_yaw_deg: f64,
+    /// Final pitch (deg; positive nose up).
+    pub bearing_error_pitch_deg: f64,
+    /// The first failure, if any.
+    pub failure: Option<Failure>,
+    /// Physics steps flown.
+    pub steps: u64,
+    /// Planned path length (m).
+    pub plan_length_m: f64,
+}
+
+impl Outcome {
+    /// √(h² + v²) (m).
+    pub fn position_error_m(&self) -> f64 {
+        self.position_error_h_m.hypot(self.position_error_v_m)
+    }
+
+    fn failed(kind: FailureKind, message: String, time_s: f64, position_m: DVec3) -> Outcome {
+        Outcome {
+            success: false,
+            arrival_time_s: None,
+            position_error_h_m: f64::NAN,
+            position_error_v_m: f64::NAN,
+            bearing_error_yaw_deg: f64::NAN,
+            bearing_error_pitch_deg: f64::NAN,
+            failure: Some(Failure {
+                kind,
+                message,
+                time_s,
+                position_m,
+            }),
+            steps: 0,
+            plan_length_m: 0.0,
+        }
+    }
+}
+
+/// One control step of a run, true and estimated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceRow {
+    /// Time (s).
+    pub t_s: f64,
+    /// Stage of the plan point the errors are taken at.
+    pub stage: u8,
+    /// True bow, platform frame (m).
+    pub bow_m: DVec3,
+    /// Estimated bow, platform frame (m).
+    pub bow_estimate_m: DVec3,
+    /// Errors from the estimate (what the controllers see).
+    pub errors: PathErrors,
+    /// True horizontal and vertical errors at the same point (m).
+    pub true_errors_m: (f64, f64),
+    /// True yaw relative to the platform, pitch and roll (rad).
+    pub attitude_rad: (f64, f64, f64),
+    /// Commands.
+    pub commands: Commands,
+    /// Vehicle position in the world (m, NED).
+    pub position_ned_m: DVec3,
+    /// Recovery point in the world (m, NED).
+    pub platform_ned_m: DVec3,
+}
+
+/// The sign that makes a positive command of `group` turn the vehicle to port (rudder: a
+/// negative yaw moment) or pitch its nose down (planes: a negative pitch moment), from the
+/// model's own forces at 1 m/s.
+fn command_sign(model: &VehicleModel, group: &str, dof: usize) -> Option<f64> {
+    let members = model.group(group)?;
+    let nu = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let q = glam::DQuat::IDENTITY;
+    let zero = ActuatorValues::default();
+    let mut on = ActuatorValues::default();
+    for &i in members {
+        on.fin_rad[i] = 0.1;
+    }
+    let d = model.forces(&nu, q, &on).total()[dof] - model.forces(&nu, q, &zero).total()[dof];
+    (d != 0.0).then(|| -d.signum())
+}
+
+/// The bow's offset from the body origin (m).
+fn bow_x_m(model: &VehicleModel) -> f64 {
+    0.5 * model.spec.length_m
+}
+
+/// Flies one run with the sensor noise of `seed`; `trace` gets one row per control step.
+pub fn fly(setup: &Setup, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> Outcome {
+    let start_pose = setup.platform.pose(0.0);
+    let plan: Plan = match plan(setup.start_m, setup.start_yaw_rad, &setup.plan) {
+        Ok(p) => p,
+        Err(e) => return Outcome::failed(FailureKind::Plan, e.to_string(), 0.0, setup.start_m),
+    };
+    let model = &setup.model;
+    let Some(speed_per_rpm) = model.kinematic.map(|k| k.speed_mps_per_rpm) else {
+        return Outcome::failed(
+            FailureKind::Plan,
+            "the vehicle file has no [kinematic] speed_mps_per_rpm for the screw's feed-forward"
+                .into(),
+            0.0,
+            setup.start_m,
+        );
+    };
+    let (Some(rudder_sign), Some(plane_sign)) = (
+        command_sign(model, "rudder", 5),
+        command_sign(model, "stern_plane", 4),
+    ) else {
+        return Outcome::failed(
+            FailureKind::Plan,
+            "the vehicle needs rudder and stern_plane groups that turn and pitch it".into(),
+            0.0,
+            setup.start_m,
+        );
+    };
+    let main = model
+        .group("main")
+        .map(<[usize]>::to_vec)
+        .unwrap_or_default();
+    let max_rpm = main
+        .iter()
+        .map(|&i| model.actuators[i].limit)
+        .fold(f64::INFINITY, f64::min);
+    let bow = DVec3::new(bow_x_m(model), 0.0, 0.0);
+    let tail = -bow;
+    let radius = 0.5 * model.spec.beam_m.max(model.spec.height_m);
+
+    // The start: on the plan's first point, moving at the first point's speed relative to the
+    // platform, its screw at the matching rpm.
+    let heading = start_pose.heading_rad + setup.start_yaw_rad;
+    let q0 = quat_from_euler_zyx(0.0, setup.start_pitch_rad, heading);
+    let origin0 = start_pose.to_world(setup.start_m) - q0 * bow;
+    let water_speed = |pose: &super::platform::PlatformPose, i: usize| {
+        let p = plan.points[i];
+        let at = pose.to_world(p.position_m);
+        (pose.point_velocity_ned_mps(at) + pose.world_from_platform() * (p.tangent * p.speed_mps))
+            .length()
+    };
+    let u0 = water_speed(&start_pose, 0);
+    let mut state = VehicleState::at_rest();
+    state.position_ned_m = origin0;
+    state.world_from_body = q0;
+    state.nu[0] = u0;
+    let mut sim = Simulation::new(
+        model.clone(),
+        state,
+        Current::none(),
+        Mode::Dynamic,
+        setup.dt_s,
+    );
+    let rpm0 = (u0 / speed_per_rpm).min(max_rpm);
+    sim.start_group_at("main", rpm0);
+    let g = model.water.gravity_mps2;
+    let mut nav = Navigator::new(
+        setup.nav,
+        g,
+        origin0,
+        q0,
+        q0 * DVec3::new(u0, 0.0, 0.0),
+        ChaCha8Rng::seed_from_u64(seed),
+    );
+    let mut controller = Controller::new(setup.gains, rpm0, max_rpm);
+    let mut tracker = Tracker::default();
+    // The same errors from the true state, for the judge and the log (never the controller).
+    let mut true_tracker = Tracker::default();
+    let period = setup.gains.period_s;
+    let control_every = ((period / setup.dt_s).round() as u64).max(1);
+    let fix_every = ((setup.refresh_s / setup.dt_s).round() as u64).max(1);
+    let max_steps = (setup.max_time_s / setup.dt_s).ceil() as u64;
+    let zones = setup.cage.zones();
+    let mut prev_bow = setup.start_m;
+    let mut prev_attitude = (setup.start_yaw_rad, setup.start_pitch_rad);
+    let outcome = |mut o: Outcome, steps: u64| {
+        o.steps = steps;
+        o.plan_length_m = plan.length_m();
+        o
+    };
+    for k in 0..max_steps {
+        let t = k as f64 * setup.dt_s;
+        if k % control_every == 0 {
+            let pose = setup.platform.pose(t);
+            let bow_est_ned = nav.position_ned_m + nav.world_from_body * bow;
+            let bow_est = pose.to_platform(bow_est_ned);
+            let v_rel = pose.relative_velocity(nav.position_ned_m, nav.velocity_ned_mps);
+            let e = tracker.errors(&plan, bow_est, v_rel);
+            let ff = water_speed(&pose, e.index) / speed_per_rpm;
+            let c = controller.update(&e, ff, nav.velocity_ned_mps.length());
+            sim.command_group("rudder", rudder_sign * c.rudder_rad);
+            sim.command_group("stern_plane", plane_sign * c.plane_rad);
+            sim.command_group("main", c.rpm);
+            let bow_true =
+                pose.to_platform(sim.state.position_ned_m + sim.state.world_from_body * bow);
+            let v_true = pose.relative_velocity(
+                sim.state.position_ned_m,
+                sim.state.world_from_body
+                    * DVec3::new(sim.state.nu[0], sim.state.nu[1], sim.state.nu[2]),
+            );
+            let truth = true_tracker.errors(&plan, bow_true, v_true);
+            if truth.distance_m > setup.lost_m {
+                return outcome(
+                    Outcome::failed(
+                        FailureKind::Lost,
+                        format!(
+                            "the bow is {:.1} m from the plan (limit {} m)",
+                            truth.distance_m, setup.lost_m
+                        ),
+                        t,
+                        bow_true,
+                    ),
+                    k,
+                );
+            }
+            if let Some(rows) = trace.as_deref_mut() {
+                let (roll, pitch, yaw) = euler_zyx_from_quat(sim.state.world_from_body);
+                rows.push(TraceRow {
+                    t_s: t,
+                    stage: plan.points[e.index].stage,
+                    bow_m: bow_true,
+                    bow_estimate_m: bow_est,
+                    errors: e,
+                    true_errors_m: (truth.horizontal_m, truth.vertical_m),
+                    attitude_rad: (wrap_pi(yaw - pose.heading_rad), pitch, roll),
+                    commands: c,
+                    position_ned_m: sim.state.position_ned_m,
+                    platform_ned_m: pose.origin_ned_m,
+                });
+            }
+        }
+        let before = (sim.state.world_from_body, sim.state.nu);
+        if let Err(e) = sim.step() {
+            return outcome(
+                Outcome::failed(FailureKind::Guard, e.to_string(), t, prev_bow),
+                k,
+            );
+        }
+        let after = (sim.state.world_from_body, sim.state.nu);
+        let v = |nu: &[f64; 6]| DVec3::new(nu[0], nu[1], nu[2]);
+        let w = |nu: &[f64; 6]| DVec3::new(nu[3], nu[4], nu[5]);
+        let sample = Navigator::true_sample(
+            g,
+            setup.dt_s,
+            (&before.0, v(&before.1), w(&before.1)),
+            (&after.0, v(&after.1), w(&after.1)),
+        );
+        nav.propagate(setup.dt_s, &sample);
+        let t1 = (k + 1) as f64 * setup.dt_s;
+        if (k + 1) % fix_every == 0 {
+            nav.fix(t1, sim.state.position_ned_m, sim.state.world_from_body);
+        }
+        let pose = setup.platform.pose(t1);
+        let q = sim.state.world_from_body;
+        let origin = sim.state.position_ned_m;
+        let bow_m = pose.to_platform(origin + q * bow);
+        for point in [
+            bow_m,
+            pose.to_platform(origin),
+            pose.to_platform(origin + q * tail),
+        ] {
+            if let Some(z) = zones.iter().find(|z| z.contains(point, radius)) {
+                return outcome(
+                    Outcome::failed(
+                        FailureKind::Forbidden(z.name),
+                        format!(
+                            "the hull entered the {} at ({:.2}, {:.2}, {:.2}) m in the platform's frame",
+                            z.name, point.x, point.y, point.z
+                        ),
+                        t1,
+                        point,
+                    ),
+                    k + 1,
+                );
+            }
+        }
+        let (_, pitch, yaw) = euler_zyx_from_quat(q);
+        let attitude = (wrap_pi(yaw - pose.heading_rad), pitch);
+        if prev_bow.x < 0.0 && bow_m.x >= 0.0 {
+            let f = -prev_bow.x / (bow_m.x - prev_bow.x);
+            let lerp = |a: f64, b: f64| a + f * (b - a);
+            let yaw_e = prev_attitude.0 + f * wrap_pi(attitude.0 - prev_attitude.0);
+            let h = lerp(prev_bow.y, bow_m.y);
+            let vz = lerp(prev_bow.z, bow_m.z);
+            let yaw_deg = wrap_pi(yaw_e).to_degrees();
+            let pitch_deg = lerp(prev_attitude.1, attitude.1).to_degrees();
+            let within = h.abs() <= POSITION_BOUND_M
+                && vz.abs() <= POSITION_BOUND_M
+                && yaw_deg.abs() <= BEARING_BOUND_DEG
+                && pitch_deg.abs() <= BEARING_BOUND_DEG;
+            let arrival = t + f * setup.dt_s;
+            let failure = (!within).then(|| Failure {
+                kind: FailureKind::Missed,
+                message: format!(
+                    "arrived {h:.3} m across, {vz:.3} m deep, yaw {yaw_deg:.1}°, pitch {pitch_deg:.1}°: outside ±{POSITION_BOUND_M} m / ±{BEARING_BOUND_DEG}°"
+                ),
+                time_s: arrival,
+                position_m: DVec3::new(0.0, h, vz),
+            });
+            return outcome(
+                Outcome {
+                    success: within,
+                    arrival_time_s: Some(arrival),
+                    position_error_h_m: h,
+                    position_error_v_m: vz,
+                    bearing_error_yaw_deg: yaw_deg,
+                    bearing_error_pitch_deg: pitch_deg,
+                    failure,
+                    steps: k + 1,
+                    plan_length_m: 0.0,
+                },
+                k + 1,
+            );
+        }
+        prev_bow = bow_m;
+        prev_attitude = attitude;
+    }
+    outcome(
+        Outcome::failed(
+            FailureKind::Timeout,
+            format!("not at the recovery point after {} s", setup.max_time_s),
+            setup.max_time_s,
+            prev_bow,
+        ),
+        max_steps,
+    )
+}

@@ -1,0 +1,244 @@
+//! `dynasim sweep` end to end: the files it writes, results independent of threads and shards,
+//! `sweep merge` giving exactly what one unsharded sweep writes, and clear errors.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dynasim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .args(args)
+        .env_remove("DYNASIM_VEHICLE_PATH")
+        .output()
+        .expect("runs")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir()
+        .join(format!("dynasim-sweep-{}", std::process::id()))
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// A small study: 2 refresh intervals × 2 speeds × 2 radii × 3 runs from starts close behind
+/// the platform (seconds of simulated time each).
+const SMALL: &str = "name = \"small\"\nvehicle = \"remus100\"\nseed = 5\nruns_per_cell = 3\n\
+refresh_s = [0.1, 2.0]\nplatform_speed_kn = [1.0, 2.0]\nradius_m = [500.0, inf]\n\
+[start]\nx_m = [-45.0, -35.0]\ny_m = [-5.0, 5.0]\nz_m = [-3.0, 3.0]\nyaw_deg = [-10.0, 10.0]\n";
+
+fn small_study(d: &Path) -> PathBuf {
+    let p = d.join("small.toml");
+    std::fs::write(&p, SMALL).unwrap();
+    p
+}
+
+fn sweep(study: &Path, out: &Path, extra: &[&str]) -> String {
+    let mut args = vec![
+        "sweep",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = dynasim(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    text(&o.stdout)
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn a_sweep_writes_one_row_per_run_a_summary_per_cell_and_plots() {
+    let d = dir("files");
+    let out = d.join("out");
+    let said = sweep(&small_study(&d), &out, &[]);
+    assert!(said.contains("24 runs in"), "{said}");
+    assert!(
+        said.contains("runs/s") && said.contains("ms per run"),
+        "{said}"
+    );
+    let runs = String::from_utf8(read(&out.join("runs.csv"))).unwrap();
+    let mut lines = runs.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "refresh_s",
+        "platform_speed_kn",
+        "radius_m",
+        "run",
+        "seed",
+        "success",
+        "position_error_m",
+        "position_error_h_m",
+        "position_error_v_m",
+        "bearing_error_yaw_deg",
+        "bearing_error_pitch_deg",
+        "failure",
+    ] {
+        assert!(header.contains(&col), "no column {col}: {header:?}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 24);
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    assert!(
+        rows.iter().any(|r| r[col("radius_m")] == "inf"),
+        "straight is inf"
+    );
+    // Every run at 0.1 s succeeds and says so; its errors are numbers within the bounds.
+    for r in rows.iter().filter(|r| r[col("refresh_s")] == "0.1") {
+        assert_eq!(r[col("success")], "true", "{r:?}");
+        let e: f64 = r[col("position_error_m")].parse().unwrap();
+        assert!(e.is_finite() && e <= 0.4, "{r:?}");
+        assert_eq!(r[col("failure")], "", "{r:?}");
+    }
+    // Seeds differ run to run.
+    let seeds: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[col("seed")]).collect();
+    assert_eq!(seeds.len(), 24);
+    let cells = String::from_utf8(read(&out.join("cells.csv"))).unwrap();
+    assert_eq!(cells.lines().count(), 1 + 8, "{cells}");
+    assert!(cells.lines().next().unwrap().contains("success_rate"));
+    for png in [
+        "errors-along-path-position.png",
+        "errors-along-path-bearing.png",
+        "final-position-errors-by-speed.png",
+        "final-bearing-errors-by-refresh.png",
+        "final-position-errors-by-radius.png",
+    ] {
+        let img = image::open(out.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));
+        assert_eq!((img.width(), img.height()), (900, 500));
+    }
+}
+
+/// The same study on one thread and on two writes the same bytes; three shards merged write
+/// exactly what the unsharded sweep wrote, plots included.
+#[test]
+fn threads_and_shards_change_nothing_and_a_merge_is_the_unsharded_sweep() {
+    let d = dir("shards");
+    let study = small_study(&d);
+    let whole = d.join("whole");
+    sweep(&study, &whole, &["--threads", "2"]);
+    let one = d.join("one");
+    sweep(&study, &one, &["--threads", "1"]);
+    assert_eq!(read(&whole.join("runs.csv")), read(&one.join("runs.csv")));
+    let shards: Vec<PathBuf> = (1..=3).map(|k| d.join(format!("shard{k}"))).collect();
+    for (k, s) in shards.iter().enumerate() {
+        let said = sweep(&study, s, &["--shard", &format!("{}/3", k + 1)]);
+        assert!(said.contains("8 runs in"), "{said}");
+        assert!(!s.join("cells.csv").exists(), "a shard writes no summary");
+    }
+    let merged = d.join("merged");
+    let mut args = vec!["sweep", "merge"];
+    args.extend(shards.iter().map(|s| s.to_str().unwrap()));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    let o = dynasim(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&whole)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert!(names.len() >= 8, "{names:?}");
+    for name in &names {
+        assert_eq!(
+            read(&whole.join(name)),
+            read(&merged.join(name)),
+            "{name} differs between the unsharded sweep and the merge"
+        );
+    }
+    // A merge missing a shard, or given one twice, says which run.
+    let o = dynasim(&[
+        "sweep",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        d.join("partial").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("missing"), "{}", text(&o.stderr));
+    let o = dynasim(&[
+        "sweep",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        shards[2].to_str().unwrap(),
+        "--out",
+        d.join("twice").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("twice"), "{}", text(&o.stderr));
+}
+
+#[test]
+fn bad_sweep_input_is_one_clear_line() {
+    let d = dir("bad");
+    let study = small_study(&d);
+    let s = study.to_str().unwrap();
+    for (args, expected) in [
+        (
+            vec!["sweep", s, "--shard", "4/3"],
+            "--shard `4/3`: expected 1 ≤ K ≤ N",
+        ),
+        (vec!["sweep", s, "--shard", "2"], "expected K/N"),
+        (
+            vec!["sweep", s, "--threads", "0"],
+            "--threads: expected at least 1",
+        ),
+        (vec!["sweep"], "give a study file"),
+        (vec!["sweep", "no-such.toml"], "no-such.toml: cannot read"),
+    ] {
+        let o = dynasim(&args);
+        assert!(!o.status.success(), "{args:?}");
+        let e = text(&o.stderr);
+        assert!(e.contains(expected), "{args:?}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
+    }
+    let bad = d.join("bad.toml");
+    for (body, expected) in [
+        (
+            SMALL.replace("runs_per_cell = 3", "runs_per_cell = 0"),
+            "bad.toml: runs_per_cell: expected at least 1",
+        ),
+        (
+            SMALL.replace("radius_m = [500.0, inf]", "radius_m = [5.0]"),
+            "bad.toml: radius_m[0]: 5: expected 20 m to 1000 km, or inf",
+        ),
+        (
+            SMALL.replace("refresh_s = [0.1, 2.0]", "refresh_s = [-1.0]"),
+            "bad.toml: refresh_s[0]",
+        ),
+        (
+            SMALL.replace("vehicle = \"remus100\"", "vehicle = \"nope\""),
+            "no vehicle named `nope`",
+        ),
+        (
+            format!("{SMALL}[plan]\nturn_radius_m = 3.0\n"),
+            "plan.turn_radius_m: 3 m is tighter than the vehicle's turning radius",
+        ),
+        (format!("{SMALL}bogus = 1\n"), "unknown field `bogus`"),
+        (
+            SMALL.replace("z_m = [-3.0, 3.0]", "z_m = [-80.0, 3.0]"),
+            "start.z_m: -80 m puts the start above the water",
+        ),
+    ] {
+        std::fs::write(&bad, body).unwrap();
+        let o = dynasim(&[
+            "sweep",
+            bad.to_str().unwrap(),
+            "--out",
+            d.join("x").to_str().unwrap(),
+        ]);
+        assert!(!o.status.success());
+        let e = text(&o.stderr);
+        assert!(e.contains(expected), "{expected}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+    }
+}
