@@ -101,6 +101,37 @@ fn a_sweep_writes_one_row_per_run_a_summary_per_cell_and_plots() {
     // Seeds differ run to run.
     let seeds: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[col("seed")]).collect();
     assert_eq!(seeds.len(), 24);
+    // runs.parquet holds the same rows, typed: every number equal to the CSV's.
+    let file = std::fs::File::open(out.join("runs.parquet")).unwrap();
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .unwrap()
+        .build()
+        .unwrap();
+    let batches: Vec<_> = reader.map(|b| b.unwrap()).collect();
+    assert_eq!(batches.iter().map(|b| b.num_rows()).sum::<usize>(), 24);
+    let b = &batches[0];
+    assert_eq!(b.num_columns(), header.len());
+    let pe = b
+        .column_by_name("position_error_m")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<arrow_array::Float64Array>()
+        .unwrap();
+    let ok = b
+        .column_by_name("success")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<arrow_array::BooleanArray>()
+        .unwrap();
+    for (i, r) in rows.iter().enumerate().take(b.num_rows()) {
+        let csv: f64 = r[col("position_error_m")].parse().unwrap();
+        assert!(
+            csv.to_bits() == pe.value(i).to_bits(),
+            "row {i}: {csv} vs {}",
+            pe.value(i)
+        );
+        assert_eq!(ok.value(i).to_string(), r[col("success")]);
+    }
     let cells = String::from_utf8(read(&out.join("cells.csv"))).unwrap();
     assert_eq!(cells.lines().count(), 1 + 8, "{cells}");
     assert!(cells.lines().next().unwrap().contains("success_rate"));

@@ -1,5 +1,5 @@
 //! `dynasim sweep STUDY.toml --out DIR`: a recovery study's matrix flown on every core, with
-//! one row per run, a summary per cell and plots in the style of the study's Figs. 6–9; and
+//! one row per run (CSV and Parquet), a summary per cell and plots in the style of the study's Figs. 6–9; and
 //! `dynasim sweep merge SHARD_DIR... --out DIR`, which combines shards into exactly what one
 //! unsharded sweep writes.
 //!
@@ -295,6 +295,7 @@ pub fn sweep(
     Ok(())
 }
 
+/// `runs.csv` and, beside it, `runs.parquet` with the same columns typed.
 fn write_runs(path: &Path, rows: &[RunRow]) -> Result<()> {
     let mut text = RUN_COLUMNS.join(",");
     text.push('\n');
@@ -302,7 +303,65 @@ fn write_runs(path: &Path, rows: &[RunRow]) -> Result<()> {
         text.push_str(&r.csv());
         text.push('\n');
     }
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))?;
+    let pq = path.with_extension("parquet");
+    write_parquet(&pq, rows).with_context(|| format!("{}: cannot write", pq.display()))
+}
+
+fn write_parquet(path: &Path, rows: &[RunRow]) -> Result<()> {
+    use arrow_array::{
+        ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array,
+    };
+    use arrow_schema::{DataType, Field, Schema};
+    use std::sync::Arc;
+    let u = |f: &dyn Fn(&RunRow) -> u64| -> ArrayRef {
+        Arc::new(UInt64Array::from(rows.iter().map(f).collect::<Vec<_>>()))
+    };
+    let x = |f: &dyn Fn(&RunRow) -> f64| -> ArrayRef {
+        Arc::new(Float64Array::from(rows.iter().map(f).collect::<Vec<_>>()))
+    };
+    let columns: Vec<ArrayRef> = vec![
+        u(&|r| r.index),
+        u(&|r| r.cell as u64),
+        x(&|r| r.refresh_s),
+        x(&|r| r.platform_speed_kn),
+        x(&|r| r.radius_m),
+        u(&|r| u64::from(r.run)),
+        u(&|r| r.seed),
+        x(&|r| r.start[0]),
+        x(&|r| r.start[1]),
+        x(&|r| r.start[2]),
+        x(&|r| r.start[3]),
+        Arc::new(BooleanArray::from(
+            rows.iter().map(|r| r.success).collect::<Vec<_>>(),
+        )),
+        x(&|r| r.errors[0]),
+        x(&|r| r.errors[1]),
+        x(&|r| r.errors[2]),
+        x(&|r| r.errors[3]),
+        x(&|r| r.errors[4]),
+        x(&|r| r.arrival_time_s),
+        Arc::new(StringArray::from(
+            rows.iter().map(|r| r.failure.as_str()).collect::<Vec<_>>(),
+        )),
+        x(&|r| r.failure_at[0]),
+        x(&|r| r.failure_at[1]),
+        x(&|r| r.failure_at[2]),
+        x(&|r| r.failure_at[3]),
+        u(&|r| r.steps),
+    ];
+    let fields: Vec<Field> = RUN_COLUMNS
+        .iter()
+        .zip(&columns)
+        .map(|(name, c)| Field::new(*name, c.data_type().clone(), false))
+        .collect();
+    debug_assert!(fields.iter().any(|f| f.data_type() == &DataType::Boolean));
+    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), columns)?;
+    let file = std::fs::File::create(path)?;
+    let mut w = parquet::arrow::ArrowWriter::try_new(file, batch.schema(), None)?;
+    w.write(&batch)?;
+    w.close()?;
+    Ok(())
 }
 
 fn read_runs(path: &Path) -> Result<Vec<RunRow>> {
@@ -539,7 +598,12 @@ fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
         let xs: Vec<f64> = rows.iter().map(x).collect();
         let span = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             - xs.iter().copied().fold(f64::INFINITY, f64::min);
-        let jitter = |r: &RunRow, k: f64| x(r) + span * 0.012 * k;
+        // Each run its own place across a narrow band, horizontal left of the value and
+        // vertical right of it, so that the dispersion shows.
+        let per_cell = f64::from(study.spec.runs_per_cell.max(2) - 1);
+        let jitter = |r: &RunRow, k: f64| {
+            x(r) + span * (0.02 * k + 0.016 * (f64::from(r.run) / per_cell - 0.5))
+        };
         let arrived: Vec<&RunRow> = rows
             .iter()
             .filter(|r| r.arrival_time_s.is_finite())

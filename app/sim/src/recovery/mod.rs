@@ -1,5 +1,6 @@
-//! Recovery onto a moving platform: the REMUS 100 study (Lorenzo et al.'s trajectory planning
-//! and control for the underwater recovery of an AUV from a mobile platform) as a closed loop.
+//! Recovery onto a moving platform: the REMUS 100 recovery paper (trajectory planning and
+//! control for the underwater recovery of an AUV from a mobile platform; our copy names no
+//! authors) as a closed loop.
 //!
 //! - [`platform`]: the platform's motion (0, 1, 2 kn; straight or a circle to port), its moving
 //!   frame, the cage and the forbidden zones around it.
