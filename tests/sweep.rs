@@ -2,6 +2,8 @@
 //! `sweep merge` giving exactly what one unsharded sweep writes, and clear errors.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -272,4 +274,101 @@ fn bad_sweep_input_is_one_clear_line() {
         assert!(e.contains(expected), "{expected}: {e}");
         assert_eq!(e.trim().lines().count(), 1, "{e}");
     }
+}
+
+/// The first run in the renderer: near the cage as the bow enters it, the vehicle (the REMUS
+/// 100's yellow hull), the planned path (magenta) and the flown trail (orange) are in the
+/// picture, and the cage's frame round them.
+#[test]
+fn the_first_run_is_drawn_entering_the_cage() {
+    let d = dir("picture");
+    let study = d.join("one.toml");
+    std::fs::write(
+        &study,
+        SMALL
+            .replace("runs_per_cell = 3", "runs_per_cell = 1")
+            .replace("refresh_s = [0.1, 2.0]", "refresh_s = [0.1]")
+            .replace(
+                "platform_speed_kn = [1.0, 2.0]",
+                "platform_speed_kn = [1.0]",
+            )
+            .replace("radius_m = [500.0, inf]", "radius_m = [inf]"),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let said = sweep(&study, &out, &[]);
+    if let Some(line) = said.lines().find(|l| l.starts_with("pictures  not drawn")) {
+        common::skip(line);
+        return;
+    }
+    let img = image::open(out.join("run0-arrival.png")).unwrap().to_rgb8();
+    let (mut hull, mut path, mut trail, mut cage) = (0, 0, 0, 0);
+    for p in img.pixels() {
+        let [r, g, b] = p.0.map(i32::from);
+        if r > 200 && g > 140 && b < 90 {
+            trail += 1;
+        } else if (100..200).contains(&r)
+            && (80..170).contains(&g)
+            && b < 70
+            && r >= g
+            && r - g < 50
+        {
+            hull += 1;
+        }
+        if r > 150 && g < 80 && b > 100 {
+            path += 1;
+        }
+        if r > 90 && g < 80 && b < 60 && r > 2 * g {
+            cage += 1;
+        }
+    }
+    println!("hull {hull}, path {path}, trail {trail}, cage {cage}");
+    assert!(hull > 300, "no vehicle: hull {hull}");
+    assert!(path > 300, "no planned path: {path}");
+    assert!(trail > 300, "no trail: {trail}");
+    assert!(cage > 20_000, "no cage: {cage}");
+}
+
+/// `sweep --rerun FILE.rrd` saves the first run: rerun's decoder reads it back whole, with the
+/// platform's frame moving at every frame and the cage's zones and the plan under it once.
+#[test]
+fn the_first_run_is_saved_for_rerun_with_the_platform_frame_and_its_cage() {
+    use dynasim_stream::rerun::{log::Chunk, log::LogMsg, StoreKind};
+    let d = dir("rerun");
+    let rrd = d.join("run0.rrd");
+    let said = sweep(
+        &small_study(&d),
+        &d.join("out"),
+        &["--rerun", rrd.to_str().unwrap()],
+    );
+    assert!(said.contains("rerun     run 0 ("), "{said}");
+    let reader = std::io::BufReader::new(std::fs::File::open(&rrd).unwrap());
+    let mut rows_by_entity = std::collections::BTreeMap::<String, (usize, bool)>::new();
+    for msg in re_log_encoding::DecoderApp::decode_lazy(reader) {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() {
+            if store.kind() != StoreKind::Recording {
+                continue;
+            }
+            let c = Chunk::from_arrow_msg(&arrow).unwrap();
+            let e = rows_by_entity
+                .entry(c.entity_path().to_string())
+                .or_default();
+            e.0 += c.num_rows();
+            e.1 |= c.is_static();
+        }
+    }
+    let rows = |p: &str| rows_by_entity.get(p).map_or(0, |e| e.0);
+    for p in ["/world/platform/zones", "/world/platform/plan"] {
+        assert!(
+            rows_by_entity.get(p).is_some_and(|e| e.1),
+            "{p} static: {rows_by_entity:?}"
+        );
+    }
+    let frames = rows("/world/platform");
+    assert!(frames > 100, "platform frames: {rows_by_entity:?}");
+    assert!(
+        rows("/world/vehicle") > frames,
+        "vehicle pose every frame and its mesh"
+    );
+    assert!(rows("/plots/position_error") >= frames);
 }

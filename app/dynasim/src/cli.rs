@@ -224,6 +224,10 @@ pub enum Command {
         /// Worker threads (all cores when omitted).
         #[arg(long)]
         threads: Option<usize>,
+        /// Also save the study's first run as a rerun recording (the platform's frame with
+        /// its cage, zones and plan, the vehicle, its estimate, the trail, the errors).
+        #[arg(long, value_name = "FILE.rrd")]
+        rerun: Option<PathBuf>,
     },
     /// Write the sources' guidance figures as PNG plots.
     Figures {
@@ -493,6 +497,7 @@ pub fn execute(cli: Cli) -> Result<()> {
             out,
             shard,
             threads,
+            rerun,
         } => match (merge, study) {
             (Some(SweepCommand::Merge { dirs, out }), _) => crate::sweep::merge(&dirs, &out),
             (None, Some(study)) => {
@@ -503,7 +508,11 @@ pub fn execute(cli: Cli) -> Result<()> {
                 if threads == Some(0) {
                     bail!("--threads: expected at least 1");
                 }
-                crate::sweep::sweep(&study, &out, shard, threads)
+                crate::sweep::sweep(&study, &out, shard, threads)?;
+                match rerun {
+                    Some(rrd) => crate::sweep::save_first_run(&study, &rrd),
+                    None => Ok(()),
+                }
             }
             (None, None) => bail!(
                 "sweep: give a study file (e.g. assets/studies/recovery-matrix.toml) or `merge`"

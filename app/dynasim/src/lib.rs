@@ -8,6 +8,7 @@ pub mod headless;
 pub mod manoeuvres;
 pub mod path_report;
 pub mod plot;
+pub mod recovery_view;
 pub mod render_cmd;
 pub mod session;
 pub mod sweep;

@@ -436,6 +436,62 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     finish(&study, &rows, out)
 }
 
+/// Saves the study's first run as a rerun recording at `rrd`.
+pub fn save_first_run(study_path: &Path, rrd: &Path) -> Result<()> {
+    use dynasim_stream::recovery::{save_recovery, RecoveryFrame, ZoneBox};
+    let study = Study::read(study_path)?;
+    let Some(id) = study.runs().first().copied() else {
+        bail!("{}: the study has no runs", study_path.display());
+    };
+    let setup = study.setup(&id);
+    let mut trace: Vec<TraceRow> = Vec::new();
+    fly(&setup, id.seed, Some(&mut trace));
+    let plan = dynasim_sim::recovery::plan::plan(setup.start_m, setup.start_yaw_rad, &setup.plan)
+        .map(|p| p.points.iter().map(|q| q.position_m).collect::<Vec<_>>())
+        .unwrap_or_default();
+    let zones: Vec<ZoneBox> = setup
+        .cage
+        .zones()
+        .iter()
+        .map(|z| ZoneBox {
+            name: z.name,
+            min_m: z.min_m,
+            max_m: z.max_m,
+        })
+        .collect();
+    let frames: Vec<RecoveryFrame> = trace
+        .iter()
+        .map(|r| {
+            let pose = setup.platform.pose(r.t_s);
+            let (yaw, pitch, roll) = r.attitude_rad;
+            let bow = glam::DVec3::new(0.5 * setup.model.spec.length_m, 0.0, 0.0);
+            let q = dynasim_sim::math::quat_from_euler_zyx(roll, pitch, yaw + pose.heading_rad);
+            RecoveryFrame {
+                t_s: r.t_s,
+                vehicle_ned_m: r.position_ned_m,
+                world_from_body: q,
+                estimate_ned_m: pose.to_world(r.bow_estimate_m) - q * bow,
+                platform_ned_m: pose.origin_ned_m,
+                platform_heading_rad: pose.heading_rad,
+                position_error_m: [r.true_errors_m.0, r.true_errors_m.1],
+                bearing_error_deg: [
+                    r.errors.yaw_rad.to_degrees(),
+                    r.errors.climb_rad.to_degrees(),
+                ],
+            }
+        })
+        .collect();
+    save_recovery(rrd, &setup.model.spec, &plan, &zones, &frames)
+        .with_context(|| format!("{}: cannot save the recording", rrd.display()))?;
+    println!(
+        "rerun     run 0 ({} frames, {:.0} s) saved to {}",
+        frames.len(),
+        trace.last().map_or(0.0, |r| r.t_s),
+        rrd.display()
+    );
+    Ok(())
+}
+
 /// The metrics summarised per cell, with their `runs.csv` column.
 const METRICS: [&str; 5] = [
     "position_error_m",
@@ -524,7 +580,14 @@ fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
     // Fig. 6: the first run flown again with its trace (the same run, bit for bit).
     if let Some(id) = study.runs().first() {
         let mut trace: Vec<TraceRow> = Vec::new();
-        fly(&study.setup(id), id.seed, Some(&mut trace));
+        let setup = study.setup(id);
+        fly(&setup, id.seed, Some(&mut trace));
+        // The run in the renderer, where there is a graphics adapter (a cluster node may have
+        // none: then one line says so and the rest is written).
+        match crate::recovery_view::pictures(&setup, &trace, out, "run0") {
+            Ok(files) => written.extend(files.into_iter().map(PathBuf::from)),
+            Err(e) => println!("pictures  not drawn: {e:#}"),
+        }
         let t = |f: &dyn Fn(&TraceRow) -> f64| trace.iter().map(|r| (r.t_s, f(r))).collect();
         let p = out.join("errors-along-path-position.png");
         draw(

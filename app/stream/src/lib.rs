@@ -47,6 +47,7 @@ use worker::{Batch, Strip, Worker};
 
 mod blueprint;
 mod columns;
+pub mod recovery;
 pub mod rerun;
 mod worker;
 
