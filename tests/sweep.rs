@@ -372,3 +372,26 @@ fn the_first_run_is_saved_for_rerun_with_the_platform_frame_and_its_cage() {
     );
     assert!(rows("/plots/position_error") >= frames);
 }
+
+/// `path-report` on a study file reports its first run's plan: its stages and its curvature
+/// within the vehicle's limit.
+#[test]
+fn path_report_reports_a_study_plan() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let o = dynasim(&[
+        "path-report",
+        root.join("assets/studies/recovery-reference.toml")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let s = text(&o.stdout);
+    assert!(s.contains("from (-110.0, 20.0, -20.0) m"), "{s}");
+    assert!(s.contains("stages    1: 0.0 m"), "{s}");
+    assert!(s.contains("3: 10.0 m to the recovery point"), "{s}");
+    assert!(
+        s.contains("(within)") && s.contains("G2: continuous"),
+        "{s}"
+    );
+    assert!(s.contains("0.50 m/s at arrival"), "{s}");
+}

@@ -199,7 +199,8 @@ pub enum Command {
     /// each joint, curvature against the vehicle's limit, interpolating or approximating,
     /// local or global control.
     PathReport {
-        /// A scenario with a waypoints mission.
+        /// A scenario with a waypoints mission, or a recovery study (the plan of its first
+        /// run).
         scenario: PathBuf,
         /// Report every path generator for these waypoints, not just the mission's.
         #[arg(long)]

@@ -17,8 +17,17 @@ const ALL: [PathMethodName; 7] = [
     PathMethodName::BSpline,
 ];
 
-/// Prints the report for the scenario's mission path (or for every method).
+/// Prints the report for the scenario's mission path (or for every method); for a recovery
+/// study file, the plan of its first run.
 pub fn print(path: &Path, all: bool) -> Result<()> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+    if text
+        .lines()
+        .any(|l| l.trim_start().starts_with("runs_per_cell"))
+    {
+        return print_study(path, &text);
+    }
     let scenario = Scenario::load(path)?;
     let Some(mission) = &scenario.spec.mission else {
         bail!("{}: mission: the scenario has no mission", path.display())
@@ -99,5 +108,97 @@ pub fn print(path: &Path, all: bool) -> Result<()> {
             Err(e) => println!("{method:?}: cannot be made for these waypoints: {e}"),
         }
     }
+    Ok(())
+}
+
+/// The recovery plan of a study's first run: its stages, curvature against the vehicle's limit
+/// and the plan's own radius, curvature continuity, slope, and the speeds it asks for.
+fn print_study(path: &Path, text: &str) -> Result<()> {
+    use dynasim_sim::recovery::plan::plan;
+    use dynasim_sim::recovery::study::Study;
+    let study = Study::from_toml(path, text)?;
+    let Some(id) = study.runs().first().copied() else {
+        bail!("{}: the study has no runs", path.display());
+    };
+    let setup = study.setup(&id);
+    let p = &setup.plan;
+    let pl = plan(setup.start_m, setup.start_yaw_rad, p)
+        .map_err(|e| anyhow::anyhow!("{}: run 0 cannot be planned: {e}", path.display()))?;
+    let pts = &pl.points;
+    let len = |a: usize, b: usize| -> f64 {
+        pts[a..=b.min(pts.len() - 1)]
+            .windows(2)
+            .map(|w| (w[1].position_m - w[0].position_m).length())
+            .sum()
+    };
+    let [s2, s3] = pl.stage_starts;
+    let end = pts
+        .iter()
+        .position(|q| q.position_m.x >= 0.0)
+        .unwrap_or(pts.len() - 1);
+    let k_max = pts
+        .iter()
+        .map(|q| q.curvature_per_m.abs())
+        .fold(0.0, f64::max);
+    let dk_max = pts
+        .windows(2)
+        .map(|w| (w[1].curvature_per_m - w[0].curvature_per_m).abs())
+        .fold(0.0, f64::max);
+    let slope_max = pts
+        .iter()
+        .map(|q| (q.tangent.z / q.tangent.truncate().length()).atan().abs())
+        .fold(0.0, f64::max);
+    let vehicle_k = 1.0 / p.vehicle_radius_m;
+    // A clothoid's curvature changes by sharpness × spacing from point to point; a jump well
+    // beyond it is a break in the curvature.
+    let sharpness = 1.0 / (p.turn_radius_m * p.clothoid_m);
+    let g2 = dk_max <= 1.5 * sharpness * p.spacing_m;
+    let pose = setup.platform.pose(0.0);
+    let water = pts
+        .iter()
+        .map(|q| {
+            let at = pose.to_world(q.position_m);
+            (pose.point_velocity_ned_mps(at)
+                + pose.world_from_platform() * (q.tangent * q.speed_mps))
+                .length()
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "{}: run 0 of cell 0 (refresh {} s, platform {} kn, radius {} m), from ({:.1}, {:.1}, {:.1}) m, heading {:.1}° relative",
+        path.display(),
+        id.cell.refresh_s,
+        id.cell.platform_speed_kn,
+        id.cell.radius_m,
+        setup.start_m.x,
+        setup.start_m.y,
+        setup.start_m.z,
+        setup.start_yaw_rad.to_degrees()
+    );
+    println!(
+        "stages    1: {:.1} m (turn to the platform's heading, level), 2: {:.1} m (behind the recovery point, at its depth), 3: {:.1} m to the recovery point (straight, {} m spacing); {} points",
+        len(0, s2),
+        len(s2, s3),
+        len(s3, end),
+        p.final_spacing_m,
+        pts.len()
+    );
+    println!(
+        "curvature largest {k_max:.4} 1/m (radius {:.1} m) against the plan's {:.4} and the vehicle's {vehicle_k:.4} 1/m ({}); largest change between points {dk_max:.5} 1/m ({})",
+        1.0 / k_max.max(1e-12),
+        1.0 / p.turn_radius_m,
+        if k_max <= vehicle_k * (1.0 + 1e-9) { "within" } else { "EXCEEDS the vehicle's" },
+        if g2 { "G2: continuous, as clothoids change it" } else { "a JUMP in curvature" }
+    );
+    println!(
+        "slope     steepest {:.1}° (limit {:.1}°)",
+        slope_max.to_degrees(),
+        p.max_slope_rad.to_degrees()
+    );
+    println!(
+        "speeds    {:.2} m/s relative on the approach, {:.2} m/s at arrival; the most through the water {water:.2} m/s (the vehicle's top speed {:.2} m/s)",
+        pts[0].speed_mps,
+        pts[end].speed_mps,
+        study.top_speed_mps()
+    );
     Ok(())
 }

@@ -53,7 +53,8 @@ fn leak(v: Vec<String>) -> &'static [String] {
     Box::leak(v.into_boxed_slice())
 }
 
-/// The scenario seeds: every example, a recording and a saved plan.
+/// The scenario seeds: every example and a recording (plans as the Mission Planner saves them
+/// are fuzzed by dynasim-ui's `fuzz_plan`).
 fn scenario_seeds() -> Vec<String> {
     let mut out: Vec<String> = std::fs::read_dir(root().join("assets/scenarios"))
         .unwrap()

@@ -323,7 +323,7 @@ pub struct Study {
 pub const TOP_SPEED_SHARE: f64 = 0.98;
 
 /// Most runs a study may hold.
-pub const MAX_RUNS: u64 = 10_000_000;
+pub const MAX_RUNS: u64 = 1_000_000;
 
 /// SplitMix64's finaliser.
 fn mix(mut z: u64) -> u64 {
