@@ -395,3 +395,19 @@ fn path_report_reports_a_study_plan() {
     );
     assert!(s.contains("0.50 m/s at arrival"), "{s}");
 }
+
+/// `dynasim check` knows a study file: what it holds, and how many of its starts can be planned.
+#[test]
+fn check_reads_a_study_file() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let o = dynasim(&[
+        "check",
+        root.join("assets/studies/recovery-matrix.toml")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let s = text(&o.stdout);
+    assert!(s.contains("ok: recovery study"), "{s}");
+    assert!(s.contains("63 cells x 30 runs = 1890 runs"), "{s}");
+}

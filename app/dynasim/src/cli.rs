@@ -585,7 +585,34 @@ pub fn check_file(path: &Path) -> Result<()> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
     let table: toml::Table = dynasim_sim::error::parse_toml(path, &text)?;
-    if table.contains_key("vehicle") {
+    if table.contains_key("runs_per_cell") {
+        let study = dynasim_sim::recovery::Study::from_toml(path, &text)?;
+        let runs = study.runs();
+        // Planning every start is cheap for a study of thousands of runs; past that, the first.
+        const PLAN_CHECKED: usize = 10_000;
+        let planned = runs
+            .iter()
+            .take(PLAN_CHECKED)
+            .filter(|id| {
+                let s = study.setup(id);
+                dynasim_sim::recovery::plan::plan(s.start_m, s.start_yaw_rad, &s.plan).is_ok()
+            })
+            .count();
+        let of = if runs.len() > PLAN_CHECKED {
+            format!("{planned} of the first {PLAN_CHECKED}")
+        } else {
+            format!("{planned} of them")
+        };
+        println!(
+            "{}: ok: recovery study \"{}\", vehicle {}, {} cells x {} runs = {} runs, {of} plannable from their starts",
+            path.display(),
+            study.spec.name,
+            study.model.spec.name,
+            study.cells().len(),
+            study.spec.runs_per_cell,
+            runs.len(),
+        );
+    } else if table.contains_key("vehicle") {
         let mut s = Scenario::from_toml(path, &text)?;
         let terrain = dynasim_world::prepare(&mut s)?;
         let world = match (&s.spec.terrain, terrain) {
@@ -617,7 +644,7 @@ pub fn check_file(path: &Path) -> Result<()> {
         );
     } else {
         bail!(
-            "{}: neither a scenario (no `vehicle` field) nor a vehicle file (no [mass] table)",
+            "{}: neither a scenario (no `vehicle` field), a vehicle file (no [mass] table) nor a recovery study (no `runs_per_cell`)",
             path.display()
         );
     }

@@ -22,10 +22,8 @@ const ALL: [PathMethodName; 7] = [
 pub fn print(path: &Path, all: bool) -> Result<()> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
-    if text
-        .lines()
-        .any(|l| l.trim_start().starts_with("runs_per_cell"))
-    {
+    let table: toml::Table = dynasim_sim::error::parse_toml(path, &text)?;
+    if table.contains_key("runs_per_cell") {
         return print_study(path, &text);
     }
     let scenario = Scenario::load(path)?;
