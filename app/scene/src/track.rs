@@ -52,6 +52,24 @@ impl Tracker {
     }
 }
 
+/// The recovery platform's cage and forbidden zones where the platform is now, as boxes
+/// turned with it (none without a `[platform]`).
+pub fn platform_boxes(w: &WorldRun) -> Vec<dynasim_sim::obstacle::ObstacleSpec> {
+    let Some(pw) = &w.platform else {
+        return Vec::new();
+    };
+    let pose = pw.platform.pose(w.run.sim.time_s());
+    pw.cage
+        .zones()
+        .iter()
+        .map(|z| dynasim_sim::obstacle::ObstacleSpec::Box {
+            centre_ned_m: pose.to_world(0.5 * (z.min_m + z.max_m)).to_array(),
+            size_m: (z.max_m - z.min_m).to_array(),
+            yaw_deg: pose.heading_rad.to_degrees(),
+        })
+        .collect()
+}
+
 /// What a frame of `w` shows, with the trail and shaft angles of `tracker`.
 pub fn overlay(w: &WorldRun, tracker: &Tracker) -> Overlay {
     let sim = &w.run.sim;
@@ -101,7 +119,7 @@ pub fn overlay(w: &WorldRun, tracker: &Tracker) -> Overlay {
             })
             .unwrap_or_default(),
         trail,
-        obstacles: Vec::new(),
+        obstacles: platform_boxes(w),
         contacts: w.contacts().map(|c| c.contact.position_ned_m).collect(),
         sonar_beams,
         emergency: w

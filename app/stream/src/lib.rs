@@ -158,6 +158,8 @@ pub struct RerunStream {
     sonars_on: Vec<usize>,
     /// Their mounts and axes in the body frame.
     beams_body: Vec<(DVec3, DVec3)>,
+    /// Whether the run has a recovery platform (its pose is fed every frame).
+    platform: bool,
     logged_events: usize,
     path_shown: Vec<Segment>,
     emergency_shown: Vec<DVec3>,
@@ -193,6 +195,7 @@ struct Layout {
     guided: bool,
     sonars_on: Vec<usize>,
     beams_body: Vec<(DVec3, DVec3)>,
+    platform: bool,
 }
 
 impl Layout {
@@ -245,6 +248,10 @@ impl Layout {
         for s in &w.sensors.spec.sonar {
             tracks.push(Track::scalars(format!("plots/sonar/{}", s.name), 1));
         }
+        let platform = w.platform.is_some();
+        if platform {
+            tracks.push(Track::new("world/platform", Kind::Pose, 7));
+        }
         let feed = Feed { tracks };
         let beams_body = sonars_on
             .iter()
@@ -265,6 +272,7 @@ impl Layout {
             guided,
             sonars_on,
             beams_body,
+            platform,
         }
     }
 }
@@ -339,6 +347,7 @@ impl RerunStream {
             guided: layout.guided,
             beams_body: layout.beams_body,
             sonars_on: layout.sonars_on,
+            platform: layout.platform,
             logged_events: 0,
             path_shown: Vec::new(),
             emergency_shown: Vec::new(),
@@ -455,6 +464,24 @@ impl RerunStream {
             };
             let style = Style::for_view(10.0, t.size_m, 0.0);
             rec.log_static("world/obstacles", &mesh3d(&overlay_mesh(&o, &style)))?;
+        }
+        // The recovery platform's cage and zones, in its frame (which moves every frame).
+        if let Some(pw) = &w.platform {
+            let o = Overlay {
+                obstacles: pw
+                    .cage
+                    .zones()
+                    .iter()
+                    .map(|z| dynasim_sim::obstacle::ObstacleSpec::Box {
+                        centre_ned_m: (0.5 * (z.min_m + z.max_m)).to_array(),
+                        size_m: (z.max_m - z.min_m).to_array(),
+                        yaw_deg: 0.0,
+                    })
+                    .collect(),
+                ..Overlay::default()
+            };
+            let style = Style::for_view(10.0, t.size_m, 0.0);
+            rec.log_static("world/platform/zones", &mesh3d(&overlay_mesh(&o, &style)))?;
         }
         // The vehicle in its own frame: hull and screws, then each fin about its hinge.
         let spec = &w.run.sim.model.spec;
@@ -668,6 +695,13 @@ impl RerunStream {
                 .iter()
                 .map(|r| r.range_m.unwrap_or(f64::NAN)),
         );
+        if let (true, Some(pw)) = (self.platform, &w.platform) {
+            // The platform's frame: where its recovery point is and how it is turned.
+            let pose = pw.platform.pose(sim.time_s());
+            let q = pose.world_from_platform();
+            let o = pose.origin_ned_m;
+            v.extend_from_slice(&[o.x, o.y, o.z, q.x, q.y, q.z, q.w]);
+        }
         debug_assert_eq!(v.len() - start, self.width, "a frame's values");
         self.paths(w, t, tick)?;
         Ok(())

@@ -266,41 +266,41 @@ impl Script {
             if !a.at_s.is_finite() || a.at_s < 0.0 {
                 return Err(at("at_s: expected a time of 0 s or later".into()));
             }
-            let op =
-                match (&a.press, &a.check, &a.set, &a.tune) {
-                    (Some(p), None, None, None) => Operation::Press(press(p).ok_or_else(|| {
-                        at(format!("press = \"{p}\": expected one of {PRESSES}"))
-                    })?),
-                    (None, Some(c), None, None) => {
-                        let t = check(c).ok_or_else(|| {
-                            at(format!("check = \"{c}\": expected one of {CHECKS}"))
-                        })?;
-                        let on = a.on.ok_or_else(|| {
-                            at(format!("check = \"{c}\" needs on = true or false"))
-                        })?;
-                        Operation::Check(t, on)
-                    }
-                    (None, None, Some(s), None) => {
-                        let set = setting(s)
-                            .ok_or_else(|| at(format!("set = \"{s}\": expected one of {SETS}")))?;
-                        let v = a
-                            .value
-                            .filter(|v| v.is_finite())
-                            .ok_or_else(|| at(format!("set = \"{s}\" needs a finite value")))?;
-                        Operation::Set(set, v)
-                    }
-                    (None, None, None, Some(key)) => {
-                        let v = a
-                            .value
-                            .filter(|v| v.is_finite())
-                            .ok_or_else(|| at(format!("tune = \"{key}\" needs a finite value")))?;
-                        Operation::Tune(key.trim().to_string(), v)
-                    }
-                    _ => return Err(at(
+            let op = match (&a.press, &a.check, &a.set, &a.tune) {
+                (Some(p), None, None, None) => Operation::Press(
+                    press(p)
+                        .ok_or_else(|| at(format!("press = {p:?}: expected one of {PRESSES}")))?,
+                ),
+                (None, Some(c), None, None) => {
+                    let t = check(c)
+                        .ok_or_else(|| at(format!("check = {c:?}: expected one of {CHECKS}")))?;
+                    let on =
+                        a.on.ok_or_else(|| at(format!("check = {c:?} needs on = true or false")))?;
+                    Operation::Check(t, on)
+                }
+                (None, None, Some(s), None) => {
+                    let set = setting(s)
+                        .ok_or_else(|| at(format!("set = {s:?}: expected one of {SETS}")))?;
+                    let v = a
+                        .value
+                        .filter(|v| v.is_finite())
+                        .ok_or_else(|| at(format!("set = {s:?} needs a finite value")))?;
+                    Operation::Set(set, v)
+                }
+                (None, None, None, Some(key)) => {
+                    let v = a
+                        .value
+                        .filter(|v| v.is_finite())
+                        .ok_or_else(|| at(format!("tune = {key:?} needs a finite value")))?;
+                    Operation::Tune(key.trim().to_string(), v)
+                }
+                _ => {
+                    return Err(at(
                         "expected exactly one of press, check (with on), set or tune (with value)"
                             .into(),
-                    )),
-                };
+                    ))
+                }
+            };
             let stray = match op {
                 Operation::Press(_) => a.on.is_some() || a.value.is_some(),
                 Operation::Check(..) => a.value.is_some(),
@@ -345,6 +345,27 @@ mod tests {
 
     fn parse(text: &str) -> Result<Script, String> {
         Script::from_toml(Path::new("s.toml"), text)
+    }
+
+    /// Found by the long fuzz: a label with an escaped newline (`"Control P\nel"`) made an
+    /// error of two lines; labels are quoted escaped.
+    #[test]
+    fn a_label_with_a_newline_is_named_on_one_line() {
+        for (field, extra) in [
+            ("press", ""),
+            ("check", "on = true\n"),
+            ("set", "value = 1\n"),
+        ] {
+            let e = parse(&format!(
+                "[[action]]\nat_s = 0\n{field} = \"Control P\\nel\"\n{extra}"
+            ))
+            .unwrap_err();
+            assert!(!e.contains('\n'), "{field}: {e}");
+            assert!(
+                e.contains(&format!("{field} = \"Control P\\nel\"")),
+                "{field}: {e}"
+            );
+        }
     }
 
     #[test]

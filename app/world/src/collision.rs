@@ -36,6 +36,10 @@ pub enum Surface {
     WaterSurface,
     /// A user obstacle: its index in the scenario's `[[obstacles]]`.
     Obstacle(usize),
+    /// A forbidden zone of the recovery platform: its index in
+    /// [`dynasim_sim::recovery::platform::Cage::zones`] (the cage's port, starboard, roof and
+    /// floor walls, its front, the hull above it).
+    Platform(usize),
 }
 
 impl std::fmt::Display for Surface {
@@ -46,6 +50,10 @@ impl std::fmt::Display for Surface {
             Surface::Terrain => f.write_str("terrain"),
             Surface::WaterSurface => f.write_str("water-surface"),
             Surface::Obstacle(i) => write!(f, "obstacle-{i}"),
+            Surface::Platform(i) => match dynasim_sim::recovery::platform::ZONE_NAMES.get(*i) {
+                Some(name) => write!(f, "platform-{name}"),
+                None => write!(f, "platform-{i}"),
+            },
         }
     }
 }
@@ -127,6 +135,20 @@ impl CollisionWorld {
             };
             self.add(builder, Surface::Obstacle(i));
         }
+    }
+
+    /// The recovery platform's forbidden zones as boxes in the platform's own frame; zone `i`
+    /// reports as [`Surface::Platform`]`(i)`.
+    pub fn platform_zones(zones: &[dynasim_sim::recovery::platform::Zone]) -> CollisionWorld {
+        let mut w = CollisionWorld::open_water();
+        for (i, z) in zones.iter().enumerate() {
+            let h = 0.5 * (z.max_m - z.min_m);
+            let c = 0.5 * (z.max_m + z.min_m);
+            let b = ColliderBuilder::cuboid(h.x, h.y, h.z)
+                .position(rapier3d_f64::math::Pose::from_parts(c, DQuat::IDENTITY));
+            w.add(b, Surface::Platform(i));
+        }
+        w
     }
 
     fn add(&mut self, builder: ColliderBuilder, surface: Surface) {

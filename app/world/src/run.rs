@@ -8,8 +8,9 @@ use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
 use dynasim_sim::guard::{Phase, StepError};
+use dynasim_sim::recovery::platform::{Cage, Platform};
 use dynasim_sim::sensors::Sensors;
-use dynasim_sim::{InputError, Scenario, ScenarioRun};
+use dynasim_sim::{InputError, Scenario, ScenarioRun, VehicleState};
 use glam::DVec3;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -174,9 +175,69 @@ pub struct WorldRun {
     pub contact_steps: u64,
     /// The hull's half extents along the body axes (m).
     pub hull_half_m: DVec3,
+    /// The recovery platform, its cage and the cage's colliders in the platform's frame.
+    pub platform: Option<PlatformWorld>,
     /// When each surface was last in contact (s).
     last_contact_s: Vec<(Surface, f64)>,
     unlogged_contact: Option<ContactEvent>,
+}
+
+/// The moving recovery platform: where it is at any time and the colliders of its cage and
+/// forbidden zones, fixed in its frame.
+#[derive(Debug)]
+pub struct PlatformWorld {
+    /// Its motion.
+    pub platform: Platform,
+    /// Its cage.
+    pub cage: Cage,
+    /// The zones' colliders, in the platform's frame.
+    pub collision: CollisionWorld,
+}
+
+impl PlatformWorld {
+    /// Meets the vehicle's step with the platform: the hull is swept and pushed out, and its
+    /// velocities take the contact's impulses, in the platform's frame, the velocities
+    /// relative to the platform (so a moving wall strikes as hard as it should). `before` is
+    /// the vehicle's origin before the step at `t0_s`; `s` its state after it at `t1_s`.
+    fn respond(
+        &self,
+        hull: &Hull,
+        before: DVec3,
+        (t0_s, t1_s): (f64, f64),
+        s: &mut VehicleState,
+    ) -> Option<Contact> {
+        let (p0, p1) = (self.platform.pose(t0_s), self.platform.pose(t1_s));
+        let r = p1.world_from_platform();
+        let q = s.world_from_body;
+        let v = q * DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
+        let w_platform = DVec3::new(0.0, 0.0, p1.yaw_rate_radps);
+        let v_rel = q.conjugate() * (v - p1.point_velocity_ned_mps(s.position_ned_m));
+        let w_rel = DVec3::new(s.nu[3], s.nu[4], s.nu[5]) - q.conjugate() * w_platform;
+        let mut rel = VehicleState {
+            position_ned_m: p1.to_platform(s.position_ned_m),
+            world_from_body: r.conjugate() * q,
+            nu: [v_rel.x, v_rel.y, v_rel.z, w_rel.x, w_rel.y, w_rel.z],
+        };
+        let c = self
+            .collision
+            .respond(hull, p0.to_platform(before), &mut rel)?;
+        // Back to the world, the platform's motion added again.
+        let p = p1.to_world(rel.position_ned_m);
+        let q = r * rel.world_from_body;
+        let v_b = DVec3::new(rel.nu[0], rel.nu[1], rel.nu[2])
+            + q.conjugate() * p1.point_velocity_ned_mps(p);
+        let w_b = DVec3::new(rel.nu[3], rel.nu[4], rel.nu[5]) + q.conjugate() * w_platform;
+        *s = VehicleState {
+            position_ned_m: p,
+            world_from_body: q,
+            nu: [v_b.x, v_b.y, v_b.z, w_b.x, w_b.y, w_b.z],
+        };
+        Some(Contact {
+            position_ned_m: p,
+            normal_ned: r * c.normal_ned,
+            ..c
+        })
+    }
 }
 
 /// A contact with a surface touched less than this long ago continues the same collision (s).
@@ -209,6 +270,14 @@ impl WorldRun {
             avoider,
             events: Vec::new(),
             contact_steps: 0,
+            platform: scenario
+                .platform
+                .as_ref()
+                .map(|(platform, cage)| PlatformWorld {
+                    platform: *platform,
+                    cage: cage.clone(),
+                    collision: CollisionWorld::platform_zones(&cage.zones()),
+                }),
             last_contact_s: Vec::new(),
             unlogged_contact: None,
         };
@@ -248,6 +317,7 @@ impl WorldRun {
     /// its error, and the world keeps its last readings.
     pub fn step(&mut self) -> Result<(), StepError> {
         let before = self.run.sim.state.position_ned_m;
+        let t0_s = self.run.sim.time_s();
         self.run.step()?;
         let hull = Hull {
             half_extents_m: self.hull_half_m,
@@ -255,9 +325,16 @@ impl WorldRun {
         };
         let mut s = self.run.sim.state;
         let contact = self.collision.respond(&hull, before, &mut s);
+        let on_platform = self
+            .platform
+            .as_ref()
+            .and_then(|pw| pw.respond(&hull, before, (t0_s, self.run.sim.time_s()), &mut s));
         self.run.sim.guard_state(&s, Phase::AfterContact)?;
         self.run.sim.state = s;
         if let Some(c) = contact {
+            self.note_contact(c);
+        }
+        if let Some(c) = on_platform {
             self.note_contact(c);
         }
         // Sonar switches the step's commands made act on this step's readings, as a switch

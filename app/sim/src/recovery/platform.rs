@@ -165,9 +165,19 @@ impl Default for Cage {
     }
 }
 
+/// The zones' names in [`Cage::zones`]'s order, as a contact with one is logged.
+pub const ZONE_NAMES: [&str; 6] = [
+    "cage-port-wall",
+    "cage-starboard-wall",
+    "cage-roof",
+    "cage-floor",
+    "cage-front",
+    "platform-hull",
+];
+
 impl Cage {
     /// The forbidden zones: the cage's four walls and its front, and the platform's hull
-    /// above the cage.
+    /// above the cage (in the order of [`ZONE_NAMES`]).
     pub fn zones(&self) -> Vec<Zone> {
         let (hw, hh, t) = (
             0.5 * self.inner_width_m,
@@ -243,6 +253,15 @@ mod tests {
     }
 
     #[test]
+    fn the_zone_names_follow_the_zones() {
+        let zones = Cage::default().zones();
+        assert_eq!(zones.len(), ZONE_NAMES.len());
+        for (z, n) in zones.iter().zip(ZONE_NAMES) {
+            assert_eq!(z.name.replace(' ', "-"), n);
+        }
+    }
+
+    #[test]
     fn the_cage_inside_is_free_and_its_walls_are_not() {
         let zones = Cage::default().zones();
         let free = |p: DVec3| zones.iter().all(|z| !z.contains(p, 0.0));
@@ -252,5 +271,95 @@ mod tests {
         assert!(!free(DVec3::new(0.6, 0.0, 0.0)), "front");
         assert!(!free(DVec3::new(-5.0, 0.0, -2.0)), "hull above");
         assert!(free(DVec3::new(-5.0, 0.0, 0.0)), "behind the mouth");
+    }
+}
+
+/// A scenario's `[platform]` table: a recovery platform moving through the world, its cage a
+/// collider the vehicle meets (in the world crate), drawn and streamed with the platform.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformSpec {
+    /// Speed over ground (kn).
+    #[serde(default)]
+    pub speed_kn: f64,
+    /// Radius of its circle to port (m); straight when omitted or `inf`.
+    #[serde(default = "straight")]
+    pub radius_m: f64,
+    /// Depth of the recovery point (m).
+    pub depth_m: f64,
+    /// Heading at time 0 (deg).
+    #[serde(default)]
+    pub heading_deg: f64,
+    /// Recovery point north at time 0 (m).
+    #[serde(default)]
+    pub north_m: f64,
+    /// Recovery point east at time 0 (m).
+    #[serde(default)]
+    pub east_m: f64,
+    /// Cage inside width (m).
+    #[serde(default = "one")]
+    pub cage_width_m: f64,
+    /// Cage inside height (m).
+    #[serde(default = "one")]
+    pub cage_height_m: f64,
+    /// Cage mouth to recovery point (m).
+    #[serde(default = "two")]
+    pub cage_mouth_m: f64,
+}
+
+fn straight() -> f64 {
+    f64::INFINITY
+}
+fn one() -> f64 {
+    1.0
+}
+fn two() -> f64 {
+    2.0
+}
+
+impl PlatformSpec {
+    /// The platform and its cage, each field checked (`f` names the `[platform]` table).
+    pub fn build(
+        &self,
+        f: &crate::error::Fields,
+    ) -> Result<(Platform, Cage), crate::error::InputError> {
+        f.in_range("speed_kn", self.speed_kn, 0.0, 10.0, "kn")?;
+        if !(self.radius_m == f64::INFINITY
+            || (self.radius_m.is_finite() && (20.0..=1e6).contains(&self.radius_m)))
+        {
+            return Err(f.invalid(
+                "radius_m",
+                format!(
+                    "{}: expected 20 m to 1000 km, or inf for a straight line",
+                    crate::error::number(self.radius_m)
+                ),
+            ));
+        }
+        f.in_range("depth_m", self.depth_m, 1.0, 6000.0, "m")?;
+        f.in_range("heading_deg", self.heading_deg, -360.0, 360.0, "deg")?;
+        let max = crate::scenario::MAX_START_M;
+        f.in_range("north_m", self.north_m, -max, max, "m")?;
+        f.in_range("east_m", self.east_m, -max, max, "m")?;
+        for (name, v) in [
+            ("cage_width_m", self.cage_width_m),
+            ("cage_height_m", self.cage_height_m),
+            ("cage_mouth_m", self.cage_mouth_m),
+        ] {
+            f.in_range(name, v, 0.05, 50.0, "m")?;
+        }
+        let platform = Platform {
+            speed_mps: self.speed_kn * KNOT_MPS,
+            radius_m: self.radius_m,
+            depth_m: self.depth_m,
+            heading0_rad: self.heading_deg.to_radians(),
+            origin0_ned_m: DVec3::new(self.north_m, self.east_m, self.depth_m),
+        };
+        let cage = Cage {
+            inner_width_m: self.cage_width_m,
+            inner_height_m: self.cage_height_m,
+            mouth_m: self.cage_mouth_m,
+            ..Cage::default()
+        };
+        Ok((platform, cage))
     }
 }

@@ -65,6 +65,11 @@ pub struct Scenario {
     pub commands: Vec<TimedCommand>,
     /// Casualties in time order.
     pub casualties: Vec<TimedCasualty>,
+    /// The recovery platform and its cage, if the file has a `[platform]`.
+    pub platform: Option<(
+        crate::recovery::platform::Platform,
+        crate::recovery::platform::Cage,
+    )>,
 }
 
 impl Scenario {
@@ -176,6 +181,10 @@ impl Scenario {
             casualties.push(resolve_casualty(&cf, c, &model, spec.duration_s)?);
         }
         casualties.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        let platform = match &spec.platform {
+            Some(p) => Some(p.build(&f.table("platform"))?),
+            None => None,
+        };
         Ok(Scenario {
             path: path.to_path_buf(),
             initial_rpm: spec.initial.rpm,
@@ -186,6 +195,7 @@ impl Scenario {
             current,
             commands,
             casualties,
+            platform,
         })
     }
 }

@@ -71,6 +71,9 @@ pub struct ScenarioSpec {
     /// The obstacle avoider (needs a mission); off if omitted.
     #[serde(default)]
     pub avoider: Option<AvoiderSpec>,
+    /// A recovery platform moving through the world with its cage; none if omitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub platform: Option<crate::recovery::platform::PlatformSpec>,
 }
 
 fn default_dt() -> f64 {

@@ -1,0 +1,117 @@
+//! A scenario's `[platform]`: the recovery platform moving through the world with its cage, a
+//! collider the vehicle meets in the platform's own frame.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use dynasim_sim::recovery::platform::ZONE_NAMES;
+use dynasim_sim::Scenario;
+use dynasim_world::collision::Surface;
+use dynasim_world::{prepare, WorldRun};
+use glam::DVec3;
+use std::path::Path;
+
+/// The REMUS 100 flying a line north at 50 m into the cage of a platform moving north at
+/// `kn`, from 20 m behind it.
+fn into_the_cage(kn: f64, extra: &str) -> WorldRun {
+    let text = format!(
+        "vehicle = \"remus100\"\nduration_s = 60.0\n[initial]\nx_m = -20.0\nz_m = 50.0\n\
+         u_mps = 1.2\nrpm = 1200\n[mission]\nkind = \"waypoints\"\nlaw = \"los\"\n\
+         speed_mps = 1.2\nlookahead_m = 5.0\n[[mission.waypoints]]\nx_m = 0.0\ny_m = 0.0\n\
+         z_m = 50.0\n[[mission.waypoints]]\nx_m = 200.0\ny_m = 0.0\nz_m = 50.0\n\
+         [platform]\nspeed_kn = {kn}\ndepth_m = 50.0\n{extra}"
+    );
+    let mut s = Scenario::from_toml(Path::new("platform.toml"), &text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    WorldRun::new(&s, terrain)
+}
+
+/// The hull box's corners and edge midpoints in the body frame.
+fn hull_points(half: DVec3) -> Vec<DVec3> {
+    let mut out = Vec::new();
+    for x in [-1.0, 0.0, 1.0] {
+        for y in [-1.0, 0.0, 1.0] {
+            for z in [-1.0, 0.0, 1.0] {
+                out.push(half * DVec3::new(x, y, z));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_vehicle_enters_the_moving_cage_strikes_its_front_and_is_carried_with_it() {
+    for kn in [0.0, 1.0] {
+        let mut w = into_the_cage(kn, "");
+        let pw = w.platform.as_ref().unwrap();
+        let (platform, zones) = (pw.platform, pw.cage.zones());
+        let half = w.hull_half_m;
+        let front = zones[4].min_m.x;
+        let mut deepest = 0.0f64;
+        let mut relative_ke: Vec<(f64, f64)> = Vec::new();
+        while !w.finished() {
+            let t = w.run.sim.time_s();
+            w.step().unwrap();
+            let s = &w.run.sim.state;
+            let pose = platform.pose(w.run.sim.time_s());
+            // How far any hull point is past the cage's front (the vehicle is inside the cage,
+            // its walls all round it).
+            for p in hull_points(half) {
+                let r = pose.to_platform(s.position_ned_m + s.world_from_body * p);
+                if r.x > front && r.y.abs() < 0.5 && r.z.abs() < 0.5 {
+                    deepest = deepest.max(r.x - front);
+                }
+            }
+            let v = pose.relative_velocity(
+                s.position_ned_m,
+                s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]),
+            );
+            relative_ke.push((t, v.length_squared()));
+        }
+        let c: Vec<_> = w.contacts().collect();
+        assert!(!c.is_empty(), "{kn} kn: no contact");
+        assert_eq!(c[0].contact.surface, Surface::Platform(4), "{kn} kn: {c:?}");
+        assert_eq!(c[0].contact.surface.to_string(), "platform-cage-front");
+        assert!(deepest <= 0.02, "{kn} kn: {deepest} m through the front");
+        // At the strike, the speed relative to the platform drops (no energy from the wall).
+        let k = relative_ke
+            .iter()
+            .position(|(t, _)| *t >= c[0].t_s - 1e-9)
+            .unwrap();
+        assert!(
+            relative_ke[k].1 < relative_ke[k.saturating_sub(1)].1,
+            "{kn} kn: relative speed² {} -> {}",
+            relative_ke[k.saturating_sub(1)].1,
+            relative_ke[k].1
+        );
+        // Pressed against the front, it moves with the platform.
+        let s = &w.run.sim.state;
+        let u = (s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2])).x;
+        assert!(
+            (u - kn * 1852.0 / 3600.0).abs() < 0.05,
+            "{kn} kn: north speed at the end {u}"
+        );
+    }
+}
+
+#[test]
+fn a_bad_platform_table_names_the_field() {
+    for (extra, expected) in [
+        (
+            "radius_m = 5.0\n",
+            "platform.toml: platform.radius_m: 5: expected 20 m",
+        ),
+        (
+            "cage_width_m = 0.0\n",
+            "platform.toml: platform.cage_width_m: expected 0.05..=50 m",
+        ),
+        ("colour = 1\n", "unknown field `colour`"),
+    ] {
+        let text = format!(
+            "vehicle = \"remus100\"\nduration_s = 1.0\n[platform]\ndepth_m = 50.0\n{extra}"
+        );
+        let e = Scenario::from_toml(Path::new("platform.toml"), &text)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(expected), "{expected}: {e}");
+    }
+    assert_eq!(ZONE_NAMES[4], "cage-front");
+}
