@@ -626,6 +626,19 @@ mod tests {
                             let slope = (q.tangent.z / q.tangent.truncate().length()).abs();
                             assert!(slope <= p.max_slope_rad.tan() + 1e-9, "{start}: {slope}");
                         }
+                        // Curvature continuous (G2): from point to point it changes no
+                        // faster than the clothoids' sharpness allows; and the heading
+                        // continuous (G1): no kink between consecutive tangents.
+                        let sharpness = 1.0 / (p.turn_radius_m * p.clothoid_m);
+                        for w in pl.points.windows(2) {
+                            let dk = (w[1].curvature_per_m - w[0].curvature_per_m).abs();
+                            assert!(dk <= 1.5 * sharpness * p.spacing_m, "{start}: jump {dk}");
+                            let turn = w[0].tangent.angle_between(w[1].tangent);
+                            assert!(
+                                turn <= 1.2 * p.spacing_m / p.turn_radius_m,
+                                "{start}: kink {turn}"
+                            );
+                        }
                         // Consecutive points no farther apart than their stage's spacing
                         // (and the path is continuous).
                         for w in pl.points.windows(2) {
