@@ -598,3 +598,20 @@ fn a_csv_or_recording_above_its_size_limit_is_refused_with_the_estimate() {
     );
     assert!(!rrd.exists(), "nothing written");
 }
+
+/// A reader that goes away (`dynasim vehicles | head -1`) ends the program quietly with
+/// status 141, as SIGPIPE would: no panic message.
+#[test]
+fn a_closed_pipe_ends_the_program_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .arg("vehicles")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let e = text(&out.stderr);
+    assert!(!e.contains("panicked"), "{e}");
+    assert_eq!(out.status.code(), Some(141), "{e}");
+}
