@@ -1,6 +1,9 @@
 //! The recovery planner (the recovery study's §2.2): a path in the platform's frame, in three
 //! stages, with the speed relative to the platform wanted at each point.
 //!
+//! - Stage 0, only for a start ahead of the start area: turn back and fly into the area (the
+//!   relative speed raised so the vehicle keeps way on through the water against the
+//!   platform's motion).
 //! - Stage 1 (P0 → P1): clothoids and a circular arc turn the vehicle to the platform's heading
 //!   at constant depth (the road-layout transition curve: curvature rising linearly to 1/R,
 //!   the arc, curvature falling back to 0).
@@ -56,6 +59,14 @@ pub struct PlanParams {
     /// The fastest the vehicle may go through the water (m/s): each point's relative speed is
     /// capped so that it need not go faster; 0 for no cap.
     pub top_speed_mps: f64,
+    /// The slowest it may go through the water on the leg back into the start area and the
+    /// turn after it (stages 0 and 1; m/s; steering needs way on): there the relative speed
+    /// is raised so that the speed through the water along the path is at least this.
+    pub min_water_speed_mps: f64,
+    /// The nearest edge of the start area behind the recovery point (m, negative): a start
+    /// ahead of it first turns back and flies to this distance behind (stage 0), then plans
+    /// as from inside the area. None: every start is planned from where it is.
+    pub start_area_front_m: Option<f64>,
 }
 
 impl Default for PlanParams {
@@ -75,6 +86,8 @@ impl Default for PlanParams {
             platform_speed_mps: 0.0,
             platform_yaw_rate_radps: 0.0,
             top_speed_mps: 0.0,
+            min_water_speed_mps: 0.0,
+            start_area_front_m: None,
         }
     }
 }
@@ -90,7 +103,7 @@ pub struct PlanPoint {
     pub speed_mps: f64,
     /// Horizontal curvature (1/m; positive turning to starboard).
     pub curvature_per_m: f64,
-    /// Stage 1, 2 or 3.
+    /// Stage 1, 2 or 3 (0: flying back into the start area).
     pub stage: u8,
 }
 
@@ -236,7 +249,6 @@ pub fn plan(start_m: DVec3, yaw_rad: f64, p: &PlanParams) -> Result<Plan, PlanEr
     check(p)?;
     let mut samples: Vec<Sample> = Vec::new();
     // Stage 1: the turn to the platform's heading.
-    let delta = -crate::math::wrap_pi(yaw_rad);
     let mut cur = Sample {
         x: start_m.x,
         y: start_m.y,
@@ -246,6 +258,19 @@ pub fn plan(start_m: DVec3, yaw_rad: f64, p: &PlanParams) -> Result<Plan, PlanEr
         stage: 1,
     };
     samples.push(cur);
+    // Stage 0: a start ahead of the start area turns back and flies into it.
+    if let Some(front) = p.start_area_front_m.filter(|&f| start_m.x > f) {
+        let back_to = front - (0.1 * front.abs()).clamp(2.0, 20.0);
+        cur.stage = 0;
+        samples[0].stage = 0;
+        let toward = std::f64::consts::PI;
+        let about = crate::math::wrap_pi(toward - cur.heading);
+        turn(&mut cur, about, p, 0, &mut samples);
+        cur.heading = toward;
+        let back = (cur.x - back_to).max(0.0);
+        straight(&mut cur, back, 0, &mut samples);
+    }
+    let delta = -crate::math::wrap_pi(cur.heading);
     turn(&mut cur, delta, p, 1, &mut samples);
     // The turn ends on the platform's heading exactly (to rounding).
     cur.heading = 0.0;
@@ -408,7 +433,16 @@ fn cap_speeds(points: &mut [PlanPoint], p: &PlanParams) -> Result<(), PlanError>
         let at = a.dot(q.tangent);
         let disc = at * at - a.length_squared() + top * top;
         let cap = if disc >= 0.0 { -at + disc.sqrt() } else { -1.0 };
-        if cap < 0.05 {
+        // On the leg back into the start area and the turn about after it (stages 0 and 1),
+        // the water speed along the tangent, (a + v t)·t, no less than the minimum (elsewhere
+        // the plan's own speeds hold; from inside the area the floor lies below them).
+        let floor = if q.stage <= 1 {
+            p.min_water_speed_mps - at
+        } else {
+            f64::NEG_INFINITY
+        };
+        q.speed_mps = q.speed_mps.max(floor);
+        if cap < 0.05 || floor > cap {
             return Err(PlanError::TooFast {
                 x_m: r.x,
                 y_m: r.y,
@@ -670,6 +704,34 @@ mod tests {
         assert!(pl.points[..pl.stage_starts[0]]
             .iter()
             .all(|q| q.curvature_per_m <= 0.0));
+    }
+
+    #[test]
+    fn a_start_ahead_of_the_start_area_first_turns_back_into_it() {
+        let p = PlanParams {
+            start_area_front_m: Some(-100.0),
+            ..PlanParams::default()
+        };
+        let pl = plan(DVec3::new(-40.0, 10.0, 0.0), 0.0, &p).unwrap();
+        let back: Vec<&PlanPoint> = pl.points.iter().filter(|q| q.stage == 0).collect();
+        assert!(!back.is_empty());
+        // It turns about and flies back past the area's front, then on as from inside it.
+        let farthest = back
+            .iter()
+            .map(|q| q.position_m.x)
+            .fold(f64::INFINITY, f64::min);
+        assert!(farthest < -100.0, "{farthest}");
+        assert!(
+            back.iter().any(|q| q.tangent.x < -0.99),
+            "flies back along the axis"
+        );
+        let k = 1.0 / p.turn_radius_m + 1e-9;
+        assert!(pl.points.iter().all(|q| q.curvature_per_m.abs() <= k));
+        let last = pl.points.last().unwrap();
+        assert!((last.position_m.x - p.overrun_m).abs() < 0.02);
+        // A start inside the area has no stage 0.
+        let inside = plan(DVec3::new(-150.0, 10.0, 0.0), 0.0, &p).unwrap();
+        assert!(inside.points.iter().all(|q| q.stage != 0));
     }
 
     #[test]

@@ -157,6 +157,9 @@ pub struct PlanSpec {
     pub max_slope_deg: f64,
     /// Share of the top speed the approach may ask for.
     pub speed_margin: f64,
+    /// The front of the start area (m behind the recovery point, negative; the study's −100):
+    /// a start ahead of it first turns back and flies into the area.
+    pub start_area_front_m: f64,
 }
 
 impl Default for PlanSpec {
@@ -173,6 +176,7 @@ impl Default for PlanSpec {
             slowdown_m: p.slowdown_m,
             max_slope_deg: p.max_slope_rad.to_degrees(),
             speed_margin: 0.8,
+            start_area_front_m: -100.0,
         }
     }
 }
@@ -319,6 +323,11 @@ pub struct Study {
     pub model: VehicleModel,
 }
 
+/// The slowest the vehicle is asked to go through the water on a leg back into the start area
+/// (m/s): slower, a REMUS 100 could not turn about against a 2 kn platform (tried: 0.5 m/s
+/// lost 9 runs of 10 at 2 kn, 0.8 m/s none).
+pub const MIN_WATER_SPEED_MPS: f64 = 0.8;
+
 /// Share of the vehicle's top speed any point of a plan may ask for through the water.
 pub const TOP_SPEED_SHARE: f64 = 0.98;
 
@@ -413,6 +422,13 @@ impl Study {
         }
         let pl = f.table("plan");
         pl.in_range("speed_margin", spec.plan.speed_margin, 0.1, 1.0, "")?;
+        pl.in_range(
+            "start_area_front_m",
+            spec.plan.start_area_front_m,
+            -10_000.0,
+            -(spec.plan.final_leg_m + 1.0),
+            "m",
+        )?;
         let nv = f.table("navigation");
         for (name, v) in [
             ("accel_bias_mg", spec.navigation.accel_bias_mg),
@@ -587,6 +603,8 @@ impl Study {
             platform_speed_mps: speed_mps,
             platform_yaw_rate_radps: yaw_rate_radps,
             top_speed_mps: TOP_SPEED_SHARE * top,
+            min_water_speed_mps: MIN_WATER_SPEED_MPS,
+            start_area_front_m: Some(p.start_area_front_m),
         }
     }
 
