@@ -114,4 +114,16 @@ fn a_bad_platform_table_names_the_field() {
         assert!(e.contains(expected), "{expected}: {e}");
     }
     assert_eq!(ZONE_NAMES[4], "cage-front");
+    // A start inside the hull above the cage is a start inside a wall.
+    let text = "vehicle = \"remus100\"\nduration_s = 1.0\n[initial]\nx_m = -5.0\nz_m = 47.0\n\
+                [platform]\ndepth_m = 50.0\n";
+    let e = Scenario::from_toml(Path::new("platform.toml"), text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(
+            "platform.toml: platform: the vehicle starts inside the platform's platform hull"
+        ),
+        "{e}"
+    );
 }

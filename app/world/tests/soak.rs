@@ -1,5 +1,6 @@
 //! The soak: random scenarios (any built-in vehicle, open-loop commands, holds, hover, mode
-//! switches, missions of every kind flown by every law, casualties, currents, obstacles, the
+//! switches, missions of every kind flown by every law, casualties, currents, obstacles, a
+//! moving recovery platform with its cage, the
 //! avoider, in open water, the NPS pool, Monterey Harbor or the bay), each written as a
 //! scenario file, read, prepared and run in its world to its end, twice. Every run must end
 //! without a panic and without the step guard stopping it, with no NaN or infinity in any CSV
@@ -602,6 +603,20 @@ fn scenario_text(index: u64, terrains: &Terrains) -> String {
                     );
                 }
             }
+        }
+    }
+    if g.p(0.15) {
+        // A recovery platform moving past the start, its cage at the vehicle's depth.
+        let (x, y, z) = place.near(&mut g, (start.0, start.1), 20.0);
+        let _ = writeln!(
+            out,
+            "[platform]\nspeed_kn = {:.3}\ndepth_m = {:.3}\nheading_deg = {:.3}\nnorth_m = {x:.3}\neast_m = {y:.3}",
+            g.f(0.0, 2.0),
+            z.max(1.0),
+            g.f(-180.0, 180.0)
+        );
+        if g.p(0.5) {
+            let _ = writeln!(out, "radius_m = {:.3}", g.f(20.0, 500.0));
         }
     }
     out

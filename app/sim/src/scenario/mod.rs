@@ -182,7 +182,23 @@ impl Scenario {
         }
         casualties.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         let platform = match &spec.platform {
-            Some(p) => Some(p.build(&f.table("platform"))?),
+            Some(p) => {
+                let (platform, cage) = p.build(&f.table("platform"))?;
+                // A start inside the platform's solid parts is a start inside a wall.
+                let pose = platform.pose(0.0);
+                let r = pose.to_platform(initial_state.position_ned_m);
+                let margin = 0.5 * model.spec.beam_m.max(model.spec.height_m);
+                if let Some(z) = cage.zones().iter().find(|z| z.contains(r, margin)) {
+                    return Err(f.invalid(
+                        "platform",
+                        format!(
+                            "the vehicle starts inside the platform's {} (at ({:.2}, {:.2}, {:.2}) m in the platform's frame); start it clear of the cage and the hull above it",
+                            z.name, r.x, r.y, r.z
+                        ),
+                    ));
+                }
+                Some((platform, cage))
+            }
             None => None,
         };
         Ok(Scenario {
