@@ -312,3 +312,40 @@ fn rolling_is_damped_ahead_and_astern() {
         }
     }
 }
+
+/// Pitching and heaving are damped whichever way the water passes the hull: written `u·q` and
+/// `u·w`, the pitch and heave damping derivatives drive the motion going astern (the soak found
+/// the NPS AUV III, struck astern by a moving platform's cage, running away in pitch and surge
+/// to −59 m/s). Each built-in vehicle, coasting ahead or astern and pitched at 0.3 rad/s, must
+/// keep its pitch rate bounded and lose most of it within fifteen seconds.
+#[test]
+fn pitching_is_damped_ahead_and_astern() {
+    for (name, _) in BUILTIN {
+        let m = vehicle(name);
+        for u_mps in [0.8, -0.5] {
+            let mut sim = Simulation::new(
+                m.clone(),
+                Default::default(),
+                Current::none(),
+                Mode::Dynamic,
+                0.01,
+            );
+            sim.state.nu[0] = u_mps;
+            sim.state.nu[4] = 0.3;
+            let mut q_max: f64 = 0.3;
+            for _ in 0..1500 {
+                sim.step().unwrap();
+                q_max = q_max.max(sim.state.nu[4].abs());
+            }
+            let q_end = sim.state.nu[4].abs();
+            assert!(
+                q_max <= 0.31,
+                "{name} from {u_mps} m/s: pitch rate grew to {q_max} rad/s"
+            );
+            assert!(
+                q_end < 0.1,
+                "{name} from {u_mps} m/s: pitch rate {q_end} rad/s after 15 s"
+            );
+        }
+    }
+}
