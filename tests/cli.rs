@@ -3,25 +3,14 @@
 
 mod common;
 
+use common::{dynasim, text};
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn dynasim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dynasim"))
-        .args(args)
-        .env_remove("DYNASIM_VEHICLE_PATH")
-        .output()
-        .expect("runs")
-}
+use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dynasim-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 #[test]

@@ -4,16 +4,8 @@
 
 mod common;
 
+use common::{dynasim, text};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn dynasim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dynasim"))
-        .args(args)
-        .env_remove("DYNASIM_VEHICLE_PATH")
-        .output()
-        .expect("runs")
-}
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir()
@@ -22,10 +14,6 @@ fn dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 /// A small study: 2 refresh intervals × 2 speeds × 2 radii × 3 runs from starts close behind

@@ -13,6 +13,20 @@ mod skip;
 #[allow(unused_imports)]
 pub use skip::{on_ci, skip, skip_line, skip_log, SKIP_PREFIX};
 
+/// Runs the `dynasim` binary with `args` (no user vehicle directory) and waits for it.
+pub fn dynasim(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .args(args)
+        .env_remove("DYNASIM_VEHICLE_PATH")
+        .output()
+        .expect("runs")
+}
+
+/// Output bytes as text.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
 /// An RGBA picture.
 pub type Picture = image::RgbaImage;
 

@@ -589,42 +589,40 @@ fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
             Err(e) => println!("pictures  not drawn: {e:#}"),
         }
         let t = |f: &dyn Fn(&TraceRow) -> f64| trace.iter().map(|r| (r.t_s, f(r))).collect();
-        let p = out.join("errors-along-path-position.png");
-        draw(
-            &p,
-            &Plot {
-                title: "Position errors along the path (run 0)",
+        let position = vec![
+            Series::new("horizontal", t(&|r| r.true_errors_m.0), 0),
+            Series::new("vertical", t(&|r| r.true_errors_m.1), 1),
+        ];
+        let bearing = vec![
+            Series::new("yaw", t(&|r| r.errors.yaw_rad.to_degrees()), 0),
+            Series::new("pitch", t(&|r| r.errors.climb_rad.to_degrees()), 1),
+        ];
+        for (name, title, y_label, series) in [
+            (
+                "position",
+                "Position errors along the path (run 0)",
+                "error (m)",
+                position,
+            ),
+            (
+                "bearing",
+                "Bearing errors along the path (run 0)",
+                "error (deg)",
+                bearing,
+            ),
+        ] {
+            let p = out.join(format!("errors-along-path-{name}.png"));
+            let plot = Plot {
+                title,
                 x_label: "time (s)",
-                y_label: "error (m)",
-                series: vec![
-                    Series::new("horizontal", t(&|r| r.true_errors_m.0), 0),
-                    Series::new("vertical", t(&|r| r.true_errors_m.1), 1),
-                ],
+                y_label,
+                series,
                 equal_aspect: false,
                 outlines: Vec::new(),
-            },
-            900,
-            500,
-        )?;
-        written.push(p);
-        let p = out.join("errors-along-path-bearing.png");
-        draw(
-            &p,
-            &Plot {
-                title: "Bearing errors along the path (run 0)",
-                x_label: "time (s)",
-                y_label: "error (deg)",
-                series: vec![
-                    Series::new("yaw", t(&|r| r.errors.yaw_rad.to_degrees()), 0),
-                    Series::new("pitch", t(&|r| r.errors.climb_rad.to_degrees()), 1),
-                ],
-                equal_aspect: false,
-                outlines: Vec::new(),
-            },
-            900,
-            500,
-        )?;
-        written.push(p);
+            };
+            draw(&p, &plot, 900, 500)?;
+            written.push(p);
+        }
     }
     // Figs. 7–9: final errors against platform speed, radius and refresh, every arrived run a
     // dot (spread a little across its column so the dispersion shows).

@@ -262,6 +262,19 @@ fn step_acceleration_is_the_velocity_change_over_the_step() {
     assert!(mean[0].abs() > 1e-4, "the vehicle speeds up: {mean:?}");
 }
 
+/// `m` coasting at `u_mps` (negative: astern) through still water, screws stopped.
+fn coasting(m: &dynasim_sim::VehicleModel, u_mps: f64) -> Simulation {
+    let mut sim = Simulation::new(
+        m.clone(),
+        Default::default(),
+        Current::none(),
+        Mode::Dynamic,
+        0.01,
+    );
+    sim.state.nu[0] = u_mps;
+    sim
+}
+
 /// Rolling is damped whichever way the water passes the hull. Written as `u*p`, a linear roll
 /// damping derivative turns into a driving moment going astern: the soak found the NPS AUV III
 /// pressed nose-first against the pool wall by a current from astern spinning up past 20 rad/s.
@@ -273,14 +286,7 @@ fn rolling_is_damped_ahead_and_astern() {
     for (name, _) in BUILTIN {
         let m = vehicle(name);
         for u_mps in [0.8, -0.5] {
-            let mut sim = Simulation::new(
-                m.clone(),
-                Default::default(),
-                Current::none(),
-                Mode::Dynamic,
-                0.01,
-            );
-            sim.state.nu[0] = u_mps;
+            let mut sim = coasting(&m, u_mps);
             sim.state.nu[3] = 0.5;
             let ixx = m.m_rb[3][3] + m.m_a[3][3];
             let righting_nm = m.weight_n * m.cg_m.z - m.buoyancy_n * m.cb_m.z;
@@ -323,14 +329,7 @@ fn pitching_is_damped_ahead_and_astern() {
     for (name, _) in BUILTIN {
         let m = vehicle(name);
         for u_mps in [0.8, -0.5] {
-            let mut sim = Simulation::new(
-                m.clone(),
-                Default::default(),
-                Current::none(),
-                Mode::Dynamic,
-                0.01,
-            );
-            sim.state.nu[0] = u_mps;
+            let mut sim = coasting(&m, u_mps);
             sim.state.nu[4] = 0.3;
             let mut q_max: f64 = 0.3;
             for _ in 0..1500 {

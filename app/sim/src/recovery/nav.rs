@@ -23,8 +23,9 @@ use rand_distr::{Distribution, StandardNormal};
 /// Standard gravity for the mg unit (m/s²).
 const G0_MPS2: f64 = 9.806_65;
 
-/// The IMU's and the USBL's errors.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The IMU's and the USBL's errors (a study file's `[navigation]`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct NavErrors {
     /// Accelerometer bias, per axis, standard deviation (mg).
     pub accel_bias_mg: f64,

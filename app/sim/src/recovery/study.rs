@@ -181,41 +181,6 @@ impl Default for PlanSpec {
     }
 }
 
-/// `[navigation]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NavSpec {
-    /// Accelerometer bias σ (mg).
-    pub accel_bias_mg: f64,
-    /// Gyro bias σ (°/h).
-    pub gyro_bias_degph: f64,
-    /// Accelerometer noise (mg/√Hz).
-    pub accel_noise_mg_per_rthz: f64,
-    /// Gyro angle random walk (°/√h).
-    pub gyro_arw_deg_per_rth: f64,
-    /// USBL position σ (m).
-    pub usbl_position_m: f64,
-    /// USBL attitude σ (deg).
-    pub usbl_attitude_deg: f64,
-    /// Time constant of the velocity and bias correction from the fixes (s).
-    pub velocity_time_constant_s: f64,
-}
-
-impl Default for NavSpec {
-    fn default() -> NavSpec {
-        let n = NavErrors::default();
-        NavSpec {
-            accel_bias_mg: n.accel_bias_mg,
-            gyro_bias_degph: n.gyro_bias_degph,
-            accel_noise_mg_per_rthz: n.accel_noise_mg_per_rthz,
-            gyro_arw_deg_per_rth: n.gyro_arw_deg_per_rth,
-            usbl_position_m: n.usbl_position_m,
-            usbl_attitude_deg: n.usbl_attitude_deg,
-            velocity_time_constant_s: n.velocity_time_constant_s,
-        }
-    }
-}
-
 /// A study file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -262,7 +227,7 @@ pub struct StudySpec {
     pub plan: PlanSpec,
     /// Navigation errors.
     #[serde(default)]
-    pub navigation: NavSpec,
+    pub navigation: NavErrors,
     /// Controller gains.
     #[serde(default)]
     pub control: ControlGains,
@@ -653,15 +618,7 @@ impl Study {
                 ..Cage::default()
             },
             plan: self.plan_params(speed, platform.yaw_rate_radps()),
-            nav: NavErrors {
-                accel_bias_mg: s.navigation.accel_bias_mg,
-                gyro_bias_degph: s.navigation.gyro_bias_degph,
-                accel_noise_mg_per_rthz: s.navigation.accel_noise_mg_per_rthz,
-                gyro_arw_deg_per_rth: s.navigation.gyro_arw_deg_per_rth,
-                usbl_position_m: s.navigation.usbl_position_m,
-                usbl_attitude_deg: s.navigation.usbl_attitude_deg,
-                velocity_time_constant_s: s.navigation.velocity_time_constant_s,
-            },
+            nav: s.navigation,
             refresh_s: id.cell.refresh_s,
             gains: s.control,
             dt_s: s.dt_s,
