@@ -384,10 +384,7 @@ pub fn execute(cli: Cli) -> Result<()> {
             let mut scenario = load_scenario(scenario.as_deref())?;
             let sink = rerun.sink()?;
             let rerun_hz = rerun.rerun_hz;
-            let hz = log_hz.or(scenario.spec.log_hz).unwrap_or(10.0);
-            if !(hz.is_finite() && hz > 0.0) {
-                bail!("--log-hz: expected a rate > 0, got {hz}");
-            }
+            let hz = crate::headless::log_hz(log_hz, &scenario, "--log-hz")?;
             let terrain = dynasim_world::prepare(&mut scenario)?;
             if let Some(dynasim_stream::Sink::Save(file)) = &sink {
                 crate::headless::check_rrd_size(&scenario, rerun_hz, file)?;
@@ -396,10 +393,11 @@ pub fn execute(cli: Cli) -> Result<()> {
                 csv: csv.clone(),
                 log_hz: hz,
                 realtime,
+                log_events: true,
             };
             // Opened on the first look at the run (time 0), from the run itself.
             let mut stream: Option<dynasim_stream::RerunStream> = None;
-            let mut observe_stream = |w: &dynasim_world::WorldRun| -> Result<()> {
+            let mut observe_stream = |w: &mut dynasim_world::WorldRun| -> Result<()> {
                 let Some(sink) = &sink else { return Ok(()) };
                 let st = match stream.as_mut() {
                     Some(st) => st,
@@ -615,23 +613,7 @@ pub fn check_file(path: &Path) -> Result<()> {
     } else if table.contains_key("vehicle") {
         let mut s = Scenario::from_toml(path, &text)?;
         let terrain = dynasim_world::prepare(&mut s)?;
-        let world = match (&s.spec.terrain, terrain) {
-            (Some(name), Some(_)) => format!(", terrain {name}"),
-            _ => String::new(),
-        };
-        let mission = s.spec.mission.as_ref().map_or(String::new(), |m| {
-            format!(", mission {:?} flown by {:?}", m.kind, m.law)
-        });
-        println!(
-            "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{world}",
-            path.display(),
-            s.model.spec.name,
-            s.vehicle_source,
-            s.spec.duration_s,
-            s.spec.dt_s,
-            s.commands.len(),
-            s.casualties.len()
-        );
+        println!("{}", scenario_check_line(&s, terrain.as_ref()));
     } else if table.contains_key("mass") {
         let v = VehicleModel::from_toml(path, &text, Water::default())?;
         println!(
@@ -649,4 +631,25 @@ pub fn check_file(path: &Path) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `dynasim check`'s line for a scenario prepared in its world (`terrain`, if it names one).
+pub fn scenario_check_line(s: &Scenario, terrain: Option<&dynasim_world::Terrain>) -> String {
+    let world = match (&s.spec.terrain, terrain) {
+        (Some(name), Some(_)) => format!(", terrain {name}"),
+        _ => String::new(),
+    };
+    let mission = s.spec.mission.as_ref().map_or(String::new(), |m| {
+        format!(", mission {:?} flown by {:?}", m.kind, m.law)
+    });
+    format!(
+        "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{world}",
+        s.path.display(),
+        s.model.spec.name,
+        s.vehicle_source,
+        s.spec.duration_s,
+        s.spec.dt_s,
+        s.commands.len(),
+        s.casualties.len()
+    )
 }

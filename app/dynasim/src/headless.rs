@@ -18,6 +18,25 @@ pub struct RunOptions {
     pub log_hz: f64,
     /// Pace to the wall clock.
     pub realtime: bool,
+    /// Print each world event (contacts, the avoider) to stderr as it happens.
+    pub log_events: bool,
+}
+
+/// The CSV log's rate: `flag` (`--log-hz`, or the Python module's `log_hz`), else the
+/// scenario's `log_hz`, else 10 rows a simulated second. `flag_name` names the flag in the
+/// error for a rate that is not above 0.
+pub fn log_hz(flag: Option<f64>, scenario: &Scenario, flag_name: &str) -> Result<f64> {
+    let hz = flag.or(scenario.spec.log_hz).unwrap_or(10.0);
+    if !(hz.is_finite() && hz > 0.0) {
+        bail!("{flag_name}: expected a rate > 0, got {hz}");
+    }
+    Ok(hz)
+}
+
+/// The log's row interval in steps for `log_hz` rows a second at step `dt_s`: a row at every
+/// step whose index is a multiple of it (at least every step).
+pub fn log_every_steps(log_hz: f64, dt_s: f64) -> u64 {
+    ((1.0 / (log_hz * dt_s)).round() as u64).max(1)
 }
 
 /// What a run did.
@@ -105,16 +124,16 @@ pub fn run(scenario: &Scenario, terrain: Option<Terrain>, opts: &RunOptions) -> 
 }
 
 /// As [`run`], calling `observe` once before the first step and after every step (the
-/// renderer's frame writer hooks in here).
+/// renderer's frame writer and the Python module's column log hook in here).
 pub fn run_with(
     scenario: &Scenario,
     terrain: Option<Terrain>,
     opts: &RunOptions,
-    observe: &mut dyn FnMut(&WorldRun) -> Result<()>,
+    observe: &mut dyn FnMut(&mut WorldRun) -> Result<()>,
 ) -> Result<RunSummary> {
     let mut world = WorldRun::new(scenario, terrain);
     let dt = scenario.spec.dt_s;
-    let every = ((1.0 / (opts.log_hz * dt)).round() as u64).max(1);
+    let every = log_every_steps(opts.log_hz, dt);
     let mut recorder = match &opts.csv {
         Some(p) => {
             let columns =
@@ -147,11 +166,13 @@ pub fn run_with(
     let mut last = world.run.sim.state.position_ned_m;
     let mut logged = 0;
     loop {
-        for e in &world.events[logged..] {
-            eprintln!("{e}");
+        if opts.log_events {
+            for e in &world.events[logged..] {
+                eprintln!("{e}");
+            }
         }
         logged = world.events.len();
-        observe(&world)?;
+        observe(&mut world)?;
         if let Some(rec) = recorder.as_mut() {
             if world.run.sim.step_index() % every == 0 {
                 let cells = world.csv_cells();
@@ -163,8 +184,10 @@ pub fn run_with(
             break;
         }
         if let Err(e) = world.step() {
-            for e in &world.events[logged..] {
-                eprintln!("{e}");
+            if opts.log_events {
+                for e in &world.events[logged..] {
+                    eprintln!("{e}");
+                }
             }
             match (&opts.csv, recorder.as_ref()) {
                 (Some(p), Some(rec)) => bail!(

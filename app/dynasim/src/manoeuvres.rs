@@ -74,14 +74,14 @@ pub fn keys(vehicle: &str) -> Result<()> {
     }
 }
 
-/// Prints the figures of `vehicle` at `rudder_deg` and `rpm` after the `set` changes.
-pub fn print(
+/// The figures of `vehicle` at `rudder_deg` and `rpm` (default [`DEFAULT_RPM`], or the screws'
+/// limit if lower) after the `set` changes (`TABLE.COEF=VALUE`), and the vehicle's name.
+pub fn figures(
     vehicle: &str,
     rudder_deg: f64,
     rpm: Option<f64>,
     set: &[String],
-    json: bool,
-) -> Result<()> {
+) -> Result<(String, StandardFigures)> {
     if !(rudder_deg.is_finite() && rudder_deg > 0.0) {
         bail!("--rudder-deg: expected an angle above 0, got {rudder_deg}");
     }
@@ -100,15 +100,28 @@ pub fn print(
             .ok_or_else(|| anyhow!("vehicle `{}` has no main screws", model.spec.name))?,
     };
     let f = standard_figures(model, rudder_deg, rpm).map_err(|e| anyhow!("{vehicle}: {e}"))?;
+    Ok((model.spec.name.clone(), f))
+}
+
+/// Prints the figures of `vehicle` at `rudder_deg` and `rpm` after the `set` changes.
+pub fn print(
+    vehicle: &str,
+    rudder_deg: f64,
+    rpm: Option<f64>,
+    set: &[String],
+    json: bool,
+) -> Result<()> {
+    let (name, f) = figures(vehicle, rudder_deg, rpm, set)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&f)?);
     } else {
-        print!("{}", text(&model.spec.name, set, &f));
+        print!("{}", text(&name, set, &f));
     }
     Ok(())
 }
 
-fn text(name: &str, set: &[String], f: &StandardFigures) -> String {
+/// The figures as `dynasim manoeuvres` prints them.
+pub fn text(name: &str, set: &[String], f: &StandardFigures) -> String {
     let m = |v: Option<f64>| v.map_or("not reached".to_string(), |x| format!("{x:.2} m"));
     let tc = &f.turning_circle;
     let changes = if set.is_empty() {

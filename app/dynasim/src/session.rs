@@ -64,6 +64,7 @@ pub fn default() -> Result<()> {
         csv: None,
         log_hz: 10.0,
         realtime: false,
+        log_events: true,
     };
     let summary = run(&scenario, terrain.clone(), &opts)?;
     print!("{}", summary.report(&scenario, None));

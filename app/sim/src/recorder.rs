@@ -50,6 +50,7 @@ pub const GUIDANCE_COLUMNS: [&str; 15] = [
 pub struct CsvRecorder<W: Write> {
     out: W,
     line: String,
+    values: Vec<Option<f64>>,
     rows: u64,
 }
 
@@ -105,6 +106,7 @@ impl<W: Write> CsvRecorder<W> {
         Ok(CsvRecorder {
             out,
             line: String::with_capacity(512),
+            values: Vec::with_capacity(64),
             rows: 0,
         })
     }
@@ -128,48 +130,15 @@ impl<W: Write> CsvRecorder<W> {
     /// a comma.
     pub fn record_with(&mut self, run: &ScenarioRun, extra: &str) -> std::io::Result<()> {
         self.line.clear();
-        let sim = &run.sim;
-        let s = &sim.state;
-        let (roll, pitch, yaw) = sim.euler_rad();
-        let p = s.position_ned_m;
-        let c = sim.current.velocity_ned_mps();
-        let mut values = vec![sim.time_s(), p.x, p.y, p.z, roll, pitch, yaw];
-        values.extend_from_slice(&s.nu);
-        for a in &sim.actuators.actuators {
-            values.push(a.actual);
-            values.push(a.command.clamp(-a.spec.limit, a.spec.limit));
-        }
-        values.push(c.x);
-        values.push(c.y);
-        for (i, v) in values.iter().enumerate() {
+        self.values.clear();
+        values(run, &mut self.values);
+        for (i, v) in self.values.iter().enumerate() {
             if i > 0 {
                 self.line.push(',');
             }
             // `{}` prints the shortest text that reads back to the same f64: deterministic.
-            let _ = write!(self.line, "{v}");
-        }
-        if let Some(m) = &run.mission {
-            let g = m.last;
-            let e = g.map(|g| g.errors);
-            let p3 = |p: Option<glam::DVec3>| [p.map(|p| p.x), p.map(|p| p.y), p.map(|p| p.z)];
-            let mut extra: Vec<Option<f64>> = vec![
-                Some(m.mission.follower.active() as f64),
-                e.map(|e| e.along_m),
-                e.map(|e| e.cross_m),
-                e.map(|e| e.vertical_m),
-                g.and_then(|g| g.heading_rad),
-                g.and_then(|g| g.pitch_rad).or(m.output.pitch_cmd_rad),
-                g.and_then(|g| g.depth_m),
-                g.and_then(|g| g.curvature_per_m),
-            ];
-            extra.extend(p3(e.map(|e| e.closest_ned_m)));
-            extra.extend(p3(g.and_then(|g| g.los_point_ned_m)));
-            extra.extend(p3(g.and_then(|g| g.forerunner_ned_m)));
-            for v in extra {
-                self.line.push(',');
-                if let Some(v) = v {
-                    let _ = write!(self.line, "{v}");
-                }
+            if let Some(v) = v {
+                let _ = write!(self.line, "{v}");
             }
         }
         self.line.push_str(extra);
@@ -178,5 +147,43 @@ impl<W: Write> CsvRecorder<W> {
         self.out.flush()?;
         self.rows += 1;
         Ok(())
+    }
+}
+
+/// The cells of one row for the run's present state, in the order of [`columns`], appended to
+/// `out`: `None` where a cell is empty (a guidance quantity the law does not have). The CSV
+/// writes each `Some` with `{}`, which reads back to the same f64, so a reader of the CSV and a
+/// caller of this function (the Python module) see the same numbers bit for bit.
+pub fn values(run: &ScenarioRun, out: &mut Vec<Option<f64>>) {
+    let sim = &run.sim;
+    let s = &sim.state;
+    let (roll, pitch, yaw) = sim.euler_rad();
+    let p = s.position_ned_m;
+    let c = sim.current.velocity_ned_mps();
+    out.extend([sim.time_s(), p.x, p.y, p.z, roll, pitch, yaw].map(Some));
+    out.extend(s.nu.map(Some));
+    for a in &sim.actuators.actuators {
+        out.push(Some(a.actual));
+        out.push(Some(a.command.clamp(-a.spec.limit, a.spec.limit)));
+    }
+    out.push(Some(c.x));
+    out.push(Some(c.y));
+    if let Some(m) = &run.mission {
+        let g = m.last;
+        let e = g.map(|g| g.errors);
+        let p3 = |p: Option<glam::DVec3>| [p.map(|p| p.x), p.map(|p| p.y), p.map(|p| p.z)];
+        out.extend([
+            Some(m.mission.follower.active() as f64),
+            e.map(|e| e.along_m),
+            e.map(|e| e.cross_m),
+            e.map(|e| e.vertical_m),
+            g.and_then(|g| g.heading_rad),
+            g.and_then(|g| g.pitch_rad).or(m.output.pitch_cmd_rad),
+            g.and_then(|g| g.depth_m),
+            g.and_then(|g| g.curvature_per_m),
+        ]);
+        out.extend(p3(e.map(|e| e.closest_ned_m)));
+        out.extend(p3(g.and_then(|g| g.los_point_ned_m)));
+        out.extend(p3(g.and_then(|g| g.forerunner_ned_m)));
     }
 }

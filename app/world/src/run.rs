@@ -403,27 +403,39 @@ impl WorldRun {
     /// latched since the last row.
     pub fn csv_cells(&mut self) -> String {
         let mut out = String::new();
-        let opt = |out: &mut String, v: Option<f64>| {
-            out.push(',');
-            if let Some(v) = v {
-                let _ = write!(out, "{v}");
-            }
-        };
-        match self.unlogged_contact.take() {
+        match self.take_row_contact() {
             Some(c) => {
                 let _ = write!(out, ",{},{}", c.contact.surface, c.contact.normal_speed_mps);
             }
             None => out.push_str(",,"),
         }
-        let r = &self.sensors.readings;
-        for s in &r.sonars {
-            opt(&mut out, s.range_m);
+        let mut values = Vec::with_capacity(8);
+        self.world_values(&mut values);
+        for v in values {
+            out.push(',');
+            if let Some(v) = v {
+                let _ = write!(out, "{v}");
+            }
         }
-        opt(&mut out, r.altitude_m);
-        opt(&mut out, Some(r.depth_m));
-        opt(&mut out, r.floor_depth_m);
-        let avoiding = self.avoider.as_ref().is_some_and(Avoider::avoiding);
-        let _ = write!(out, ",{}", u8::from(avoiding));
         out
+    }
+
+    /// The strongest contact since the last row (the first two world columns), taken: the
+    /// next row starts afresh.
+    pub fn take_row_contact(&mut self) -> Option<ContactEvent> {
+        self.unlogged_contact.take()
+    }
+
+    /// The numeric world cells of this row, after the contact's two, appended to `out`: each
+    /// sonar's range, altitude, measured depth, floor depth (`None` where a sensor sees
+    /// nothing) and whether the avoider is flying emergency waypoints (0 or 1).
+    pub fn world_values(&self, out: &mut Vec<Option<f64>>) {
+        let r = &self.sensors.readings;
+        out.extend(r.sonars.iter().map(|s| s.range_m));
+        out.push(r.altitude_m);
+        out.push(Some(r.depth_m));
+        out.push(r.floor_depth_m);
+        let avoiding = self.avoider.as_ref().is_some_and(Avoider::avoiding);
+        out.push(Some(f64::from(u8::from(avoiding))));
     }
 }

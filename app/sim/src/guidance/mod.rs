@@ -77,7 +77,7 @@ pub struct GuidanceOutput {
 }
 
 /// A guidance law: called at the guidance rate with the errors on the active segment.
-pub trait GuidanceLaw: std::fmt::Debug + Send {
+pub trait GuidanceLaw: std::fmt::Debug + Send + Sync {
     /// Short name, as in scenario files.
     fn name(&self) -> &'static str;
     /// One guidance update of `dt_s` seconds, with the errors on the active segment.

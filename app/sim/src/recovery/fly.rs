@@ -190,177 +190,359 @@ fn bow_x_m(model: &VehicleModel) -> f64 {
 
 /// Flies one run with the sensor noise of `seed`; `trace` gets one row per control step.
 pub fn fly(setup: &Setup, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> Outcome {
-    let start_pose = setup.platform.pose(0.0);
-    let plan: Plan = match plan(setup.start_m, setup.start_yaw_rad, &setup.plan) {
-        Ok(p) => p,
-        Err(e) => return Outcome::failed(FailureKind::Plan, e.to_string(), 0.0, setup.start_m),
+    let mut flight = match Flight::new(setup, seed) {
+        Ok(f) => f,
+        Err(o) => return *o,
     };
-    let model = &setup.model;
-    let Some(speed_per_rpm) = model.kinematic.map(|k| k.speed_mps_per_rpm) else {
-        return Outcome::failed(
-            FailureKind::Plan,
-            "the vehicle file has no [kinematic] speed_mps_per_rpm for the screw's feed-forward"
-                .into(),
-            0.0,
-            setup.start_m,
-        );
-    };
-    let (Some(rudder_sign), Some(plane_sign)) = (
-        command_sign(model, "rudder", 5),
-        command_sign(model, "stern_plane", 4),
-    ) else {
-        return Outcome::failed(
-            FailureKind::Plan,
-            "the vehicle needs rudder and stern_plane groups that turn and pitch it".into(),
-            0.0,
-            setup.start_m,
-        );
-    };
-    let main = model
-        .group("main")
-        .map(<[usize]>::to_vec)
-        .unwrap_or_default();
-    let max_rpm = main
-        .iter()
-        .map(|&i| model.actuators[i].limit)
-        .fold(f64::INFINITY, f64::min);
-    let bow = DVec3::new(bow_x_m(model), 0.0, 0.0);
-    let tail = -bow;
-    let radius = 0.5 * model.spec.beam_m.max(model.spec.height_m);
+    loop {
+        if let Some(o) = flight.advance(None, trace.as_deref_mut()) {
+            return o;
+        }
+    }
+}
 
-    // The start: on the plan's first point, moving at the first point's speed relative to the
-    // platform, its screw at the matching rpm.
-    let heading = start_pose.heading_rad + setup.start_yaw_rad;
-    let q0 = quat_from_euler_zyx(0.0, setup.start_pitch_rad, heading);
-    let origin0 = start_pose.to_world(setup.start_m) - q0 * bow;
-    let water_speed = |pose: &super::platform::PlatformPose, i: usize| {
-        let p = plan.points[i];
-        let at = pose.to_world(p.position_m);
-        (pose.point_velocity_ned_mps(at) + pose.world_from_platform() * (p.tangent * p.speed_mps))
-            .length()
-    };
-    let u0 = water_speed(&start_pose, 0);
-    let mut state = VehicleState::at_rest();
-    state.position_ned_m = origin0;
-    state.world_from_body = q0;
-    state.nu[0] = u0;
-    let mut sim = Simulation::new(
-        model.clone(),
-        state,
-        Current::none(),
-        Mode::Dynamic,
-        setup.dt_s,
-    );
-    let rpm0 = (u0 / speed_per_rpm).min(max_rpm);
-    sim.start_group_at("main", rpm0);
-    let g = model.water.gravity_mps2;
-    let mut nav = Navigator::new(
-        setup.nav,
-        g,
-        origin0,
-        q0,
-        q0 * DVec3::new(u0, 0.0, 0.0),
-        ChaCha8Rng::seed_from_u64(seed),
-    );
-    let mut controller = Controller::new(setup.gains, rpm0, max_rpm);
-    let mut tracker = Tracker::default();
-    // The same errors from the true state, for the judge and the log (never the controller).
-    let mut true_tracker = Tracker::default();
-    let period = setup.gains.period_s;
-    let control_every = ((period / setup.dt_s).round() as u64).max(1);
-    let fix_every = ((setup.refresh_s / setup.dt_s).round() as u64).max(1);
-    let max_steps = (setup.max_time_s / setup.dt_s).ceil() as u64;
-    let zones = setup.cage.zones();
-    let mut prev_bow = setup.start_m;
-    let mut prev_attitude = (setup.start_yaw_rad, setup.start_pitch_rad);
-    let outcome = |mut o: Outcome, steps: u64| {
-        o.steps = steps;
-        o.plan_length_m = plan.length_m();
-        o
-    };
-    for k in 0..max_steps {
-        let t = k as f64 * setup.dt_s;
-        if k % control_every == 0 {
-            let pose = setup.platform.pose(t);
-            let bow_est_ned = nav.position_ned_m + nav.world_from_body * bow;
-            let bow_est = pose.to_platform(bow_est_ned);
-            let v_rel = pose.relative_velocity(nav.position_ned_m, nav.velocity_ned_mps);
-            let e = tracker.errors(&plan, bow_est, v_rel);
-            let ff = water_speed(&pose, e.index) / speed_per_rpm;
-            let c = controller.update(&e, ff, nav.velocity_ned_mps.length());
-            sim.command_group("rudder", rudder_sign * c.rudder_rad);
-            sim.command_group("stern_plane", plane_sign * c.plane_rad);
-            sim.command_group("main", c.rpm);
-            let bow_true =
-                pose.to_platform(sim.state.position_ned_m + sim.state.world_from_body * bow);
-            let v_true = pose.relative_velocity(
-                sim.state.position_ned_m,
-                sim.state.world_from_body
-                    * DVec3::new(sim.state.nu[0], sim.state.nu[1], sim.state.nu[2]),
-            );
-            let truth = true_tracker.errors(&plan, bow_true, v_true);
-            if truth.distance_m > setup.lost_m {
-                return outcome(
-                    Outcome::failed(
-                        FailureKind::Lost,
-                        format!(
-                            "the bow is {:.1} m from the plan (limit {} m)",
-                            truth.distance_m, setup.lost_m
-                        ),
-                        t,
-                        bow_true,
-                    ),
-                    k,
-                );
+/// Fin angles given in place of the controllers' (rad, as the actuators take them: the
+/// vehicle's own signs, within its limits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FinOverride {
+    /// Every member of the rudder group.
+    pub rudder_rad: f64,
+    /// Every member of the stern-plane group.
+    pub stern_plane_rad: f64,
+}
+
+/// A recovery run being flown, one control period at a time: [`fly`] is its loop with the
+/// study's controllers; a caller may instead steer the fins itself ([`Flight::advance`] with
+/// a [`FinOverride`]: the Python module's `Recovery-v0` environment), the screw still on the
+/// speed controller. The same steps in the same order as [`fly`], so a flight left to its
+/// controllers ends exactly as `fly` does.
+#[derive(Debug, Clone)]
+pub struct Flight {
+    setup: Setup,
+    plan: Plan,
+    /// The vehicle.
+    pub sim: Simulation,
+    nav: Navigator,
+    controller: Controller,
+    tracker: Tracker,
+    true_tracker: Tracker,
+    speed_per_rpm: f64,
+    rudder_sign: f64,
+    plane_sign: f64,
+    bow: DVec3,
+    radius_m: f64,
+    control_every: u64,
+    fix_every: u64,
+    max_steps: u64,
+    zones: Vec<super::platform::Zone>,
+    prev_bow: DVec3,
+    prev_attitude: (f64, f64),
+    k: u64,
+    /// The errors from the estimate at the last control step (what the controllers saw).
+    pub errors: PathErrors,
+    /// The estimated bow in the platform's frame at the last control step (m).
+    pub bow_estimate_m: DVec3,
+    /// The commands of the last control step.
+    pub commands: Commands,
+}
+
+impl Flight {
+    /// Plans from the start and puts the vehicle there, at the plan's speed; a start that
+    /// cannot be flown is the failed outcome instead.
+    pub fn new(setup: &Setup, seed: u64) -> Result<Flight, Box<Outcome>> {
+        let start_pose = setup.platform.pose(0.0);
+        let plan: Plan = match plan(setup.start_m, setup.start_yaw_rad, &setup.plan) {
+            Ok(p) => p,
+            Err(e) => {
+                return Err(Box::new(Outcome::failed(
+                    FailureKind::Plan,
+                    e.to_string(),
+                    0.0,
+                    setup.start_m,
+                )))
             }
-            if let Some(rows) = trace.as_deref_mut() {
-                let (roll, pitch, yaw) = euler_zyx_from_quat(sim.state.world_from_body);
-                rows.push(TraceRow {
-                    t_s: t,
-                    stage: plan.points[e.index].stage,
-                    bow_m: bow_true,
-                    bow_estimate_m: bow_est,
-                    errors: e,
-                    true_errors_m: (truth.horizontal_m, truth.vertical_m),
-                    attitude_rad: (wrap_pi(yaw - pose.heading_rad), pitch, roll),
-                    commands: c,
-                    position_ned_m: sim.state.position_ned_m,
-                    platform_ned_m: pose.origin_ned_m,
-                });
+        };
+        let model = &setup.model;
+        let Some(speed_per_rpm) = model.kinematic.map(|k| k.speed_mps_per_rpm) else {
+            return Err(Box::new(Outcome::failed(
+                FailureKind::Plan,
+                "the vehicle file has no [kinematic] speed_mps_per_rpm for the screw's feed-forward"
+                    .into(),
+                0.0,
+                setup.start_m,
+            )));
+        };
+        let (Some(rudder_sign), Some(plane_sign)) = (
+            command_sign(model, "rudder", 5),
+            command_sign(model, "stern_plane", 4),
+        ) else {
+            return Err(Box::new(Outcome::failed(
+                FailureKind::Plan,
+                "the vehicle needs rudder and stern_plane groups that turn and pitch it".into(),
+                0.0,
+                setup.start_m,
+            )));
+        };
+        let main = model
+            .group("main")
+            .map(<[usize]>::to_vec)
+            .unwrap_or_default();
+        let max_rpm = main
+            .iter()
+            .map(|&i| model.actuators[i].limit)
+            .fold(f64::INFINITY, f64::min);
+        let bow = DVec3::new(bow_x_m(model), 0.0, 0.0);
+        let radius_m = 0.5 * model.spec.beam_m.max(model.spec.height_m);
+
+        // The start: on the plan's first point, moving at the first point's speed relative to
+        // the platform, its screw at the matching rpm.
+        let heading = start_pose.heading_rad + setup.start_yaw_rad;
+        let q0 = quat_from_euler_zyx(0.0, setup.start_pitch_rad, heading);
+        let origin0 = start_pose.to_world(setup.start_m) - q0 * bow;
+        let u0 = water_speed(&plan, &start_pose, 0);
+        let mut state = VehicleState::at_rest();
+        state.position_ned_m = origin0;
+        state.world_from_body = q0;
+        state.nu[0] = u0;
+        let mut sim = Simulation::new(
+            model.clone(),
+            state,
+            Current::none(),
+            Mode::Dynamic,
+            setup.dt_s,
+        );
+        let rpm0 = (u0 / speed_per_rpm).min(max_rpm);
+        sim.start_group_at("main", rpm0);
+        let g = model.water.gravity_mps2;
+        let nav = Navigator::new(
+            setup.nav,
+            g,
+            origin0,
+            q0,
+            q0 * DVec3::new(u0, 0.0, 0.0),
+            ChaCha8Rng::seed_from_u64(seed),
+        );
+        let period = setup.gains.period_s;
+        let mut flight = Flight {
+            controller: Controller::new(setup.gains, rpm0, max_rpm),
+            tracker: Tracker::default(),
+            // The same errors from the true state, for the judge and the log (never the
+            // controller).
+            true_tracker: Tracker::default(),
+            control_every: ((period / setup.dt_s).round() as u64).max(1),
+            fix_every: ((setup.refresh_s / setup.dt_s).round() as u64).max(1),
+            max_steps: (setup.max_time_s / setup.dt_s).ceil() as u64,
+            zones: setup.cage.zones(),
+            prev_bow: setup.start_m,
+            prev_attitude: (setup.start_yaw_rad, setup.start_pitch_rad),
+            k: 0,
+            errors: PathErrors::default(),
+            bow_estimate_m: setup.start_m,
+            commands: Commands {
+                rudder_rad: 0.0,
+                plane_rad: 0.0,
+                rpm: rpm0,
+            },
+            setup: setup.clone(),
+            plan,
+            sim,
+            nav,
+            speed_per_rpm,
+            rudder_sign,
+            plane_sign,
+            bow,
+            radius_m,
+        };
+        (flight.errors, flight.bow_estimate_m) = flight.look();
+        Ok(flight)
+    }
+
+    /// The errors of the navigation estimate from the plan now, and the estimated bow in the
+    /// platform's frame, as the next control step will take them (its tracker untouched).
+    pub fn look(&self) -> (PathErrors, DVec3) {
+        let pose = self.setup.platform.pose(self.time_s());
+        let nav = &self.nav;
+        let bow_est = pose.to_platform(nav.position_ned_m + nav.world_from_body * self.bow);
+        let v_rel = pose.relative_velocity(nav.position_ned_m, nav.velocity_ned_mps);
+        (
+            self.tracker.clone().errors(&self.plan, bow_est, v_rel),
+            bow_est,
+        )
+    }
+
+    /// The plan being flown.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The run's setup.
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.k as f64 * self.setup.dt_s
+    }
+
+    /// The fins' limit of the controllers (rad).
+    pub fn fin_limit_rad(&self) -> f64 {
+        self.setup.gains.fin_limit_deg.to_radians()
+    }
+
+    fn outcome(&self, mut o: Outcome, steps: u64) -> Outcome {
+        o.steps = steps;
+        o.plan_length_m = self.plan.length_m();
+        o
+    }
+
+    /// One control step (the controllers on the navigation estimate; `fins`, if given, in
+    /// place of the rudder and plane commands) and the physics steps to the next: the run's
+    /// outcome if it ended in them, else `None`.
+    pub fn advance(
+        &mut self,
+        fins: Option<FinOverride>,
+        trace: Option<&mut Vec<TraceRow>>,
+    ) -> Option<Outcome> {
+        if self.k % self.control_every == 0 {
+            if let Some(o) = self.control(fins, trace) {
+                return Some(o);
             }
         }
+        loop {
+            if let Some(o) = self.physics_step() {
+                return Some(o);
+            }
+            if self.k >= self.max_steps {
+                return Some(self.outcome(
+                    Outcome::failed(
+                        FailureKind::Timeout,
+                        format!(
+                            "not at the recovery point after {} s",
+                            self.setup.max_time_s
+                        ),
+                        self.setup.max_time_s,
+                        self.prev_bow,
+                    ),
+                    self.max_steps,
+                ));
+            }
+            if self.k % self.control_every == 0 {
+                return None;
+            }
+        }
+    }
+
+    fn control(
+        &mut self,
+        fins: Option<FinOverride>,
+        trace: Option<&mut Vec<TraceRow>>,
+    ) -> Option<Outcome> {
+        let t = self.time_s();
+        let (sim, nav, bow) = (&mut self.sim, &self.nav, self.bow);
+        let pose = self.setup.platform.pose(t);
+        let bow_est_ned = nav.position_ned_m + nav.world_from_body * bow;
+        let bow_est = pose.to_platform(bow_est_ned);
+        let v_rel = pose.relative_velocity(nav.position_ned_m, nav.velocity_ned_mps);
+        let e = self.tracker.errors(&self.plan, bow_est, v_rel);
+        let ff = water_speed(&self.plan, &pose, e.index) / self.speed_per_rpm;
+        let c = self
+            .controller
+            .update(&e, ff, nav.velocity_ned_mps.length());
+        match fins {
+            None => {
+                sim.command_group("rudder", self.rudder_sign * c.rudder_rad);
+                sim.command_group("stern_plane", self.plane_sign * c.plane_rad);
+            }
+            Some(f) => {
+                sim.command_group("rudder", f.rudder_rad);
+                sim.command_group("stern_plane", f.stern_plane_rad);
+            }
+        }
+        sim.command_group("main", c.rpm);
+        self.errors = e;
+        self.bow_estimate_m = bow_est;
+        self.commands = c;
+        let bow_true = pose.to_platform(sim.state.position_ned_m + sim.state.world_from_body * bow);
+        let v_true = pose.relative_velocity(
+            sim.state.position_ned_m,
+            sim.state.world_from_body
+                * DVec3::new(sim.state.nu[0], sim.state.nu[1], sim.state.nu[2]),
+        );
+        let truth = self.true_tracker.errors(&self.plan, bow_true, v_true);
+        if truth.distance_m > self.setup.lost_m {
+            return Some(self.outcome(
+                Outcome::failed(
+                    FailureKind::Lost,
+                    format!(
+                        "the bow is {:.1} m from the plan (limit {} m)",
+                        truth.distance_m, self.setup.lost_m
+                    ),
+                    t,
+                    bow_true,
+                ),
+                self.k,
+            ));
+        }
+        if let Some(rows) = trace {
+            let (roll, pitch, yaw) = euler_zyx_from_quat(sim.state.world_from_body);
+            rows.push(TraceRow {
+                t_s: t,
+                stage: self.plan.points[e.index].stage,
+                bow_m: bow_true,
+                bow_estimate_m: bow_est,
+                errors: e,
+                true_errors_m: (truth.horizontal_m, truth.vertical_m),
+                attitude_rad: (wrap_pi(yaw - pose.heading_rad), pitch, roll),
+                commands: c,
+                position_ned_m: sim.state.position_ned_m,
+                platform_ned_m: pose.origin_ned_m,
+            });
+        }
+        None
+    }
+
+    /// One physics step, the navigator's propagation and fix, then the judge: a forbidden
+    /// zone entered or the recovery point's plane reached ends the run.
+    fn physics_step(&mut self) -> Option<Outcome> {
+        let (k, dt) = (self.k, self.setup.dt_s);
+        let t = k as f64 * dt;
+        let sim = &mut self.sim;
         let before = (sim.state.world_from_body, sim.state.nu);
         if let Err(e) = sim.step() {
-            return outcome(
-                Outcome::failed(FailureKind::Guard, e.to_string(), t, prev_bow),
+            return Some(self.outcome(
+                Outcome::failed(FailureKind::Guard, e.to_string(), t, self.prev_bow),
                 k,
-            );
+            ));
         }
+        self.k = k + 1;
         let after = (sim.state.world_from_body, sim.state.nu);
         let v = |nu: &[f64; 6]| DVec3::new(nu[0], nu[1], nu[2]);
         let w = |nu: &[f64; 6]| DVec3::new(nu[3], nu[4], nu[5]);
+        let g = self.setup.model.water.gravity_mps2;
         let sample = Navigator::true_sample(
             g,
-            setup.dt_s,
+            dt,
             (&before.0, v(&before.1), w(&before.1)),
             (&after.0, v(&after.1), w(&after.1)),
         );
-        nav.propagate(setup.dt_s, &sample);
-        let t1 = (k + 1) as f64 * setup.dt_s;
-        if (k + 1) % fix_every == 0 {
-            nav.fix(t1, sim.state.position_ned_m, sim.state.world_from_body);
+        self.nav.propagate(dt, &sample);
+        let t1 = (k + 1) as f64 * dt;
+        if (k + 1) % self.fix_every == 0 {
+            self.nav
+                .fix(t1, sim.state.position_ned_m, sim.state.world_from_body);
         }
-        let pose = setup.platform.pose(t1);
+        let pose = self.setup.platform.pose(t1);
         let q = sim.state.world_from_body;
         let origin = sim.state.position_ned_m;
-        let bow_m = pose.to_platform(origin + q * bow);
+        let bow_m = pose.to_platform(origin + q * self.bow);
         for point in [
             bow_m,
             pose.to_platform(origin),
-            pose.to_platform(origin + q * tail),
+            pose.to_platform(origin + q * -self.bow),
         ] {
-            if let Some(z) = zones.iter().find(|z| z.contains(point, radius)) {
-                return outcome(
+            if let Some(z) = self.zones.iter().find(|z| z.contains(point, self.radius_m)) {
+                return Some(self.outcome(
                     Outcome::failed(
                         FailureKind::Forbidden(z.name),
                         format!(
@@ -371,11 +553,12 @@ pub fn fly(setup: &Setup, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> O
                         point,
                     ),
                     k + 1,
-                );
+                ));
             }
         }
         let (_, pitch, yaw) = euler_zyx_from_quat(q);
         let attitude = (wrap_pi(yaw - pose.heading_rad), pitch);
+        let (prev_bow, prev_attitude) = (self.prev_bow, self.prev_attitude);
         if prev_bow.x < 0.0 && bow_m.x >= 0.0 {
             let f = -prev_bow.x / (bow_m.x - prev_bow.x);
             let lerp = |a: f64, b: f64| a + f * (b - a);
@@ -388,7 +571,7 @@ pub fn fly(setup: &Setup, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> O
                 && vz.abs() <= POSITION_BOUND_M
                 && yaw_deg.abs() <= BEARING_BOUND_DEG
                 && pitch_deg.abs() <= BEARING_BOUND_DEG;
-            let arrival = t + f * setup.dt_s;
+            let arrival = t + f * dt;
             let failure = (!within).then(|| Failure {
                 kind: FailureKind::Missed,
                 message: format!(
@@ -397,7 +580,7 @@ pub fn fly(setup: &Setup, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> O
                 time_s: arrival,
                 position_m: DVec3::new(0.0, h, vz),
             });
-            return outcome(
+            return Some(self.outcome(
                 Outcome {
                     success: within,
                     arrival_time_s: Some(arrival),
@@ -410,18 +593,19 @@ pub fn fly(setup: &Setup, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> O
                     plan_length_m: 0.0,
                 },
                 k + 1,
-            );
+            ));
         }
-        prev_bow = bow_m;
-        prev_attitude = attitude;
+        self.prev_bow = bow_m;
+        self.prev_attitude = attitude;
+        None
     }
-    outcome(
-        Outcome::failed(
-            FailureKind::Timeout,
-            format!("not at the recovery point after {} s", setup.max_time_s),
-            setup.max_time_s,
-            prev_bow,
-        ),
-        max_steps,
-    )
+}
+
+/// The water speed the plan asks for at its point `i` (m/s): the platform's motion at the
+/// point plus the point's speed along the plan relative to the platform.
+fn water_speed(plan: &Plan, pose: &super::platform::PlatformPose, i: usize) -> f64 {
+    let p = plan.points[i];
+    let at = pose.to_world(p.position_m);
+    (pose.point_velocity_ned_mps(at) + pose.world_from_platform() * (p.tangent * p.speed_mps))
+        .length()
 }
