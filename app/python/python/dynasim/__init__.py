@@ -1,0 +1,495 @@
+"""dynasim from Python: the 3-D AUV simulator (NPS AUV III, Healey & Lienard NPS AUV, REMUS 100)
+as a module, numpy in and out.
+
+    import dynasim
+    scenario = dynasim.Scenario.build(vehicle="remus100", duration_s=60.0,
+                                      initial={"u_mps": 1.5, "rpm": 1500})
+    run = dynasim.run(scenario)
+    run["x_m"], run["yaw_rad"]          # numpy arrays, the CLI's CSV columns bit for bit
+
+    sim = dynasim.Session(scenario)
+    sim.command(rudder_deg=10.0)
+    sim.step(100)                       # the GIL released while it steps
+    sim.state.position_ned_m
+
+Units and frames are in the names: NED world frame (x north, y east, z down), body velocities,
+SI units, angles in radians unless a name says `_deg`. Errors are Python exceptions:
+`InputError` (a ValueError: the file, field and message the CLI prints), `SimulationError` (a
+RuntimeError: a step the guard refused), `DynasimError` (anything else). The Gymnasium
+environments are in `dynasim.gym`.
+"""
+
+from __future__ import annotations
+
+import csv as _csv
+import json as _json
+import math as _math
+import os as _os
+import tempfile as _tempfile
+from dataclasses import dataclass as _dataclass
+from pathlib import Path as _Path
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _dynasim
+from ._dynasim import DynasimError, InputError, Scenario, SimulationError, __version__
+
+__all__ = [
+    "DynasimError",
+    "InputError",
+    "SimulationError",
+    "Scenario",
+    "Run",
+    "Session",
+    "State",
+    "Table",
+    "SweepResult",
+    "run",
+    "vehicles",
+    "manoeuvres",
+    "sweep",
+    "__version__",
+]
+
+
+def _build(
+    vehicle: str = "nps-auv-iii",
+    duration_s: float = 60.0,
+    *,
+    dt_s: Optional[float] = None,
+    mode: Optional[str] = None,
+    seed: Optional[int] = None,
+    log_hz: Optional[float] = None,
+    terrain: Optional[str] = None,
+    initial: Optional[Dict[str, Any]] = None,
+    current: Optional[Dict[str, Any]] = None,
+    water: Optional[Dict[str, Any]] = None,
+    mission: Optional[Dict[str, Any]] = None,
+    commands: Optional[Sequence[Dict[str, Any]]] = None,
+    casualties: Optional[Sequence[Dict[str, Any]]] = None,
+    obstacles: Optional[Sequence[Dict[str, Any]]] = None,
+    sensors: Optional[Dict[str, Any]] = None,
+    avoider: Optional[Dict[str, Any]] = None,
+    platform: Optional[Dict[str, Any]] = None,
+    name: Optional[str] = None,
+    **initial_fields: Any,
+) -> Scenario:
+    """A scenario from keyword arguments: the scenario file's fields and tables, each as the
+    file writes it (`initial={"u_mps": 1.5}`, `mission={"kind": "box", ...}`). Initial-state
+    fields may also be given directly (`x_m=`, `z_m=`, `yaw_deg=`, `u_mps=`, `rpm=`)."""
+    spec: Dict[str, Any] = {"vehicle": vehicle, "duration_s": float(duration_s)}
+    for key, value in (
+        ("dt_s", dt_s),
+        ("mode", mode),
+        ("seed", seed),
+        ("log_hz", log_hz),
+        ("terrain", terrain),
+        ("current", current),
+        ("water", water),
+        ("mission", mission),
+        ("commands", list(commands) if commands is not None else None),
+        ("casualties", list(casualties) if casualties is not None else None),
+        ("obstacles", list(obstacles) if obstacles is not None else None),
+        ("sensors", sensors),
+        ("avoider", avoider),
+        ("platform", platform),
+    ):
+        if value is not None:
+            spec[key] = value
+    init = dict(initial or {})
+    init.update(initial_fields)
+    if init:
+        spec["initial"] = init
+    return Scenario.from_dict(spec, name)
+
+
+Scenario.build = staticmethod(_build)  # type: ignore[attr-defined]
+
+
+def _as_scenario(scenario: Any) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, (str, _os.PathLike)):
+        return Scenario.from_file(_os.fspath(scenario))
+    if isinstance(scenario, dict):
+        return Scenario.from_dict(scenario)
+    raise TypeError(
+        f"expected a dynasim.Scenario, a scenario file or a dict, got {type(scenario).__name__}"
+    )
+
+
+class Run:
+    """A finished run's log: every column of `dynasim run --csv` as a numpy array (float64, NaN
+    where the CSV's cell is empty; `contact_surface` as an object array of str or None), the
+    summary and the world events."""
+
+    def __init__(self, raw: Dict[str, Any]):
+        self.columns: List[str] = list(raw["columns"])
+        self._surface_index: int = raw["surface_index"]
+        self._data: Dict[str, np.ndarray] = {}
+        numeric = iter(raw["numeric"])
+        for i, name in enumerate(self.columns):
+            if i == self._surface_index:
+                self._data[name] = np.array(raw["surface"], dtype=object)
+            else:
+                self._data[name] = np.frombuffer(next(numeric), dtype="<f8")
+        #: Steps, simulated and wall time, distance, deepest point, final pose, contacts.
+        self.summary: Dict[str, Any] = dict(raw["summary"])
+        #: Every world event (contacts, the avoider), as the CLI logs them.
+        self.events: List[str] = list(raw["events"])
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        try:
+            return self._data[column]
+        except KeyError:
+            raise KeyError(
+                f"no column {column!r}; the run has {', '.join(self.columns)}"
+            ) from None
+
+    def __contains__(self, column: str) -> bool:
+        return column in self._data
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.columns)
+
+    def __len__(self) -> int:
+        return len(self._data[self.columns[0]])
+
+    def keys(self) -> List[str]:
+        return list(self.columns)
+
+    def to_numpy(self) -> np.ndarray:
+        """The numeric columns as one (rows, columns) float64 array, in `numeric_columns`
+        order."""
+        return np.column_stack([self._data[c] for c in self.numeric_columns])
+
+    @property
+    def numeric_columns(self) -> List[str]:
+        return [c for i, c in enumerate(self.columns) if i != self._surface_index]
+
+    def to_pandas(self):
+        """A pandas DataFrame of every column (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame({c: self._data[c] for c in self.columns})
+
+    def to_arrow(self):
+        """A pyarrow Table of every column (needs pyarrow); empty cells are nulls."""
+        import pyarrow as pa
+
+        arrays = []
+        for i, c in enumerate(self.columns):
+            v = self._data[c]
+            if i == self._surface_index:
+                arrays.append(pa.array(list(v), type=pa.string()))
+            else:
+                arrays.append(pa.array(v, mask=np.isnan(v)))
+        return pa.table(arrays, names=self.columns)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"Run({len(self)} rows x {len(self.columns)} columns, {s['sim_time_s']:.1f} s "
+            f"simulated in {s['wall_s']:.3f} s, {s['contacts']} collisions)"
+        )
+
+
+def run(scenario: Any, log_hz: Optional[float] = None) -> Run:
+    """Runs `scenario` (a Scenario, a file or a dict) to its end as `dynasim run --csv` does
+    (rows at `log_hz`, default the scenario's `log_hz`, else 10 a second), the GIL
+    released."""
+    return Run(_dynasim.run_columns(_as_scenario(scenario), log_hz))
+
+
+@_dataclass(frozen=True)
+class State:
+    """The vehicle's state at one moment (NED world frame, body velocities, SI units)."""
+
+    t_s: float
+    position_ned_m: np.ndarray
+    attitude_rad: np.ndarray  # roll, pitch, yaw
+    quaternion_wxyz: np.ndarray  # world from body
+    velocity_body_mps: np.ndarray  # u, v, w
+    rates_body_radps: np.ndarray  # p, q, r
+    actuators: Dict[str, float]  # actual angle (rad) or shaft speed (rpm)
+    commands: Dict[str, float]  # as commanded, within the limits
+
+    @property
+    def nu(self) -> np.ndarray:
+        """The six body velocities u, v, w, p, q, r."""
+        return np.concatenate([self.velocity_body_mps, self.rates_body_radps])
+
+    @property
+    def depth_m(self) -> float:
+        return float(self.position_ned_m[2])
+
+
+#: Keyword commands of `Session.command`: keyword -> (actuator group, factor to rad or rpm).
+_GROUP_KEYWORDS = {
+    "rudder_deg": ("rudder", _math.pi / 180.0),
+    "rudder_rad": ("rudder", 1.0),
+    "stern_plane_deg": ("stern_plane", _math.pi / 180.0),
+    "stern_plane_rad": ("stern_plane", 1.0),
+    "bow_plane_deg": ("bow_plane", _math.pi / 180.0),
+    "bow_plane_rad": ("bow_plane", 1.0),
+    "rpm": ("main", 1.0),
+    "lateral_rpm": ("lateral", 1.0),
+    "vertical_rpm": ("vertical", 1.0),
+}
+
+
+class Session:
+    """A scenario stepped from Python. `endless=True` steps past the scenario's duration (an
+    interactive session, an environment)."""
+
+    def __init__(self, scenario: Any, endless: bool = False):
+        self.scenario = _as_scenario(scenario)
+        self._s = _dynasim.Session(self.scenario, endless)
+        acts = self._s.actuators()
+        self.actuator_names: List[str] = [a[0] for a in acts]
+        #: name -> ("fin" or "propeller", limit in rad or rpm)
+        self.actuator_limits: Dict[str, Tuple[str, float]] = {a[0]: (a[1], a[2]) for a in acts}
+        #: group name -> actuator names
+        self.groups: Dict[str, List[str]] = dict(self._s.groups())
+
+    def step(self, n: int = 1) -> int:
+        """Takes up to `n` steps (fewer at the end of a scenario that is not endless); returns
+        how many. Raises SimulationError if the guard refuses a step."""
+        return self._s.step(n)
+
+    @property
+    def t_s(self) -> float:
+        return self._s.t_s
+
+    @property
+    def dt_s(self) -> float:
+        return self._s.dt_s
+
+    @property
+    def step_index(self) -> int:
+        return self._s.step_index
+
+    @property
+    def finished(self) -> bool:
+        return self._s.finished
+
+    @property
+    def state(self) -> State:
+        v = self._s.state_vector()
+        a = v[17:]
+        names = self.actuator_names
+        return State(
+            t_s=v[0],
+            position_ned_m=np.array(v[1:4]),
+            attitude_rad=np.array(v[4:7]),
+            quaternion_wxyz=np.array(v[7:11]),
+            velocity_body_mps=np.array(v[11:14]),
+            rates_body_radps=np.array(v[14:17]),
+            actuators={n: a[2 * i] for i, n in enumerate(names)},
+            commands={n: a[2 * i + 1] for i, n in enumerate(names)},
+        )
+
+    def state_vector(self) -> np.ndarray:
+        """The state as one float64 array: t_s, x, y, z, roll, pitch, yaw, qw, qx, qy, qz, u, v,
+        w, p, q, r, then each actuator's actual value and command."""
+        return np.array(self._s.state_vector())
+
+    def command(self, **commands: float) -> None:
+        """Commands actuator groups and actuators: `rudder_deg`/`rudder_rad`,
+        `stern_plane_deg`/`_rad`, `bow_plane_deg`/`_rad`, `rpm` (the main screws),
+        `lateral_rpm`, `vertical_rpm`, or any actuator by its name in the vehicle file (rad or
+        rpm). A mission in flight takes fins and screws back at its next update."""
+        for key, value in commands.items():
+            if key in _GROUP_KEYWORDS:
+                group, factor = _GROUP_KEYWORDS[key]
+                self._s.command_group(group, float(value) * factor)
+            elif key in self.actuator_limits:
+                self._s.command_actuator(key, float(value))
+            elif key in self.groups:
+                self._s.command_group(key, float(value))
+            else:
+                raise InputError(
+                    f"command: no `{key}`: expected one of {', '.join(_GROUP_KEYWORDS)}, a group "
+                    f"({', '.join(self.groups)}) or an actuator ({', '.join(self.actuator_names)})"
+                )
+
+    def start_mission(self, mission: Optional[Dict[str, Any]] = None, **fields: Any) -> None:
+        """Starts flying a mission from where the vehicle is (the `[mission]` table as a dict,
+        or its fields as keywords: `start_mission(kind="box", law="los", ...)`)."""
+        spec = dict(mission or {})
+        spec.update(fields)
+        self._s.start_mission(spec)
+
+    def stop_mission(self) -> None:
+        self._s.stop_mission()
+
+    @property
+    def mission_active(self) -> bool:
+        return self._s.mission_active
+
+    @property
+    def guidance(self) -> Optional[Dict[str, Any]]:
+        """The mission's last guidance output (errors, commands), None without a mission."""
+        return self._s.guidance()
+
+    @property
+    def sensors(self) -> Dict[str, Any]:
+        """Sonar ranges by name, altitude, measured depth, floor depth (m; None: no echo)."""
+        return self._s.sensors()
+
+    @property
+    def contacts(self) -> List[Dict[str, Any]]:
+        """Every collision so far."""
+        return [
+            {
+                "t_s": t,
+                "surface": s,
+                "position_ned_m": np.array(p),
+                "normal_ned": np.array(n),
+                "normal_speed_mps": v,
+            }
+            for t, s, p, n, v in self._s.contacts()
+        ]
+
+    @property
+    def events(self) -> List[str]:
+        return self._s.events()
+
+    @property
+    def columns(self) -> List[str]:
+        """The CSV's columns for this run."""
+        return self._s.columns()
+
+    def row(self) -> Dict[str, Any]:
+        """The CSV's row for now, by column (NaN where the cell is empty). Takes the strongest
+        contact since the last row, as the CSV does."""
+        values, surface = self._s.row()
+        cols = self._s.columns()
+        at = self._s.surface_index()
+        out: Dict[str, Any] = {}
+        it = iter(values)
+        for i, c in enumerate(cols):
+            out[c] = surface if i == at else next(it)
+        return out
+
+    def render(
+        self,
+        width: int = 640,
+        height: int = 360,
+        camera: str = "follow",
+        view: Optional[str] = None,
+    ) -> np.ndarray:
+        """A picture of now from the offscreen renderer, (height, width, 3) uint8. `camera`:
+        external, cockpit or follow; `view`: dials such as "incl=17.2,az=-51.6,dist=40"."""
+        data, w, h = self._s.render(width, height, camera, view)
+        return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
+
+    def __repr__(self) -> str:
+        return f"Session({self.scenario!r}, t = {self.t_s:.2f} s)"
+
+
+def vehicles() -> List[Dict[str, Any]]:
+    """The vehicles scenarios can name (built-in and the user's vehicle directories)."""
+    return [
+        {
+            "name": n,
+            "source": s,
+            "description": d if ok else None,
+            "error": None if ok else d,
+            "shadows_builtin": shadow,
+        }
+        for n, s, d, ok, shadow in _dynasim.vehicles()
+    ]
+
+
+def manoeuvres(
+    vehicle: str,
+    rudder_deg: float = 20.0,
+    rpm: Optional[float] = None,
+    set: Optional[Dict[str, float]] = None,  # noqa: A002 - the CLI's flag
+) -> Dict[str, Any]:
+    """`dynasim manoeuvres VEHICLE --json`: the turning circle, the 20/20 zig-zag and the dive
+    from the vehicle's trim (ITTC definitions), after the coefficient changes in `set`
+    (`{'hydro.N."u*r"': -0.006}`). The dict the CLI's JSON holds, plus `text` (its report)."""
+    changes = [f"{k}={v!r}" for k, v in (set or {}).items()]
+    js, text = _dynasim.manoeuvres_json(vehicle, float(rudder_deg), rpm, changes)
+    out = _json.loads(js)
+    out["text"] = text
+    return out
+
+
+class Table:
+    """A CSV table the sweep wrote, column by column: numbers as float64 arrays (NaN where
+    empty), other columns as object arrays of str."""
+
+    def __init__(self, path: _Path):
+        self.path = path
+        with open(path, newline="") as f:
+            rows = list(_csv.reader(f))
+        self.columns: List[str] = rows[0]
+        body = rows[1:]
+        self._data: Dict[str, np.ndarray] = {}
+        for j, c in enumerate(self.columns):
+            self._data[c] = self._column([r[j] for r in body])
+
+    @staticmethod
+    def _column(cells: List[str]) -> np.ndarray:
+        # Whole numbers (indices, steps, 64-bit seeds) stay exact; then floats; then text.
+        try:
+            ints = [int(x) for x in cells]
+            try:
+                return np.array(ints, dtype=np.int64)
+            except OverflowError:
+                return np.array(ints, dtype=np.uint64)
+        except ValueError:
+            pass
+        try:
+            return np.array([float(x) if x != "" else np.nan for x in cells])
+        except ValueError:
+            return np.array(cells, dtype=object)
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        return self._data[column]
+
+    def __len__(self) -> int:
+        return len(next(iter(self._data.values()))) if self._data else 0
+
+    def keys(self) -> List[str]:
+        return list(self.columns)
+
+    def to_pandas(self):
+        import pandas as pd
+
+        return pd.DataFrame({c: self._data[c] for c in self.columns})
+
+
+@_dataclass
+class SweepResult:
+    """What `dynasim sweep` wrote: runs (one row per run), cells (a summary per cell), the
+    directory and its PNG plots."""
+
+    out: _Path
+    runs: Table
+    cells: Table
+    plots: List[_Path]
+
+
+def sweep(
+    study: Any,
+    out: Any = None,
+    workers: Optional[int] = None,
+    shard: Optional[Tuple[int, int]] = None,
+) -> SweepResult:
+    """`dynasim sweep STUDY --out OUT`: every run of a recovery study on `workers` threads (all
+    cores when None), the GIL released; `shard=(k, n)` runs shard k of n (1-based). Writes
+    what the CLI writes into `out` (a new temporary directory when None) and reads its tables
+    back."""
+    out_dir = _Path(out) if out is not None else _Path(_tempfile.mkdtemp(prefix="dynasim-sweep-"))
+    _dynasim.sweep_to(_os.fspath(study), _os.fspath(out_dir), shard, workers)
+    return SweepResult(
+        out=out_dir,
+        runs=Table(out_dir / "runs.csv"),
+        cells=Table(out_dir / "cells.csv"),
+        plots=sorted(out_dir.glob("*.png")),
+    )

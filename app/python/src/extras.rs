@@ -1,0 +1,70 @@
+//! The vehicle list, the manoeuvre figures and the recovery sweep.
+
+use crate::errors::OrPy;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// The vehicles scenarios can name: (name, source, description or the error reading it,
+/// whether it hides a built-in).
+#[pyfunction]
+pub fn vehicles() -> Vec<(String, String, String, bool, bool)> {
+    dynasim_sim::catalog::list()
+        .into_iter()
+        .map(|e| {
+            let (ok, d) = match e.description {
+                Ok(d) => (true, d),
+                Err(err) => (false, err),
+            };
+            (e.name, e.source, d, ok, e.shadows_builtin)
+        })
+        .collect()
+}
+
+/// `dynasim manoeuvres VEHICLE --json` (with `--rudder-deg`, `--rpm`, `--set`): the figures
+/// as the CLI's JSON text, and its text report. Every failure here comes of the arguments (a
+/// vehicle, a coefficient, an angle or speed it cannot fly), so each is an `InputError`.
+#[pyfunction]
+#[pyo3(signature = (vehicle, rudder_deg = 20.0, rpm = None, set = Vec::new()))]
+pub fn manoeuvres_json(
+    py: Python<'_>,
+    vehicle: String,
+    rudder_deg: f64,
+    rpm: Option<f64>,
+    set: Vec<String>,
+) -> PyResult<(String, String)> {
+    py.detach(|| -> anyhow::Result<(String, String)> {
+        let (name, f) = dynasim::manoeuvres::figures(&vehicle, rudder_deg, rpm, &set)?;
+        Ok((
+            serde_json::to_string_pretty(&f)?,
+            dynasim::manoeuvres::text(&name, &set, &f),
+        ))
+    })
+    .map_err(|e| match e.downcast_ref::<dynasim_sim::InputError>() {
+        Some(i) => crate::errors::input(py, i),
+        None => crate::errors::input_at(py, format!("{e:#}"), None, None, None, None),
+    })
+}
+
+/// `dynasim sweep STUDY --out OUT [--shard K/N] [--threads N]`, the GIL released.
+#[pyfunction]
+#[pyo3(signature = (study, out, shard = None, threads = None))]
+pub fn sweep_to(
+    py: Python<'_>,
+    study: PathBuf,
+    out: PathBuf,
+    shard: Option<(u64, u64)>,
+    threads: Option<usize>,
+) -> PyResult<()> {
+    if let Some((k, n)) = shard {
+        dynasim::sweep::parse_shard(&format!("{k}/{n}")).or_py(py)?;
+    }
+    if threads == Some(0) {
+        return Err(crate::errors::argument(
+            py,
+            "workers",
+            "expected at least 1",
+        ));
+    }
+    py.detach(|| dynasim::sweep::sweep(&study, &out, shard, threads))
+        .or_py(py)
+}

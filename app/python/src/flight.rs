@@ -1,0 +1,241 @@
+//! `RecoveryFlight`: one run of a recovery study flown a control period at a time, the fins
+//! from Python or from the study's controllers (the `Recovery-v0` environment).
+
+use crate::errors::{self, OrPy};
+use dynasim_sim::recovery::fly::{FinOverride, Flight, Outcome};
+use dynasim_sim::recovery::study::RunId;
+use dynasim_sim::recovery::Study;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::{Path, PathBuf};
+
+/// The study `Recovery-v0` flies when given none.
+const DEFAULT_STUDY: &str = include_str!("recovery-v0.toml");
+
+/// One recovery run, its start drawn from `seed` within the study's start distribution.
+#[pyclass(module = "dynasim._dynasim")]
+pub struct RecoveryFlight {
+    flight: Option<Flight>,
+    outcome: Option<Outcome>,
+    dt_s: f64,
+    period_s: f64,
+    max_time_s: f64,
+    fin_limit_rad: f64,
+    start_m: [f64; 3],
+}
+
+fn outcome_dict<'py>(py: Python<'py>, o: &Outcome) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("success", o.success)?;
+    d.set_item("arrival_time_s", o.arrival_time_s)?;
+    d.set_item("position_error_h_m", o.position_error_h_m)?;
+    d.set_item("position_error_v_m", o.position_error_v_m)?;
+    d.set_item("bearing_error_yaw_deg", o.bearing_error_yaw_deg)?;
+    d.set_item("bearing_error_pitch_deg", o.bearing_error_pitch_deg)?;
+    d.set_item("steps", o.steps)?;
+    d.set_item("plan_length_m", o.plan_length_m)?;
+    match &o.failure {
+        Some(f) => {
+            d.set_item("failure", f.kind.label())?;
+            d.set_item("message", &f.message)?;
+            d.set_item("failure_time_s", f.time_s)?;
+        }
+        None => {
+            d.set_item("failure", py.None())?;
+            d.set_item("message", py.None())?;
+            d.set_item("failure_time_s", py.None())?;
+        }
+    }
+    Ok(d)
+}
+
+#[pymethods]
+impl RecoveryFlight {
+    /// A run of `study` (a file; the embedded Recovery-v0 study when None) in its cell
+    /// `cell`, the start and the sensor noise drawn from `seed`.
+    #[new]
+    #[pyo3(signature = (seed, study = None, cell = 0))]
+    fn new(py: Python<'_>, seed: u64, study: Option<PathBuf>, cell: usize) -> PyResult<Self> {
+        let study = match &study {
+            Some(p) => Study::read(p),
+            None => Study::from_toml(Path::new("<Recovery-v0 study>"), DEFAULT_STUDY),
+        }
+        .or_py(py)?;
+        let cells = study.cells();
+        let Some(&c) = cells.get(cell) else {
+            return Err(errors::argument(
+                py,
+                "cell",
+                format!(
+                    "the study has {} cells (0 to {})",
+                    cells.len(),
+                    cells.len().saturating_sub(1)
+                ),
+            ));
+        };
+        let id = RunId {
+            index: 0,
+            cell: c,
+            run: 0,
+            seed,
+        };
+        let setup = study.setup(&id);
+        let start_m = setup.start_m.to_array();
+        let (dt_s, period_s, max_time_s) = (setup.dt_s, setup.gains.period_s, setup.max_time_s);
+        let fin_limit_rad = setup.gains.fin_limit_deg.to_radians();
+        let (flight, outcome) = match py.detach(|| Flight::new(&setup, seed)) {
+            Ok(f) => (Some(f), None),
+            Err(o) => (None, Some(*o)),
+        };
+        Ok(RecoveryFlight {
+            flight,
+            outcome,
+            dt_s,
+            period_s,
+            max_time_s,
+            fin_limit_rad,
+            start_m,
+        })
+    }
+
+    /// One control period: the fins at `rudder_rad` and `stern_plane_rad` (the actuators'
+    /// own angles; both None: the study's controllers steer), the screw on the speed
+    /// controller. Returns the outcome dict when the run ends, else None.
+    #[pyo3(signature = (rudder_rad = None, stern_plane_rad = None))]
+    fn advance<'py>(
+        &mut self,
+        py: Python<'py>,
+        rudder_rad: Option<f64>,
+        stern_plane_rad: Option<f64>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        if let Some(o) = &self.outcome {
+            return outcome_dict(py, o).map(Some);
+        }
+        let fins = match (rudder_rad, stern_plane_rad) {
+            (None, None) => None,
+            (r, p) => {
+                let (r, p) = (r.unwrap_or(0.0), p.unwrap_or(0.0));
+                if !(r.is_finite() && p.is_finite()) {
+                    return Err(errors::argument(
+                        py,
+                        "fins",
+                        format!("expected finite angles, got rudder {r}, stern plane {p}"),
+                    ));
+                }
+                Some(FinOverride {
+                    rudder_rad: r,
+                    stern_plane_rad: p,
+                })
+            }
+        };
+        let Some(flight) = self.flight.as_mut() else {
+            return Err(errors::DynasimError::new_err("the flight has no vehicle"));
+        };
+        let ended = py.detach(|| flight.advance(fins, None));
+        match ended {
+            Some(o) => {
+                let d = outcome_dict(py, &o)?;
+                self.outcome = Some(o);
+                Ok(Some(d))
+            }
+            None => Ok(None),
+        }
+    }
+
+    /// What the controllers will see at the next control step, and the truth's attitude and
+    /// rates: the estimated bow in the platform's frame x, y, z (m; x < 0 before the recovery
+    /// point), e_h, e_z (m), ξ_h, ξ_z (rad), e_v (m/s), distance to the plan point (m), then
+    /// the true roll, pitch, yaw relative to the platform (rad), u (m/s), q, r (rad/s).
+    fn observation(&self) -> Vec<f64> {
+        let Some(f) = &self.flight else {
+            return vec![0.0; 15];
+        };
+        let (e, b) = f.look();
+        let s = &f.sim.state;
+        let (roll, pitch, yaw) = f.sim.euler_rad();
+        let heading = f.setup().platform.pose(f.time_s()).heading_rad;
+        vec![
+            b.x,
+            b.y,
+            b.z,
+            e.horizontal_m,
+            e.vertical_m,
+            e.yaw_rad,
+            e.climb_rad,
+            e.speed_mps,
+            e.distance_m,
+            roll,
+            pitch,
+            dynasim_sim::math::wrap_pi(yaw - heading),
+            s.nu[0],
+            s.nu[4],
+            s.nu[5],
+        ]
+    }
+
+    /// The vehicle's position (m, NED) and the recovery point's, now.
+    fn positions(&self) -> ([f64; 3], [f64; 3]) {
+        match &self.flight {
+            Some(f) => (
+                f.sim.state.position_ned_m.to_array(),
+                f.setup().platform.pose(f.time_s()).origin_ned_m.to_array(),
+            ),
+            None => ([0.0; 3], [0.0; 3]),
+        }
+    }
+
+    /// The plan's points in the platform's frame (m).
+    fn plan_points(&self) -> Vec<[f64; 3]> {
+        self.flight.as_ref().map_or_else(Vec::new, |f| {
+            f.plan()
+                .points
+                .iter()
+                .map(|p| p.position_m.to_array())
+                .collect()
+        })
+    }
+
+    /// The outcome, once the run has ended.
+    fn outcome<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.outcome
+            .as_ref()
+            .map(|o| outcome_dict(py, o))
+            .transpose()
+    }
+
+    /// Simulated time (s).
+    #[getter]
+    fn t_s(&self) -> f64 {
+        self.flight.as_ref().map_or(0.0, Flight::time_s)
+    }
+
+    /// Physics step (s).
+    #[getter]
+    fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Control period (s): one `advance`.
+    #[getter]
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    /// Longest run (s).
+    #[getter]
+    fn max_time_s(&self) -> f64 {
+        self.max_time_s
+    }
+
+    /// The fins' limit (rad).
+    #[getter]
+    fn fin_limit_rad(&self) -> f64 {
+        self.fin_limit_rad
+    }
+
+    /// The bow's start in the platform's frame (m).
+    #[getter]
+    fn start_m(&self) -> [f64; 3] {
+        self.start_m
+    }
+}

@@ -1,0 +1,39 @@
+//! The native half of the `dynasim` Python package (`dynasim._dynasim`): scenarios, whole runs
+//! as columns, stepping sessions, recovery flights, the manoeuvre figures and the recovery
+//! sweep, each a thin layer over the Rust crates the CLI uses, so Python sees the CLI's numbers
+//! bit for bit. The Python package (`python/dynasim/`) wraps these in numpy arrays and
+//! Gymnasium environments.
+//!
+//! Numbers cross as `f64` (lists, or `bytes` of little-endian `f64` for whole columns, which
+//! numpy reads without a copy). Every error is a Python exception: [`InputError`] for bad
+//! input (with the file, field, line and column the CLI names), [`SimulationError`] for a
+//! step the guard refused, [`DynasimError`] for the rest. Long work releases the GIL.
+
+mod convert;
+mod errors;
+mod extras;
+mod flight;
+mod scenario;
+mod session;
+
+use pyo3::prelude::*;
+
+pub use errors::{DynasimError, InputError, SimulationError};
+
+/// The module.
+#[pymodule]
+fn _dynasim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("DynasimError", py.get_type::<DynasimError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<session::Session>()?;
+    m.add_class::<flight::RecoveryFlight>()?;
+    m.add_function(wrap_pyfunction!(extras::vehicles, m)?)?;
+    m.add_function(wrap_pyfunction!(extras::manoeuvres_json, m)?)?;
+    m.add_function(wrap_pyfunction!(extras::sweep_to, m)?)?;
+    m.add_function(wrap_pyfunction!(session::run_columns, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,491 @@
+//! `run_columns` (a whole run, its log as columns) and `Session` (a run stepped from Python).
+
+use crate::convert::f64_bytes;
+use crate::errors::{self, OrPy};
+use crate::scenario::PyScenario;
+use dynasim::headless::{log_every_steps, log_hz, run_with, RunOptions, RunSummary};
+use dynasim_render::SceneRenderer;
+use dynasim_scene::{CameraKind, Tracker};
+use dynasim_sim::mission::MissionSpec;
+use dynasim_sim::vehicle::ActuatorKind;
+use dynasim_world::WorldRun;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::Path;
+
+/// The log of a run as columns: the CSV's columns in its order, `contact_surface` as text and
+/// every other column as f64 (NaN where the CSV's cell is empty).
+struct ColumnLog {
+    names: Vec<String>,
+    numeric: Vec<Vec<f64>>,
+    surface: Vec<Option<String>>,
+    scratch: Vec<Option<f64>>,
+}
+
+/// The index of the text column among the CSV's columns.
+fn surface_index(w: &WorldRun) -> usize {
+    dynasim_sim::recorder::columns(&w.run).len()
+}
+
+/// Every column's name, as the CSV's header has them.
+fn column_names(w: &WorldRun) -> Vec<String> {
+    let mut names = dynasim_sim::recorder::columns(&w.run);
+    names.extend(w.csv_columns());
+    names
+}
+
+/// One row's cells: the numeric ones in column order (the text column left out) into `out`,
+/// and the contact's surface. Takes the contact latched since the last row, as the CSV does.
+fn row(w: &mut WorldRun, out: &mut Vec<Option<f64>>) -> Option<String> {
+    out.clear();
+    dynasim_sim::recorder::values(&w.run, out);
+    let contact = w.take_row_contact();
+    out.push(contact.map(|c| c.contact.normal_speed_mps));
+    w.world_values(out);
+    contact.map(|c| c.contact.surface.to_string())
+}
+
+impl ColumnLog {
+    fn new(w: &WorldRun) -> ColumnLog {
+        let names = column_names(w);
+        ColumnLog {
+            numeric: vec![Vec::new(); names.len() - 1],
+            names,
+            surface: Vec::new(),
+            scratch: Vec::with_capacity(64),
+        }
+    }
+
+    fn record(&mut self, w: &mut WorldRun) {
+        let surface = row(w, &mut self.scratch);
+        for (col, v) in self.numeric.iter_mut().zip(&self.scratch) {
+            col.push(v.unwrap_or(f64::NAN));
+        }
+        self.surface.push(surface);
+    }
+}
+
+/// The summary as a dict.
+fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("steps", s.steps)?;
+    d.set_item("sim_time_s", s.sim_time_s)?;
+    d.set_item("wall_s", s.wall_s)?;
+    d.set_item("rows", s.rows)?;
+    d.set_item("distance_m", s.distance_m)?;
+    d.set_item("max_depth_m", s.max_depth_m)?;
+    d.set_item("final_position_ned_m", s.final_position_m.to_vec())?;
+    d.set_item("final_attitude_deg", s.final_attitude_deg.to_vec())?;
+    d.set_item("final_speed_mps", s.final_speed_mps)?;
+    d.set_item("contacts", s.contacts)?;
+    Ok(d)
+}
+
+/// Runs a scenario to its end as `dynasim run --csv` does, and returns its log as columns:
+/// `{"columns": [...], "surface_index": i, "numeric": [bytes, ...], "surface": [...],
+/// "summary": {...}, "events": [...]}`.
+#[pyfunction]
+#[pyo3(signature = (scenario, log_hz = None))]
+pub fn run_columns<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    log_hz: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (s, terrain) = scenario.prepared(py)?;
+    let hz = self::log_hz(log_hz, &s, "log_hz")
+        .map_err(|e| errors::argument(py, "log_hz", e.to_string().replacen("log_hz: ", "", 1)))?;
+    let every = log_every_steps(hz, s.spec.dt_s);
+    let opts = RunOptions {
+        csv: None,
+        log_hz: hz,
+        realtime: false,
+        log_events: false,
+    };
+    let mut log: Option<ColumnLog> = None;
+    let result = py.detach(|| {
+        run_with(&s, terrain, &opts, &mut |w| {
+            let l = log.get_or_insert_with(|| ColumnLog::new(w));
+            if w.run.sim.step_index() % every == 0 {
+                l.record(w);
+            }
+            Ok(())
+        })
+    });
+    let summary = result.or_py(py)?;
+    let Some(log) = log else {
+        return Err(errors::DynasimError::new_err("the run never started"));
+    };
+    let d = PyDict::new(py);
+    let surface_at = log
+        .names
+        .iter()
+        .position(|n| n == "contact_surface")
+        .unwrap_or(log.numeric.len());
+    d.set_item("columns", &log.names)?;
+    d.set_item("surface_index", surface_at)?;
+    let numeric = PyList::empty(py);
+    for col in &log.numeric {
+        numeric.append(f64_bytes(py, col)?)?;
+    }
+    d.set_item("numeric", numeric)?;
+    d.set_item("surface", &log.surface)?;
+    let sd = summary_dict(py, &summary)?;
+    sd.set_item("rows", log.surface.len())?;
+    d.set_item("summary", sd)?;
+    d.set_item("events", &summary.events)?;
+    Ok(d)
+}
+
+/// A scenario run stepped from Python: commands, missions, state, sensors, contacts, pictures.
+#[pyclass(module = "dynasim._dynasim")]
+pub struct Session {
+    world: WorldRun,
+    tracker: Tracker,
+    renderer: Option<SceneRenderer>,
+    scenario: dynasim_sim::Scenario,
+    endless: bool,
+    scratch: Vec<Option<f64>>,
+}
+
+impl Session {
+    fn group(&self, py: Python<'_>, name: &str) -> PyResult<Vec<usize>> {
+        let model = &self.world.run.sim.model;
+        model.group(name).map(<[usize]>::to_vec).ok_or_else(|| {
+            let known: Vec<&str> = model.groups.iter().map(|(n, _)| n.as_str()).collect();
+            errors::argument(
+                py,
+                name,
+                format!(
+                    "vehicle {} has no actuator group `{name}` (it has {})",
+                    model.spec.name,
+                    known.join(", ")
+                ),
+            )
+        })
+    }
+}
+
+#[pymethods]
+impl Session {
+    /// Sets `scenario` up in its world at time 0. `endless`: step past `duration_s` (an
+    /// interactive session, an environment), else stepping stops at the end.
+    #[new]
+    #[pyo3(signature = (scenario, endless = false))]
+    fn new(py: Python<'_>, scenario: &PyScenario, endless: bool) -> PyResult<Session> {
+        let (s, terrain) = scenario.prepared(py)?;
+        let mut world = py.detach(|| WorldRun::new(&s, terrain));
+        if endless {
+            world.run.run_endlessly();
+        }
+        let mut tracker = Tracker::new(0.2);
+        tracker.observe(&world);
+        Ok(Session {
+            world,
+            tracker,
+            renderer: None,
+            scenario: s,
+            endless,
+            scratch: Vec::with_capacity(64),
+        })
+    }
+
+    /// Takes up to `n` steps (fewer at the scenario's end, unless endless) with the GIL
+    /// released; returns the steps taken. A step the guard refuses raises `SimulationError`.
+    #[pyo3(signature = (n = 1))]
+    fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<u64> {
+        let (world, tracker) = (&mut self.world, &mut self.tracker);
+        py.detach(|| {
+            let mut taken = 0;
+            while taken < n && !world.finished() {
+                world.step()?;
+                tracker.observe(world);
+                taken += 1;
+            }
+            Ok::<u64, dynasim_sim::guard::StepError>(taken)
+        })
+        .or_py(py)
+    }
+
+    /// Simulated time (s).
+    #[getter]
+    fn t_s(&self) -> f64 {
+        self.world.run.sim.time_s()
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn step_index(&self) -> u64 {
+        self.world.run.sim.step_index()
+    }
+
+    /// Physics step (s).
+    #[getter]
+    fn dt_s(&self) -> f64 {
+        self.world.run.sim.dt_s
+    }
+
+    /// Whether the scenario's duration has been run (never for an endless session).
+    #[getter]
+    fn finished(&self) -> bool {
+        self.world.finished()
+    }
+
+    /// Whether it steps past the scenario's duration.
+    #[getter]
+    fn endless(&self) -> bool {
+        self.endless
+    }
+
+    /// The state as a flat list: t_s, x, y, z (m, NED), roll, pitch, yaw (rad), the
+    /// quaternion w, x, y, z (world from body), u, v, w (m/s), p, q, r (rad/s, body), then
+    /// each actuator's actual value and command (rad or rpm), in the vehicle file's order.
+    fn state_vector(&self) -> Vec<f64> {
+        let sim = &self.world.run.sim;
+        let s = &sim.state;
+        let (roll, pitch, yaw) = sim.euler_rad();
+        let q = s.world_from_body;
+        let p = s.position_ned_m;
+        let mut v = vec![
+            sim.time_s(),
+            p.x,
+            p.y,
+            p.z,
+            roll,
+            pitch,
+            yaw,
+            q.w,
+            q.x,
+            q.y,
+            q.z,
+        ];
+        v.extend_from_slice(&s.nu);
+        for a in &sim.actuators.actuators {
+            v.push(a.actual);
+            v.push(a.command.clamp(-a.spec.limit, a.spec.limit));
+        }
+        v
+    }
+
+    /// Each actuator: (name, "fin" or "propeller", limit in rad or rpm).
+    fn actuators(&self) -> Vec<(String, &'static str, f64)> {
+        self.world
+            .run
+            .sim
+            .model
+            .actuators
+            .iter()
+            .map(|a| {
+                let kind = match a.kind {
+                    ActuatorKind::Fin => "fin",
+                    ActuatorKind::Propeller => "propeller",
+                };
+                (a.name.clone(), kind, a.limit)
+            })
+            .collect()
+    }
+
+    /// The vehicle's actuator groups: name -> actuator names.
+    fn groups(&self) -> Vec<(String, Vec<String>)> {
+        let m = &self.world.run.sim.model;
+        m.groups
+            .iter()
+            .map(|(n, g)| {
+                (
+                    n.clone(),
+                    g.iter().map(|&i| m.actuators[i].name.clone()).collect(),
+                )
+            })
+            .collect()
+    }
+
+    /// Commands every member of group `name` (rad or rpm; saturated at the limits as the
+    /// actuators saturate). A mission in flight takes the fins and screws back at its next
+    /// update.
+    fn command_group(&mut self, py: Python<'_>, name: &str, value: f64) -> PyResult<()> {
+        if !value.is_finite() {
+            return Err(errors::argument(
+                py,
+                name,
+                format!("expected a finite command, got {value}"),
+            ));
+        }
+        let g = self.group(py, name)?;
+        self.world.run.sim.actuators.command_all(&g, value);
+        Ok(())
+    }
+
+    /// Commands one actuator by its name in the vehicle file (rad or rpm).
+    fn command_actuator(&mut self, py: Python<'_>, name: &str, value: f64) -> PyResult<()> {
+        if !value.is_finite() {
+            return Err(errors::argument(
+                py,
+                name,
+                format!("expected a finite command, got {value}"),
+            ));
+        }
+        let model = &self.world.run.sim.model;
+        let Some(i) = model.actuator_index(name) else {
+            let known: Vec<&str> = model.actuators.iter().map(|a| a.name.as_str()).collect();
+            return Err(errors::argument(
+                py,
+                name,
+                format!(
+                    "no actuator `{name}` (the vehicle has {})",
+                    known.join(", ")
+                ),
+            ));
+        };
+        self.world.run.sim.actuators.command(i, value);
+        Ok(())
+    }
+
+    /// Starts flying a mission (a dict of the `[mission]` table) from where the vehicle is
+    /// now; any mission before it ends.
+    fn start_mission(&mut self, py: Python<'_>, mission: &Bound<'_, PyDict>) -> PyResult<()> {
+        let path = Path::new("<mission from Python>");
+        let value = crate::convert::to_toml(py, mission.as_any(), "mission")?;
+        let spec: MissionSpec = value.try_into().map_err(|e: toml::de::Error| {
+            errors::input_at(
+                py,
+                format!("{}: mission: {}", path.display(), e.message().trim()),
+                Some(&path.display().to_string()),
+                Some("mission"),
+                None,
+                None,
+            )
+        })?;
+        self.world.run.start_mission(&spec, path).or_py(py)
+    }
+
+    /// Stops the mission; the actuators keep their last commands.
+    fn stop_mission(&mut self) {
+        self.world.run.stop_mission();
+    }
+
+    /// Whether a mission is being flown.
+    #[getter]
+    fn mission_active(&self) -> bool {
+        self.world.run.mission.is_some()
+    }
+
+    /// The sensors' latest readings: sonar ranges by name (None without an echo), altitude,
+    /// measured depth and floor depth (m).
+    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.world.sensors;
+        let d = PyDict::new(py);
+        let sonars = PyDict::new(py);
+        for (spec, r) in s.spec.sonar.iter().zip(&s.readings.sonars) {
+            sonars.set_item(&spec.name, r.range_m)?;
+        }
+        d.set_item("sonar_m", sonars)?;
+        d.set_item("altitude_m", s.readings.altitude_m)?;
+        d.set_item("depth_m", s.readings.depth_m)?;
+        d.set_item("floor_depth_m", s.readings.floor_depth_m)?;
+        Ok(d)
+    }
+
+    /// Every collision so far: (t_s, surface, position NED (m), normal NED, speed into it
+    /// (m/s)).
+    #[allow(clippy::type_complexity)]
+    fn contacts(&self) -> Vec<(f64, String, [f64; 3], [f64; 3], f64)> {
+        self.world
+            .contacts()
+            .map(|c| {
+                (
+                    c.t_s,
+                    c.contact.surface.to_string(),
+                    c.contact.position_ned_m.to_array(),
+                    c.contact.normal_ned.to_array(),
+                    c.contact.normal_speed_mps,
+                )
+            })
+            .collect()
+    }
+
+    /// Steps that ended in contact with something.
+    #[getter]
+    fn contact_steps(&self) -> u64 {
+        self.world.contact_steps
+    }
+
+    /// Every world event so far, as the CLI logs it.
+    fn events(&self) -> Vec<String> {
+        self.world.events.iter().map(ToString::to_string).collect()
+    }
+
+    /// The CSV's column names for this run.
+    fn columns(&self) -> Vec<String> {
+        column_names(&self.world)
+    }
+
+    /// Index of `contact_surface` (the one text column) among [`Session::columns`].
+    fn surface_index(&self) -> usize {
+        surface_index(&self.world)
+    }
+
+    /// The CSV's row for now: the numeric cells (NaN where empty) and the contact's surface.
+    /// Like the CSV, a row takes the strongest contact since the last row.
+    fn row(&mut self) -> (Vec<f64>, Option<String>) {
+        let surface = row(&mut self.world, &mut self.scratch);
+        (
+            self.scratch.iter().map(|v| v.unwrap_or(f64::NAN)).collect(),
+            surface,
+        )
+    }
+
+    /// A picture of now from the offscreen renderer: (RGBA bytes, width, height). `camera`:
+    /// external, cockpit or follow; `view`: dials such as "incl=17.2,az=-51.6,dist=40".
+    #[pyo3(signature = (width = 640, height = 360, camera = "follow", view = None))]
+    fn render(
+        &mut self,
+        py: Python<'_>,
+        width: u32,
+        height: u32,
+        camera: &str,
+        view: Option<String>,
+    ) -> PyResult<(Vec<u8>, u32, u32)> {
+        let camera: CameraKind = dynasim::render_cmd::parse_camera(camera).or_py(py)?;
+        let size = dynasim::render_cmd::parse_size(&format!("{width}x{height}")).or_py(py)?;
+        let shot = dynasim::render_cmd::Shot { camera, view, size };
+        let (scenario, world, tracker, renderer) = (
+            &self.scenario,
+            &self.world,
+            &self.tracker,
+            &mut self.renderer,
+        );
+        let picture = py
+            .detach(|| -> anyhow::Result<_> {
+                let r = match renderer {
+                    Some(r) => r,
+                    None => renderer.insert(dynasim::render_cmd::scene_renderer(
+                        scenario,
+                        world.terrain.as_ref(),
+                    )?),
+                };
+                dynasim::render_cmd::picture(r, world, tracker, &shot)
+            })
+            .or_py(py)?;
+        let (w, h) = picture.dimensions();
+        Ok((picture.into_raw(), w, h))
+    }
+
+    /// The guidance of the mission's last update, if one is being flown: errors (m) and
+    /// commands, as the CSV's guidance columns name them.
+    fn guidance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(m) = &self.world.run.mission else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("active_leg", m.mission.follower.active())?;
+        if let Some(g) = m.last {
+            d.set_item("along_track_m", g.errors.along_m)?;
+            d.set_item("cross_track_m", g.errors.cross_m)?;
+            d.set_item("vertical_track_m", g.errors.vertical_m)?;
+            d.set_item("heading_cmd_rad", g.heading_rad)?;
+            d.set_item("pitch_cmd_rad", g.pitch_rad)?;
+            d.set_item("depth_cmd_m", g.depth_m)?;
+            d.set_item("curvature_cmd_per_m", g.curvature_per_m)?;
+        }
+        Ok(Some(d))
+    }
+}

@@ -1,0 +1,199 @@
+"""dynasim.run and dynasim.Session against the CLI: the same numbers, bit for bit."""
+
+import csv
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import dynasim
+
+# Open water, a pool with sonars and a mission, a harbor, a moving platform with contacts,
+# a casualty: every kind of column the CSV has.
+SCENARIOS = [
+    "default.toml",
+    "pool-box.toml",
+    "pool-obstacle.toml",
+    "platform-cage.toml",
+    "casualty-hardover.toml",
+    "drift-in-current.toml",
+]
+
+
+def cli_csv(dynasim_bin, scenario_path, tmp_path, log_hz=None):
+    out = tmp_path / "cli.csv"
+    cmd = [dynasim_bin, "run", str(scenario_path), "--csv", str(out)]
+    if log_hz is not None:
+        cmd += ["--log-hz", str(log_hz)]
+    subprocess.run(cmd, check=True, capture_output=True)
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def assert_same_as_csv(run, header, body):
+    assert run.columns == header
+    assert len(run) == len(body)
+    for j, name in enumerate(header):
+        cells = [r[j] for r in body]
+        got = run[name]
+        if name == "contact_surface":
+            assert list(got) == [c if c != "" else None for c in cells]
+            continue
+        want = np.array([float(c) if c != "" else np.nan for c in cells])
+        # Bit for bit: the same f64s, NaN exactly where the CSV's cell is empty.
+        assert np.array_equal(np.isnan(got), np.isnan(want)), name
+        assert np.array_equal(
+            got[~np.isnan(got)].view(np.uint64), want[~np.isnan(want)].view(np.uint64)
+        ), name
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_run_equals_the_cli_csv_bit_for_bit(name, repo, dynasim_bin, tmp_path):
+    path = repo / "assets" / "scenarios" / name
+    header, body = cli_csv(dynasim_bin, path, tmp_path)
+    run = dynasim.run(dynasim.Scenario.from_file(str(path)))
+    assert_same_as_csv(run, header, body)
+    assert run.summary["rows"] == len(body)
+
+
+def test_a_built_scenario_equals_its_toml_through_the_cli(dynasim_bin, tmp_path):
+    s = dynasim.Scenario.build(
+        vehicle="remus100",
+        duration_s=30.0,
+        initial={"z_m": 5.0, "u_mps": 1.5, "rpm": 1500},
+        commands=[{"at_s": 5.0, "rudder_deg": 10.0}],
+    )
+    f = tmp_path / "built.toml"
+    f.write_text(s.to_toml())
+    header, body = cli_csv(dynasim_bin, f, tmp_path, log_hz=20)
+    assert_same_as_csv(dynasim.run(s, log_hz=20), header, body)
+
+
+def test_stepping_one_step_at_a_time_equals_one_long_run(repo):
+    s = dynasim.Scenario.from_file(str(repo / "assets" / "scenarios" / "pool-box.toml"))
+    run = dynasim.run(s, log_hz=100)  # a row every step
+    sim = dynasim.Session(s)
+    rows = [sim.row()]
+    while sim.step(1):
+        rows.append(sim.row())
+    assert sim.finished and len(rows) == len(run)
+    for name in run.numeric_columns:
+        got = np.array([r[name] for r in rows])
+        assert np.array_equal(got, run[name], equal_nan=True), name
+    # Steps taken in blocks give the same end.
+    blocks = dynasim.Session(s)
+    while blocks.step(37):
+        pass
+    assert np.array_equal(blocks.state_vector(), sim.state_vector())
+
+
+def test_session_commands_move_the_fins_and_the_vehicle():
+    s = dynasim.Scenario.build(vehicle="remus100", duration_s=20.0, z_m=5.0, u_mps=1.5, rpm=1500)
+    sim = dynasim.Session(s)
+    sim.command(rudder_deg=10.0)
+    sim.step(500)
+    st = sim.state
+    assert st.t_s == pytest.approx(5.0)
+    assert st.commands["rudder_top"] == pytest.approx(np.radians(10.0))
+    straight = dynasim.Session(s)
+    straight.step(500)
+    # A rudder command turns it away from the uncommanded vehicle's heading.
+    assert abs(st.attitude_rad[2] - straight.state.attitude_rad[2]) > 0.1
+    assert sim.step(10_000) == 1500 and sim.finished and sim.step() == 0
+
+
+def test_a_mission_started_from_python_is_flown():
+    s = dynasim.Scenario.build(vehicle="remus100", duration_s=120.0, z_m=5.0, u_mps=1.5, rpm=1500)
+    sim = dynasim.Session(s)
+    sim.step(100)
+    sim.start_mission(
+        kind="waypoints",
+        law="los",
+        speed_mps=1.5,
+        lookahead_m=8.0,
+        waypoints=[{"x_m": 60.0, "y_m": 30.0, "z_m": 10.0}, {"x_m": 120.0, "y_m": 30.0, "z_m": 10.0}],
+    )
+    assert sim.mission_active
+    sim.step(8000)
+    g = sim.guidance
+    assert g is not None and abs(g["cross_track_m"]) < 2.0
+    assert abs(sim.state.position_ned_m[2] - 10.0) < 1.0
+
+
+def test_sensors_and_contacts_of_a_pool_run(repo):
+    sim = dynasim.Session(str(repo / "assets" / "scenarios" / "platform-cage.toml"))
+    sim.step(10_000)
+    assert sim.contacts, "the REMUS strikes the cage's front"
+    assert sim.contacts[0]["surface"].startswith("platform-")
+    assert any("contact with platform" in e for e in sim.events)
+    r = sim.sensors
+    assert r["depth_m"] == pytest.approx(sim.state.depth_m, abs=1.0)
+
+
+def test_run_to_pandas_and_arrow(repo):
+    run = dynasim.run(str(repo / "assets" / "scenarios" / "platform-cage.toml"))
+    df = run.to_pandas()
+    assert list(df.columns) == run.columns and len(df) == len(run)
+    table = run.to_arrow()
+    assert table.num_rows == len(run)
+    assert table.column("contact_surface").null_count < len(run)
+    cross = table.column("cross_track_m")
+    assert cross.null_count == np.isnan(run["cross_track_m"]).sum() > 0
+    assert np.array_equal(cross.to_numpy(zero_copy_only=False), run["cross_track_m"], equal_nan=True)
+
+
+def test_threads_give_the_results_of_sequential_runs(repo):
+    names = SCENARIOS[:4]
+    scenarios = [dynasim.Scenario.from_file(str(repo / "assets" / "scenarios" / n)) for n in names]
+    sequential = [dynasim.run(s).to_numpy() for s in scenarios]
+    threaded = [None] * len(scenarios)
+
+    def work(i):
+        threaded[i] = dynasim.run(scenarios[i]).to_numpy()
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(scenarios))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for a, b in zip(sequential, threaded):
+        assert np.array_equal(a, b, equal_nan=True)
+
+    # Sessions stepped in threads too.
+    ends = [None] * len(scenarios)
+
+    def step(i):
+        sim = dynasim.Session(scenarios[i])
+        while sim.step(250):
+            pass
+        ends[i] = sim.state_vector()
+
+    threads = [threading.Thread(target=step, args=(i,)) for i in range(len(scenarios))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for s, e in zip(scenarios, ends):
+        alone = dynasim.Session(s)
+        while alone.step(1000):
+            pass
+        assert np.array_equal(alone.state_vector(), e)
+
+
+def test_the_offscreen_renderer_draws_a_session(repo):
+    sim = dynasim.Session(str(repo / "assets" / "scenarios" / "pool-box.toml"))
+    sim.step(300)
+    img = sim.render(320, 180, "external")
+    assert img.shape == (180, 320, 3) and img.dtype == np.uint8
+    # A picture, not a blank: many distinct colours.
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 50
+
+
+def test_the_readme_example_runs(repo, monkeypatch):
+    text = (repo / "README.md").read_text()
+    start = text.index("```python\nimport dynasim")
+    code = text[start + len("```python\n") : text.index("```", start + 10)]
+    monkeypatch.chdir(repo)
+    exec(compile(code, "README.md", "exec"), {})

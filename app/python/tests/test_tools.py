@@ -1,0 +1,53 @@
+"""dynasim.manoeuvres and dynasim.sweep give the CLI's figures and tables; RecoveryFlight left to
+the study's controllers flies the sweep's run."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import dynasim
+
+
+def test_vehicles_lists_the_built_ins():
+    names = {v["name"] for v in dynasim.vehicles()}
+    assert {"nps-auv-iii", "nps-auv", "remus100"} <= names
+
+
+def test_manoeuvres_are_the_cli_json(dynasim_bin):
+    args = ["remus100", "--rudder-deg", "15", "--set", 'hydro.N."u*r"=-3.5', "--json"]
+    cli = json.loads(
+        subprocess.run([dynasim_bin, "manoeuvres", *args], check=True, capture_output=True, text=True).stdout
+    )
+    got = dynasim.manoeuvres("remus100", rudder_deg=15.0, set={'hydro.N."u*r"': -3.5})
+    text = got.pop("text")
+    assert got == cli
+    assert "turning" in text and "zig-zag" in text
+
+
+def test_sweep_writes_the_cli_tables(repo, dynasim_bin, tmp_path):
+    study = repo / "assets" / "studies" / "recovery-reference.toml"
+    subprocess.run(
+        [dynasim_bin, "sweep", str(study), "--out", str(tmp_path / "cli")], check=True, capture_output=True
+    )
+    res = dynasim.sweep(study, out=tmp_path / "py", workers=2)
+    for name in ("runs.csv", "cells.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    assert len(res.runs) == 30 and res.cells["success_rate"][0] == 1.0
+    assert res.plots, "the sweep's PNG plots"
+
+
+def test_a_flight_left_to_the_controllers_is_the_sweeps_run(repo):
+    study = repo / "assets" / "studies" / "recovery-reference.toml"
+    res = dynasim.sweep(study, workers=2)
+    for i in (0, 7):
+        seed = int(res.runs["seed"][i])
+        f = dynasim._dynasim.RecoveryFlight(seed, str(study), 0)
+        outcome = None
+        while outcome is None:
+            outcome = f.advance()
+        assert outcome["success"] == (res.runs["success"][i] == "true")
+        assert outcome["steps"] == res.runs["steps"][i]
+        assert outcome["position_error_h_m"] == res.runs["position_error_h_m"][i]
+        assert outcome["bearing_error_yaw_deg"] == res.runs["bearing_error_yaw_deg"][i]
