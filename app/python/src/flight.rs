@@ -195,6 +195,18 @@ impl RecoveryFlight {
         })
     }
 
+    /// The cage's forbidden zones in the platform's frame: (name, min corner, max corner) (m).
+    fn zones(&self) -> Vec<(&'static str, [f64; 3], [f64; 3])> {
+        self.flight.as_ref().map_or_else(Vec::new, |f| {
+            f.setup()
+                .cage
+                .zones()
+                .iter()
+                .map(|z| (z.name, z.min_m.to_array(), z.max_m.to_array()))
+                .collect()
+        })
+    }
+
     /// The outcome, once the run has ended.
     fn outcome<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         self.outcome

@@ -102,7 +102,7 @@ class _FinEnv(gymnasium.Env):
     def render(self) -> Optional[np.ndarray]:
         if self.render_mode != "rgb_array" or self.sim is None:
             return None
-        return self.sim.render(480, 270, "follow", "dist=8")
+        return self.sim.render(480, 270, "follow", "dist=4")
 
     def close(self) -> None:
         self.sim = None
@@ -379,35 +379,69 @@ class RecoveryEnv(gymnasium.Env):
         return obs, reward, not truncated, truncated, {"t_s": self.flight.t_s, "outcome": outcome}
 
     def render(self) -> Optional[np.ndarray]:
-        """A plan view (x right, y down) above a side view (x right, z down) of the approach
-        in the platform's frame: the plan in grey, the estimated bow's track in orange, the
-        cage's mouth in white at x = 0."""
+        """The approach in the platform's frame, x (along the platform's heading) to the right:
+        a plan view (y, starboard, down the picture) above a side view (z, depth, down), each
+        the whole approach on the left and the last 12 m before the recovery point on the
+        right; the plan in grey, the estimated bow's track in orange with its present position
+        as a dot, the cage's walls and front (the forbidden zones) in white."""
         if self.render_mode != "rgb_array" or self.flight is None:
             return None
         w, h = 480, 270
-        img = np.zeros((h, w, 3), dtype=np.uint8)
+        img = np.empty((h, w, 3), dtype=np.uint8)
         img[:] = (12, 40, 64)
         plan = np.array(self.flight.plan_points() or [self.flight.start_m])
         track = np.array(self._track)
-        pts = np.vstack([plan, track, [[0.0, 0.0, 0.0]]])
-        x0, x1 = float(pts[:, 0].min()) - 5.0, float(pts[:, 0].max()) + 5.0
-        half = h // 2
+        zones = self.flight.zones()
+        half, split = h // 2, 2 * w // 3
+        grey, orange, white = (150, 150, 150), (255, 140, 0), (255, 255, 255)
 
-        def draw(points: np.ndarray, axis: int, top: int, colour, lo: float, hi: float):
-            if len(points) == 0:
-                return
-            xs = ((points[:, 0] - x0) / (x1 - x0) * (w - 1)).astype(int)
-            ys = ((points[:, axis] - lo) / (hi - lo) * (half - 3)).astype(int) + top + 1
-            ok = (xs >= 0) & (xs < w) & (ys >= top) & (ys < top + half)
-            img[ys[ok], xs[ok]] = colour
+        def panel(left, top, width, height, axis, x_range, v_range):
+            (x0, x1), (v0, v1) = x_range, v_range
+            # One scale for both axes, so the picture is not stretched; centred.
+            scale = min((width - 8) / (x1 - x0), (height - 8) / (v1 - v0))
+            cx, cv = 0.5 * (x0 + x1), 0.5 * (v0 + v1)
 
+            def px(points):
+                xs = left + width / 2 + (points[:, 0] - cx) * scale
+                ys = top + height / 2 + (points[:, axis] - cv) * scale
+                return xs.astype(int), ys.astype(int)
+
+            def dots(points, colour, r=1):
+                xs, ys = px(points)
+                for dx in range(-r + 1, r):
+                    for dy in range(-r + 1, r):
+                        ok = (xs + dx >= left) & (xs + dx < left + width)
+                        ok &= (ys + dy >= top) & (ys + dy < top + height)
+                        img[ys[ok] + dy, xs[ok] + dx] = colour
+
+            def line(points, colour):
+                if len(points) < 2:
+                    dots(points, colour, 2)
+                    return
+                # Sample each segment at a pixel's spacing.
+                seg = []
+                for a, b in zip(points[:-1], points[1:]):
+                    n = int(np.hypot(*(b - a)[[0, axis]]) * scale) + 2
+                    seg.append(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
+                dots(np.vstack(seg), colour, 2)
+
+            for _, lo, hi in zones:
+                lo, hi = np.array(lo), np.array(hi)
+                corners = np.array([lo, lo, hi, hi, lo])
+                corners[1, axis], corners[3, axis] = hi[axis], lo[axis]
+                line(corners, white)
+            line(plan, grey)
+            line(track, orange)
+            dots(track[-1:], orange, 4)
+
+        every = np.vstack([plan, track, [[0.0, 0.0, 0.0]]])
         for axis, top in ((1, 0), (2, half)):
-            lo = float(pts[:, axis].min()) - 5.0
-            hi = float(pts[:, axis].max()) + 5.0
-            draw(plan, axis, top, (150, 150, 150), lo, hi)
-            draw(track, axis, top, (255, 140, 0), lo, hi)
-            draw(np.array([[0.0, 0.0, 0.0]]), axis, top, (255, 255, 255), lo, hi)
-        img[half, :] = (200, 200, 200)
+            x_range = (float(every[:, 0].min()) - 2.0, float(every[:, 0].max()) + 2.0)
+            v_range = (float(every[:, axis].min()) - 2.0, float(every[:, axis].max()) + 2.0)
+            panel(0, top, split, half, axis, x_range, v_range)
+            panel(split, top, w - split, half, axis, (-12.0, 3.0), (-4.0, 4.0))
+        img[half, :] = (90, 110, 130)
+        img[:, split] = (90, 110, 130)
         return img
 
     def close(self) -> None:
