@@ -75,6 +75,21 @@ def one_hour(cli: str, repeat: int) -> None:
     print(f"one-hour.toml, CLI --csv   {t_cli:8.3f} s (process start included)")
     print(f"one-hour.toml, dynasim.run {t_py:8.3f} s")
     print(f"Python / CLI               {t_py / t_cli:8.3f} (target within 10 %)")
+    # Runs in threads: the GIL is released while each steps.
+    import os
+    import threading
+
+    n = os.cpu_count() or 1
+
+    def threaded():
+        ts = [threading.Thread(target=dynasim.run, args=(scenario,)) for _ in range(n)]
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+
+    t_threads = fastest(threaded, max(1, repeat // 2))
+    print(f"{n} at once in {n} threads    {t_threads:8.3f} s ({n * t_py / t_threads:.2f}x the throughput of one)")
 
 
 def pvs_straight_run(pvs: Path, duration_s: float, dt_s: float):
