@@ -8,8 +8,8 @@ use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
 use dynasim_sim::guard::{Phase, StepError};
-use dynasim_sim::recovery::platform::{Cage, Platform};
-use dynasim_sim::sensors::Sensors;
+use dynasim_sim::recovery::platform::{Cage, Platform, PlatformPose};
+use dynasim_sim::sensors::{Echo, RayCaster, Sensors};
 use dynasim_sim::{InputError, Scenario, ScenarioRun, VehicleState};
 use glam::DVec3;
 use std::fmt::Write as _;
@@ -240,6 +240,37 @@ impl PlatformWorld {
     }
 }
 
+/// What the sonars and the altimeter see: the world's colliders and, where there is one, the
+/// platform's cage and zones where the platform is at the ping.
+struct Surroundings<'a> {
+    world: &'a CollisionWorld,
+    platform: Option<(&'a CollisionWorld, PlatformPose)>,
+}
+
+impl RayCaster for Surroundings<'_> {
+    fn cast(&self, origin_ned_m: DVec3, dir_ned: DVec3, max_m: f64) -> Option<Echo> {
+        let fixed = self.world.cast(origin_ned_m, dir_ned, max_m);
+        let Some((zones, pose)) = &self.platform else {
+            return fixed;
+        };
+        let r = pose.world_from_platform();
+        let moving = zones
+            .cast(
+                pose.to_platform(origin_ned_m),
+                r.conjugate() * dir_ned,
+                max_m,
+            )
+            .map(|e| Echo {
+                normal_ned: r * e.normal_ned,
+                ..e
+            });
+        match (fixed, moving) {
+            (Some(a), Some(b)) => Some(if b.range_m < a.range_m { b } else { a }),
+            (a, b) => a.or(b),
+        }
+    }
+}
+
 /// A contact with a surface touched less than this long ago continues the same collision (s).
 const SAME_COLLISION_S: f64 = 1.0;
 
@@ -292,8 +323,15 @@ impl WorldRun {
 
     fn sense(&mut self) {
         let sim = &self.run.sim;
+        let world = Surroundings {
+            world: &self.collision,
+            platform: self
+                .platform
+                .as_ref()
+                .map(|pw| (&pw.collision, pw.platform.pose(sim.time_s()))),
+        };
         self.sensors
-            .update(sim.time_s(), sim.dt_s, &sim.state, &self.collision);
+            .update(sim.time_s(), sim.dt_s, &sim.state, &world);
         if let (Some(a), Some(m)) = (self.avoider.as_mut(), self.run.mission.as_mut()) {
             let p = self.run.sim.state.position_ned_m;
             if let Some(event) = a.update(

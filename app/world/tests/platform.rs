@@ -127,3 +127,51 @@ fn a_bad_platform_table_names_the_field() {
         "{e}"
     );
 }
+
+#[test]
+fn a_forward_sonar_sees_the_moving_cage_where_it_is_at_the_ping() {
+    let sonar = "[sensors]\n[[sensors.sonar]]\nname = \"ahead\"\nmax_range_m = 60.0\n\
+                 noise_sigma_m = 0.0\nrate_hz = 10.0\n";
+    for kn in [0.0, 1.0] {
+        let mut w = into_the_cage(kn, &format!("\n{sonar}"));
+        let pw = w.platform.as_ref().unwrap();
+        let (platform, zones) = (pw.platform, pw.cage.zones());
+        let (mut echoes, mut pings, mut last_ping) = (0, 0, f64::NEG_INFINITY);
+        for _ in 0..1500 {
+            w.step().unwrap();
+            let r = &w.sensors.readings.sonars[0];
+            if r.at_s <= last_ping {
+                continue;
+            }
+            last_ping = r.at_s;
+            pings += 1;
+            // The single ray sees the 1 m cage only while the pitching vehicle aims it there.
+            let Some(hit) = r.hit_ned_m else { continue };
+            // Every echo lies on the cage (its inside: the floor, the walls, the front), where
+            // the platform was at the ping.
+            let at = platform.pose(r.at_s).to_platform(hit);
+            assert!(
+                zones.iter().any(|z| z.contains(at, 1e-6)) && at.x > -3.0,
+                "{kn} kn: the echo at {at} is on no zone"
+            );
+            let range = r.range_m.unwrap();
+            assert!(range > 0.0 && range < 25.0, "{kn} kn: {range} m");
+            echoes += 1;
+        }
+        assert!(
+            pings >= 140 && echoes >= 20,
+            "{kn} kn: {echoes} echoes of {pings} pings"
+        );
+    }
+    // The same sonar without the platform hears nothing in open water.
+    let text = format!(
+        "vehicle = \"remus100\"\nduration_s = 5.0\n[initial]\nx_m = -20.0\nz_m = 50.0\n{sonar}"
+    );
+    let mut s = Scenario::from_toml(Path::new("open.toml"), &text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut w = WorldRun::new(&s, terrain);
+    for _ in 0..100 {
+        w.step().unwrap();
+    }
+    assert_eq!(w.sensors.readings.sonars[0].range_m, None);
+}
