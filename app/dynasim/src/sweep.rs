@@ -475,8 +475,8 @@ pub fn save_first_run(study_path: &Path, rrd: &Path) -> Result<()> {
                 platform_heading_rad: pose.heading_rad,
                 position_error_m: [r.true_errors_m.0, r.true_errors_m.1],
                 bearing_error_deg: [
-                    r.errors.yaw_rad.to_degrees(),
-                    r.errors.climb_rad.to_degrees(),
+                    r.true_bearing_errors_rad.0.to_degrees(),
+                    r.true_bearing_errors_rad.1.to_degrees(),
                 ],
             }
         })
@@ -594,8 +594,8 @@ fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
             Series::new("vertical", t(&|r| r.true_errors_m.1), 1),
         ];
         let bearing = vec![
-            Series::new("yaw", t(&|r| r.errors.yaw_rad.to_degrees()), 0),
-            Series::new("pitch", t(&|r| r.errors.climb_rad.to_degrees()), 1),
+            Series::new("yaw", t(&|r| r.true_bearing_errors_rad.0.to_degrees()), 0),
+            Series::new("pitch", t(&|r| r.true_bearing_errors_rad.1.to_degrees()), 1),
         ];
         for (name, title, y_label, series) in [
             (

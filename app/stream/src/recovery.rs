@@ -12,7 +12,7 @@
 //! | `world/estimate` | the navigation's estimate of the vehicle's position |
 //! | `world/trail` | where the vehicle has been |
 //! | `plots/position_error` | horizontal and vertical error against the plan, true (m) |
-//! | `plots/bearing_error` | yaw and climb error the controllers see (deg) |
+//! | `plots/bearing_error` | yaw and climb error against the plan, true (deg) |
 
 use crate::rerun;
 use crate::{f3, mesh3d, StreamError};
@@ -39,7 +39,7 @@ pub struct RecoveryFrame {
     pub platform_heading_rad: f64,
     /// True horizontal and vertical errors (m).
     pub position_error_m: [f64; 2],
-    /// Yaw and climb errors from the estimate (deg).
+    /// True yaw and climb errors (deg).
     pub bearing_error_deg: [f64; 2],
 }
 

@@ -157,6 +157,8 @@ pub struct TraceRow {
     pub errors: PathErrors,
     /// True horizontal and vertical errors at the same point (m).
     pub true_errors_m: (f64, f64),
+    /// True yaw and climb errors at the same point (rad; ξ_h, ξ_z from the true state).
+    pub true_bearing_errors_rad: (f64, f64),
     /// True yaw relative to the platform, pitch and roll (rad).
     pub attitude_rad: (f64, f64, f64),
     /// Commands.
@@ -493,6 +495,7 @@ impl Flight {
                 bow_estimate_m: bow_est,
                 errors: e,
                 true_errors_m: (truth.horizontal_m, truth.vertical_m),
+                true_bearing_errors_rad: (truth.yaw_rad, truth.climb_rad),
                 attitude_rad: (wrap_pi(yaw - pose.heading_rad), pitch, roll),
                 commands: c,
                 position_ned_m: sim.state.position_ned_m,
