@@ -196,7 +196,8 @@ pub fn run_with(
                     rec.rows(),
                     rec.rows().saturating_sub(1) as f64 * every as f64 * dt
                 ),
-                _ => bail!("{e}"),
+                // The error itself (its type kept: the Python module raises SimulationError).
+                _ => return Err(e.into()),
             }
         }
         let run = &world.run;

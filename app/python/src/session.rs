@@ -13,6 +13,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::Path;
 
+/// The most memory `run_columns` may take for its columns (bytes, estimated before it starts at
+/// 8 bytes a cell, every column a run can have counted).
+const COLUMNS_LIMIT_BYTES: f64 = 4e9;
+
 /// The log of a run as columns: the CSV's columns in its order, `contact_surface` as text and
 /// every other column as f64 (NaN where the CSV's cell is empty).
 struct ColumnLog {
@@ -95,6 +99,33 @@ pub fn run_columns<'py>(
     let hz = self::log_hz(log_hz, &s, "log_hz")
         .map_err(|e| errors::argument(py, "log_hz", e.to_string().replacen("log_hz: ", "", 1)))?;
     let every = log_every_steps(hz, s.spec.dt_s);
+    // The columns live in memory: refuse, as the CLI refuses a CSV past its limit, a log that
+    // would not fit comfortably.
+    let total_steps = (s.spec.duration_s / s.spec.dt_s).round() as u64;
+    let (rows, _) = dynasim::headless::csv_estimate(total_steps, every, 1);
+    let sonars = s.spec.sensors.clone().unwrap_or_default().sonar.len();
+    let columns = dynasim_sim::recorder::CORE_COLUMNS.len()
+        + 2 * s.model.actuators.len()
+        + 2
+        + dynasim_sim::recorder::GUIDANCE_COLUMNS.len()
+        + 2
+        + 6
+        + sonars;
+    let bytes = rows as f64 * columns as f64 * 8.0;
+    if bytes > COLUMNS_LIMIT_BYTES {
+        return Err(errors::argument(
+            py,
+            "log_hz",
+            format!(
+                "the run's columns would take about {:.1} GB ({rows} rows at {hz} a second over \
+                 duration_s = {} s), above the limit of {:.0} GB: lower log_hz or duration_s, or \
+                 step a Session and keep what you need",
+                bytes / 1e9,
+                s.spec.duration_s,
+                COLUMNS_LIMIT_BYTES / 1e9
+            ),
+        ));
+    }
     let opts = RunOptions {
         csv: None,
         log_hz: hz,

@@ -88,3 +88,63 @@ def test_no_panic_crosses_into_python():
         dynasim.manoeuvres("remus100", rudder_deg=-1.0)
     with pytest.raises(dynasim.InputError):
         dynasim.manoeuvres("remus100", set={"hydro.N.nonsense": 1.0})
+
+
+def test_a_run_too_big_for_memory_is_refused_before_it_starts():
+    s = dynasim.Scenario.build(vehicle="remus100", duration_s=3.0e6)
+    with pytest.raises(dynasim.InputError, match="GB") as e:
+        dynasim.run(s, log_hz=100.0)
+    assert e.value.field == "log_hz"
+
+
+def test_a_refused_step_raises_simulation_error_every_time_after():
+    # Surge drag tuned to push instead of resist: the speed runs away until the guard refuses
+    # the step, then every later one; dynasim.run says the same.
+    text = (
+        'vehicle = "nps-auv-iii"\nduration_s = 30.0\n[initial]\nz_m = 2.0\nu_mps = 1.0\n'
+        "[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n"
+    )
+    s = dynasim.Scenario.from_toml(text, name="diverge.toml")
+    sim = dynasim.Session(s)
+    with pytest.raises(dynasim.SimulationError, match="step guard") as e:
+        sim.step(3000)
+    assert 0.0 < e.value.t_s < 30.0
+    t = sim.t_s
+    with pytest.raises(dynasim.SimulationError):
+        sim.step()
+    assert sim.t_s == t
+    with pytest.raises(dynasim.SimulationError, match="step guard"):
+        dynasim.run(s)
+
+
+def test_random_scenario_dicts_raise_only_input_error():
+    # A seeded stream of hostile scenario dicts: wrong types, out-of-range numbers, unknown
+    # fields, nested garbage. Each either builds or raises InputError; nothing else escapes.
+    import random
+
+    rng = random.Random(16)
+    values = [0, -1, 1, 2**63, -(2**63), 1e300, -1e300, float("nan"), float("inf"), 0.5,
+              "", "remus100", "pool", "bay", "x" * 300, True, [], [1, "a"], {}, {"a": 1}, None]
+    fields = ["vehicle", "duration_s", "dt_s", "mode", "seed", "log_hz", "terrain", "initial",
+              "current", "water", "mission", "commands", "casualties", "obstacles", "sensors",
+              "avoider", "platform", "bogus"]
+    subfields = ["x_m", "y_m", "z_m", "u_mps", "rpm", "kind", "law", "speed_mps", "at_s",
+                 "rudder_deg", "waypoints", "speed_kn", "depth_m", "name", "max_range_m"]
+    built = 0
+    for _ in range(3000):
+        d = {"vehicle": "remus100", "duration_s": 5.0}
+        for _ in range(rng.randint(1, 4)):
+            f = rng.choice(fields)
+            if f in ("initial", "current", "water", "mission", "sensors", "avoider", "platform"):
+                d[f] = {rng.choice(subfields): rng.choice(values) for _ in range(rng.randint(0, 3))}
+            elif f in ("commands", "casualties", "obstacles"):
+                d[f] = [{rng.choice(subfields): rng.choice(values)} for _ in range(rng.randint(0, 2))]
+            else:
+                d[f] = rng.choice(values)
+        try:
+            s = dynasim.Scenario.from_dict(d)
+            s.check()
+            built += 1
+        except dynasim.InputError:
+            pass
+    assert built > 0
