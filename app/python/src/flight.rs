@@ -2,7 +2,9 @@
 //! from Python or from the study's controllers (the `Recovery-v0` environment).
 
 use crate::errors::{self, OrPy};
-use dynasim_sim::recovery::fly::{FinOverride, Flight, Outcome};
+use dynasim_render::SceneRenderer;
+use dynasim_scene::CameraKind;
+use dynasim_sim::recovery::fly::{FinOverride, Flight, Outcome, TraceRow};
 use dynasim_sim::recovery::study::RunId;
 use dynasim_sim::recovery::Study;
 use pyo3::prelude::*;
@@ -22,6 +24,9 @@ pub struct RecoveryFlight {
     max_time_s: f64,
     fin_limit_rad: f64,
     start_m: [f64; 3],
+    /// One row per control step, kept for pictures.
+    trace: Option<Vec<TraceRow>>,
+    renderer: Option<SceneRenderer>,
 }
 
 fn outcome_dict<'py>(py: Python<'py>, o: &Outcome) -> PyResult<Bound<'py, PyDict>> {
@@ -52,10 +57,17 @@ fn outcome_dict<'py>(py: Python<'py>, o: &Outcome) -> PyResult<Bound<'py, PyDict
 #[pymethods]
 impl RecoveryFlight {
     /// A run of `study` (a file; the embedded Recovery-v0 study when None) in its cell
-    /// `cell`, the start and the sensor noise drawn from `seed`.
+    /// `cell`, the start and the sensor noise drawn from `seed`. `trace`: keep a row per
+    /// control step, for `render`.
     #[new]
-    #[pyo3(signature = (seed, study = None, cell = 0))]
-    fn new(py: Python<'_>, seed: u64, study: Option<PathBuf>, cell: usize) -> PyResult<Self> {
+    #[pyo3(signature = (seed, study = None, cell = 0, trace = false))]
+    fn new(
+        py: Python<'_>,
+        seed: u64,
+        study: Option<PathBuf>,
+        cell: usize,
+        trace: bool,
+    ) -> PyResult<Self> {
         let study = match &study {
             Some(p) => Study::read(p),
             None => Study::from_toml(Path::new("<Recovery-v0 study>"), DEFAULT_STUDY),
@@ -95,6 +107,8 @@ impl RecoveryFlight {
             max_time_s,
             fin_limit_rad,
             start_m,
+            trace: trace.then(Vec::new),
+            renderer: None,
         })
     }
 
@@ -131,7 +145,8 @@ impl RecoveryFlight {
         let Some(flight) = self.flight.as_mut() else {
             return Err(errors::DynasimError::new_err("the flight has no vehicle"));
         };
-        let ended = py.detach(|| flight.advance(fins, None));
+        let trace = self.trace.as_mut();
+        let ended = py.detach(|| flight.advance(fins, trace));
         match ended {
             Some(o) => {
                 let d = outcome_dict(py, &o)?;
@@ -193,6 +208,66 @@ impl RecoveryFlight {
                 .map(|p| p.position_m.to_array())
                 .collect()
         })
+    }
+
+    /// A picture of the run's last control step by the offscreen renderer: (RGBA bytes,
+    /// width, height). The vehicle from behind and beside it, `distance_m` away; the plan
+    /// carried into the world as it was tracked (magenta), the flown trail (orange), the cage
+    /// and the hull above it. Needs `trace=True`.
+    #[pyo3(signature = (width = 480, height = 270, distance_m = 7.0))]
+    fn render(
+        &mut self,
+        py: Python<'_>,
+        width: u32,
+        height: u32,
+        distance_m: f64,
+    ) -> PyResult<(Vec<u8>, u32, u32)> {
+        let size = dynasim::render_cmd::parse_size(&format!("{width}x{height}")).or_py(py)?;
+        if !(distance_m.is_finite() && distance_m > 0.0) {
+            return Err(errors::argument(
+                py,
+                "distance_m",
+                format!("expected a distance above 0, got {distance_m}"),
+            ));
+        }
+        let (Some(flight), Some(trace)) = (self.flight.as_ref(), self.trace.as_ref()) else {
+            return Err(errors::argument(
+                py,
+                "trace",
+                "a flight draws only what it kept: create it with trace=True",
+            ));
+        };
+        let Some(last) = trace.last() else {
+            return Err(errors::argument(
+                py,
+                "trace",
+                "nothing flown yet: advance the flight first",
+            ));
+        };
+        let setup = flight.setup();
+        let renderer = &mut self.renderer;
+        let picture = py
+            .detach(|| -> anyhow::Result<_> {
+                let o = dynasim::recovery_view::overlay(setup, trace, trace.len() - 1);
+                // Open water round where the picture looks, so lines and markers are sized for
+                // this view (the device is made once; the scenery each picture).
+                let r = match renderer {
+                    Some(r) => {
+                        r.set_scenery(dynasim_scene::Scenery::new(None, last.position_ned_m));
+                        r
+                    }
+                    None => renderer.insert(SceneRenderer::new(None, last.position_ned_m)?),
+                };
+                let mut view = r.default_view(CameraKind::Follow, setup.model.spec.length_m);
+                view.near_m = distance_m;
+                view.inclination_deg = -12.0;
+                view.azimuth_deg = setup.platform.pose(last.t_s).heading_rad.to_degrees() + 25.0;
+                let camera = r.camera(CameraKind::Follow, view, &o);
+                Ok(r.render(&o, &camera, size.0, size.1)?)
+            })
+            .or_py(py)?;
+        let (w, h) = picture.dimensions();
+        Ok((picture.into_raw(), w, h))
     }
 
     /// The cage's forbidden zones in the platform's frame: (name, min corner, max corner) (m).

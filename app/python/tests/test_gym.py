@@ -51,10 +51,16 @@ def test_render_through_the_offscreen_renderer():
 
 def test_recovery_renders_and_a_good_steer_is_rewarded():
     env = gymnasium.make("dynasim/Recovery-v0", render_mode="rgb_array")
+    check_env(env.unwrapped)
     obs, info = env.reset(seed=5)
     assert obs[0] < -50.0  # behind the recovery point
-    frame = env.render()
-    assert frame.shape == (270, 480, 3)
+    assert env.render().shape == (270, 480, 3)  # the plan view, before the first step
+    for _ in range(20):
+        env.step(np.zeros(2, dtype=np.float32))
+    frame = env.render()  # the offscreen renderer
+    assert frame.shape == (270, 480, 3) and len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
+    plan = env.unwrapped.plan_view()
+    assert plan.shape == (270, 480, 3) and not np.array_equal(plan, frame)
     # Full rudder one way the whole time loses the path; the result is the worst reward.
     total, done = 0.0, False
     while not done:

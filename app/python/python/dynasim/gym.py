@@ -9,8 +9,9 @@ Every environment acts on the fins with actions in [-1, 1] (a fraction of the fi
 the vehicle's own sign convention: +1 is the fins' positive angle), one action per control
 period; observations are float32 in physical units (m, rad, m/s, rad/s) as each class's
 docstring lists. Resets are seeded through `reset(seed=...)`: the same seed, the same episode,
-bit for bit. `render_mode="rgb_array"` draws frames with dynasim's offscreen renderer
-(DepthHeading, PathFollowing) or a plan and side view of the approach (Recovery).
+bit for bit. `render_mode="rgb_array"` draws frames with dynasim's offscreen renderer (a
+graphics adapter: Mesa's lavapipe or llvmpipe where there is no GPU); Recovery also has
+`plan_view()`, a numpy picture of the approach that needs none.
 """
 
 from __future__ import annotations
@@ -348,7 +349,9 @@ class RecoveryEnv(gymnasium.Env):
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
         run_seed = int(self.np_random.integers(0, 2**63))
-        self.flight = dynasim._dynasim.RecoveryFlight(run_seed, self.study, self.cell)
+        self.flight = dynasim._dynasim.RecoveryFlight(
+            run_seed, self.study, self.cell, self.render_mode == "rgb_array"
+        )
         self._track = [tuple(self.flight.start_m)]
         outcome = self.flight.outcome()
         info: Dict[str, Any] = {"start_m": list(self.flight.start_m)}
@@ -379,12 +382,25 @@ class RecoveryEnv(gymnasium.Env):
         return obs, reward, not truncated, truncated, {"t_s": self.flight.t_s, "outcome": outcome}
 
     def render(self) -> Optional[np.ndarray]:
+        """The vehicle at the last control step by dynasim's offscreen renderer, (270, 480, 3)
+        uint8: from behind and beside it, the plan carried into the world as it was tracked
+        (magenta), the flown trail (orange), the cage and the platform's hull above it. Before
+        the first step: the plan view (`plan_view`)."""
+        if self.render_mode != "rgb_array" or self.flight is None:
+            return None
+        if len(self._track) < 2:
+            return self.plan_view()
+        data, w, h = self.flight.render(480, 270)
+        return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
+
+    def plan_view(self) -> Optional[np.ndarray]:
         """The approach in the platform's frame, x (along the platform's heading) to the right:
         a plan view (y, starboard, down the picture) above a side view (z, depth, down), each
         the whole approach on the left and the last 12 m before the recovery point on the
         right; the plan in grey, the estimated bow's track in orange with its present position
-        as a dot, the cage's walls and front (the forbidden zones) in white."""
-        if self.render_mode != "rgb_array" or self.flight is None:
+        as a dot, the cage's walls and front (the forbidden zones) in white. Drawn with numpy
+        (no graphics adapter needed), (270, 480, 3) uint8."""
+        if self.flight is None:
             return None
         w, h = 480, 270
         img = np.empty((h, w, 3), dtype=np.uint8)
