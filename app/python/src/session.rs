@@ -8,10 +8,12 @@ use dynasim_render::SceneRenderer;
 use dynasim_scene::{CameraKind, Tracker};
 use dynasim_sim::mission::MissionSpec;
 use dynasim_sim::vehicle::ActuatorKind;
+use dynasim_stream::{RerunStream, Sink};
 use dynasim_world::WorldRun;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 
 /// The most memory `run_columns` may take for its columns (bytes, estimated before it starts at
 /// 8 bytes a cell, every column a run can have counted).
@@ -69,6 +71,26 @@ impl ColumnLog {
     }
 }
 
+/// The `.rrd` sink for `rerun`, its rate and size checked as the CLI checks them.
+fn rerun_sink(
+    py: Python<'_>,
+    s: &dynasim_sim::Scenario,
+    rerun: Option<PathBuf>,
+    rerun_hz: f64,
+) -> PyResult<Option<Sink>> {
+    let Some(file) = rerun else { return Ok(None) };
+    if !(rerun_hz.is_finite() && rerun_hz > 0.0) {
+        return Err(errors::argument(
+            py,
+            "rerun_hz",
+            format!("expected a rate > 0, got {rerun_hz}"),
+        ));
+    }
+    dynasim::headless::check_rrd_size(s, rerun_hz, &file)
+        .map_err(|e| errors::argument(py, "rerun", e.to_string()))?;
+    Ok(Some(Sink::Save(file)))
+}
+
 /// The summary as a dict.
 fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -88,14 +110,20 @@ fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyD
 /// Runs a scenario to its end as `dynasim run --csv` does, and returns its log as columns:
 /// `{"columns": [...], "surface_index": i, "numeric": [bytes, ...], "surface": [...],
 /// "summary": {...}, "events": [...]}`.
+///
+/// `rerun`: also save the run for rerun's viewer to this `.rrd` file at `rerun_hz` frames a
+/// simulated second, as `dynasim run --rerun save FILE` does.
 #[pyfunction]
-#[pyo3(signature = (scenario, log_hz = None))]
+#[pyo3(signature = (scenario, log_hz = None, rerun = None, rerun_hz = 30.0))]
 pub fn run_columns<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
     log_hz: Option<f64>,
+    rerun: Option<PathBuf>,
+    rerun_hz: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, terrain) = scenario.prepared(py)?;
+    let sink = rerun_sink(py, &s, rerun, rerun_hz)?;
     let hz = self::log_hz(log_hz, &s, "log_hz")
         .map_err(|e| errors::argument(py, "log_hz", e.to_string().replacen("log_hz: ", "", 1)))?;
     let every = log_every_steps(hz, s.spec.dt_s);
@@ -133,14 +161,27 @@ pub fn run_columns<'py>(
         log_events: false,
     };
     let mut log: Option<ColumnLog> = None;
-    let result = py.detach(|| {
-        run_with(&s, terrain, &opts, &mut |w| {
+    let mut stream: Option<RerunStream> = None;
+    let result = py.detach(|| -> anyhow::Result<RunSummary> {
+        let r = run_with(&s, terrain, &opts, &mut |w| {
             let l = log.get_or_insert_with(|| ColumnLog::new(w));
             if w.run.sim.step_index() % every == 0 {
                 l.record(w);
             }
+            if let Some(sink) = &sink {
+                let st = match stream.as_mut() {
+                    Some(st) => st,
+                    None => stream.insert(RerunStream::new(sink, w, &s.spec.obstacles, rerun_hz)?),
+                };
+                st.observe(w)?;
+            }
             Ok(())
-        })
+        });
+        // What was streamed, up to a failure too, is written and the file closed.
+        let finished = stream.take().map(RerunStream::finish).transpose();
+        let summary = r?;
+        finished?;
+        Ok(summary)
     });
     let summary = result.or_py(py)?;
     let Some(log) = log else {
@@ -176,6 +217,9 @@ pub struct Session {
     scenario: dynasim_sim::Scenario,
     endless: bool,
     scratch: Vec<Option<f64>>,
+    /// The `.rrd` being written, if asked for (behind a lock only so that the session is
+    /// `Sync`: it is reached through `&mut self`).
+    stream: Option<Mutex<RerunStream>>,
 }
 
 impl Session {
@@ -199,17 +243,40 @@ impl Session {
 #[pymethods]
 impl Session {
     /// Sets `scenario` up in its world at time 0. `endless`: step past `duration_s` (an
-    /// interactive session, an environment), else stepping stops at the end.
+    /// interactive session, an environment), else stepping stops at the end. `rerun`: save
+    /// the session for rerun's viewer to this `.rrd` file at `rerun_hz` frames a simulated
+    /// second as it steps (closed by `close_rerun`, or when the session goes).
     #[new]
-    #[pyo3(signature = (scenario, endless = false))]
-    fn new(py: Python<'_>, scenario: &PyScenario, endless: bool) -> PyResult<Session> {
+    #[pyo3(signature = (scenario, endless = false, rerun = None, rerun_hz = 30.0))]
+    fn new(
+        py: Python<'_>,
+        scenario: &PyScenario,
+        endless: bool,
+        rerun: Option<PathBuf>,
+        rerun_hz: f64,
+    ) -> PyResult<Session> {
         let (s, terrain) = scenario.prepared(py)?;
+        // An endless session has no length to check a recording's size against.
+        let sink = match endless {
+            false => rerun_sink(py, &s, rerun, rerun_hz)?,
+            true => rerun_sink(py, &s, None, rerun_hz)?.or(rerun.map(Sink::Save)),
+        };
         let mut world = py.detach(|| WorldRun::new(&s, terrain));
         if endless {
             world.run.run_endlessly();
         }
         let mut tracker = Tracker::new(0.2);
         tracker.observe(&world);
+        let stream = match &sink {
+            Some(sink) => {
+                let mut st = RerunStream::new(sink, &world, &s.spec.obstacles, rerun_hz)
+                    .map_err(|e| errors::DynasimError::new_err(format!("rerun: {e}")))?;
+                st.observe(&world)
+                    .map_err(|e| errors::DynasimError::new_err(format!("rerun: {e}")))?;
+                Some(Mutex::new(st))
+            }
+            None => None,
+        };
         Ok(Session {
             world,
             tracker,
@@ -217,22 +284,41 @@ impl Session {
             scenario: s,
             endless,
             scratch: Vec::with_capacity(64),
+            stream,
         })
+    }
+
+    /// Writes what the rerun recording holds and closes its file; stepping on streams no more.
+    /// Returns the frames it holds (None without a recording).
+    fn close_rerun(&mut self, py: Python<'_>) -> PyResult<Option<u64>> {
+        let Some(st) = self.stream.take() else {
+            return Ok(None);
+        };
+        let st = st.into_inner().unwrap_or_else(PoisonError::into_inner);
+        let frames = st.frames;
+        py.detach(|| st.finish())
+            .map_err(|e| errors::DynasimError::new_err(format!("rerun: {e}")))?;
+        Ok(Some(frames))
     }
 
     /// Takes up to `n` steps (fewer at the scenario's end, unless endless) with the GIL
     /// released; returns the steps taken. A step the guard refuses raises `SimulationError`.
     #[pyo3(signature = (n = 1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<u64> {
-        let (world, tracker) = (&mut self.world, &mut self.tracker);
-        py.detach(|| {
+        let (world, tracker, stream) = (&mut self.world, &mut self.tracker, &mut self.stream);
+        py.detach(|| -> anyhow::Result<u64> {
             let mut taken = 0;
             while taken < n && !world.finished() {
                 world.step()?;
                 tracker.observe(world);
+                if let Some(st) = stream.as_mut() {
+                    st.get_mut()
+                        .unwrap_or_else(PoisonError::into_inner)
+                        .observe(world)?;
+                }
                 taken += 1;
             }
-            Ok::<u64, dynasim_sim::guard::StepError>(taken)
+            Ok(taken)
         })
         .or_py(py)
     }
@@ -518,5 +604,18 @@ impl Session {
             d.set_item("curvature_cmd_per_m", g.curvature_per_m)?;
         }
         Ok(Some(d))
+    }
+}
+
+impl Drop for Session {
+    /// A recording still open is written and closed (its last complete record survives
+    /// anything worse).
+    fn drop(&mut self) {
+        if let Some(st) = self.stream.take() {
+            let _ = st
+                .into_inner()
+                .unwrap_or_else(PoisonError::into_inner)
+                .finish();
+        }
     }
 }

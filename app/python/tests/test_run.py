@@ -197,3 +197,25 @@ def test_the_readme_example_runs(repo, monkeypatch):
     code = text[start + len("```python\n") : text.index("```", start + 10)]
     monkeypatch.chdir(repo)
     exec(compile(code, "README.md", "exec"), {})
+
+
+def test_a_run_and_a_session_save_rerun_recordings_like_the_cli(repo, dynasim_bin, tmp_path):
+    path = repo / "assets" / "scenarios" / "pool-box.toml"
+    cli = tmp_path / "cli.rrd"
+    subprocess.run([dynasim_bin, "run", str(path), "--rerun", "save", str(cli)], check=True, capture_output=True)
+    from_run = tmp_path / "run.rrd"
+    run = dynasim.run(str(path), rerun=from_run)
+    assert len(run) > 0
+    sim = dynasim.Session(str(path), rerun=tmp_path / "session.rrd")
+    while sim.step(500):
+        pass
+    frames = sim.close_rerun()
+    assert frames is not None and frames > 1000 and sim.close_rerun() is None
+    size = cli.stat().st_size
+    for f in (from_run, tmp_path / "session.rrd"):
+        data = f.read_bytes()
+        # rerun's file header, and about the CLI's bytes (ids and timestamps differ).
+        assert data[:4] == cli.read_bytes()[:4]
+        assert 0.8 * size < len(data) < 1.25 * size, (f, len(data), size)
+    with pytest.raises(dynasim.InputError):
+        dynasim.run(str(path), rerun=tmp_path / "x.rrd", rerun_hz=0.0)

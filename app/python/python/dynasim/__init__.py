@@ -195,11 +195,24 @@ class Run:
         )
 
 
-def run(scenario: Any, log_hz: Optional[float] = None) -> Run:
+def run(
+    scenario: Any,
+    log_hz: Optional[float] = None,
+    rerun: Any = None,
+    rerun_hz: float = 30.0,
+) -> Run:
     """Runs `scenario` (a Scenario, a file or a dict) to its end as `dynasim run --csv` does
     (rows at `log_hz`, default the scenario's `log_hz`, else 10 a second), the GIL
-    released."""
-    return Run(_dynasim.run_columns(_as_scenario(scenario), log_hz))
+    released. `rerun`: also save it for rerun's viewer to this `.rrd` file, `rerun_hz` frames
+    a simulated second (`dynasim run --rerun save FILE`)."""
+    return Run(
+        _dynasim.run_columns(
+            _as_scenario(scenario),
+            log_hz,
+            _os.fspath(rerun) if rerun is not None else None,
+            float(rerun_hz),
+        )
+    )
 
 
 @_dataclass(frozen=True)
@@ -241,17 +254,34 @@ _GROUP_KEYWORDS = {
 
 class Session:
     """A scenario stepped from Python. `endless=True` steps past the scenario's duration (an
-    interactive session, an environment)."""
+    interactive session, an environment). `rerun`: save the session for rerun's viewer to this
+    `.rrd` file as it steps, `rerun_hz` frames a simulated second (closed by `close_rerun()`,
+    or when the session is collected)."""
 
-    def __init__(self, scenario: Any, endless: bool = False):
+    def __init__(
+        self,
+        scenario: Any,
+        endless: bool = False,
+        rerun: Any = None,
+        rerun_hz: float = 30.0,
+    ):
         self.scenario = _as_scenario(scenario)
-        self._s = _dynasim.Session(self.scenario, endless)
+        self._s = _dynasim.Session(
+            self.scenario,
+            endless,
+            _os.fspath(rerun) if rerun is not None else None,
+            float(rerun_hz),
+        )
         acts = self._s.actuators()
         self.actuator_names: List[str] = [a[0] for a in acts]
         #: name -> ("fin" or "propeller", limit in rad or rpm)
         self.actuator_limits: Dict[str, Tuple[str, float]] = {a[0]: (a[1], a[2]) for a in acts}
         #: group name -> actuator names
         self.groups: Dict[str, List[str]] = dict(self._s.groups())
+
+    def close_rerun(self) -> Optional[int]:
+        """Writes and closes the rerun recording; returns its frames (None without one)."""
+        return self._s.close_rerun()
 
     def step(self, n: int = 1) -> int:
         """Takes up to `n` steps (fewer at the end of a scenario that is not endless); returns
