@@ -561,42 +561,13 @@ impl Flight {
         }
         let (_, pitch, yaw) = euler_zyx_from_quat(q);
         let attitude = (wrap_pi(yaw - pose.heading_rad), pitch);
-        let (prev_bow, prev_attitude) = (self.prev_bow, self.prev_attitude);
-        if prev_bow.x < 0.0 && bow_m.x >= 0.0 {
-            let f = -prev_bow.x / (bow_m.x - prev_bow.x);
-            let lerp = |a: f64, b: f64| a + f * (b - a);
-            let yaw_e = prev_attitude.0 + f * wrap_pi(attitude.0 - prev_attitude.0);
-            let h = lerp(prev_bow.y, bow_m.y);
-            let vz = lerp(prev_bow.z, bow_m.z);
-            let yaw_deg = wrap_pi(yaw_e).to_degrees();
-            let pitch_deg = lerp(prev_attitude.1, attitude.1).to_degrees();
-            let within = h.abs() <= POSITION_BOUND_M
-                && vz.abs() <= POSITION_BOUND_M
-                && yaw_deg.abs() <= BEARING_BOUND_DEG
-                && pitch_deg.abs() <= BEARING_BOUND_DEG;
-            let arrival = t + f * dt;
-            let failure = (!within).then(|| Failure {
-                kind: FailureKind::Missed,
-                message: format!(
-                    "arrived {h:.3} m across, {vz:.3} m deep, yaw {yaw_deg:.1}°, pitch {pitch_deg:.1}°: outside ±{POSITION_BOUND_M} m / ±{BEARING_BOUND_DEG}°"
-                ),
-                time_s: arrival,
-                position_m: DVec3::new(0.0, h, vz),
-            });
-            return Some(self.outcome(
-                Outcome {
-                    success: within,
-                    arrival_time_s: Some(arrival),
-                    position_error_h_m: h,
-                    position_error_v_m: vz,
-                    bearing_error_yaw_deg: yaw_deg,
-                    bearing_error_pitch_deg: pitch_deg,
-                    failure,
-                    steps: k + 1,
-                    plan_length_m: 0.0,
-                },
-                k + 1,
-            ));
+        if let Some(o) = arrival(
+            (self.prev_bow, self.prev_attitude),
+            (bow_m, attitude),
+            t,
+            dt,
+        ) {
+            return Some(self.outcome(o, k + 1));
         }
         self.prev_bow = bow_m;
         self.prev_attitude = attitude;
@@ -611,4 +582,51 @@ fn water_speed(plan: &Plan, pose: &super::platform::PlatformPose, i: usize) -> f
     let at = pose.to_world(p.position_m);
     (pose.point_velocity_ned_mps(at) + pose.world_from_platform() * (p.tangent * p.speed_mps))
         .length()
+}
+
+/// The judge at the recovery point's plane: where the bow crosses x = 0 of the platform's frame
+/// between `prev` and `now` (each the bow in the platform's frame and its yaw relative to the
+/// platform and pitch, rad; `prev` at `t_s`, `now` a step of `dt_s` later), the arrival
+/// interpolated to the crossing, within the study's bounds or missed; `None` before it.
+pub fn arrival(
+    prev: (DVec3, (f64, f64)),
+    now: (DVec3, (f64, f64)),
+    t_s: f64,
+    dt_s: f64,
+) -> Option<Outcome> {
+    let ((prev_bow, prev_attitude), (bow_m, attitude)) = (prev, now);
+    if !(prev_bow.x < 0.0 && bow_m.x >= 0.0) {
+        return None;
+    }
+    let f = -prev_bow.x / (bow_m.x - prev_bow.x);
+    let lerp = |a: f64, b: f64| a + f * (b - a);
+    let yaw_e = prev_attitude.0 + f * wrap_pi(attitude.0 - prev_attitude.0);
+    let h = lerp(prev_bow.y, bow_m.y);
+    let vz = lerp(prev_bow.z, bow_m.z);
+    let yaw_deg = wrap_pi(yaw_e).to_degrees();
+    let pitch_deg = lerp(prev_attitude.1, attitude.1).to_degrees();
+    let within = h.abs() <= POSITION_BOUND_M
+        && vz.abs() <= POSITION_BOUND_M
+        && yaw_deg.abs() <= BEARING_BOUND_DEG
+        && pitch_deg.abs() <= BEARING_BOUND_DEG;
+    let arrival = t_s + f * dt_s;
+    let failure = (!within).then(|| Failure {
+        kind: FailureKind::Missed,
+        message: format!(
+            "arrived {h:.3} m across, {vz:.3} m deep, yaw {yaw_deg:.1}°, pitch {pitch_deg:.1}°: outside ±{POSITION_BOUND_M} m / ±{BEARING_BOUND_DEG}°"
+        ),
+        time_s: arrival,
+        position_m: DVec3::new(0.0, h, vz),
+    });
+    Some(Outcome {
+        success: within,
+        arrival_time_s: Some(arrival),
+        position_error_h_m: h,
+        position_error_v_m: vz,
+        bearing_error_yaw_deg: yaw_deg,
+        bearing_error_pitch_deg: pitch_deg,
+        failure,
+        steps: 0,
+        plan_length_m: 0.0,
+    })
 }

@@ -385,15 +385,7 @@ impl Study {
                 ),
             ));
         }
-        let pl = f.table("plan");
-        pl.in_range("speed_margin", spec.plan.speed_margin, 0.1, 1.0, "")?;
-        pl.in_range(
-            "start_area_front_m",
-            spec.plan.start_area_front_m,
-            -10_000.0,
-            -(spec.plan.final_leg_m + 1.0),
-            "m",
-        )?;
+        check_plan(&f.table("plan"), &spec.plan)?;
         let nv = f.table("navigation");
         for (name, v) in [
             ("accel_bias_mg", spec.navigation.accel_bias_mg),
@@ -415,67 +407,10 @@ impl Study {
             1e4,
             "s",
         )?;
-        let c = f.table("control");
-        c.in_range("period_s", spec.control.period_s, spec.dt_s, 1.0, "s")?;
-        for (name, v) in [
-            ("fin_limit_deg", spec.control.fin_limit_deg),
-            ("rpm_up_per_step", spec.control.rpm_up_per_step),
-            ("rpm_down_per_step", spec.control.rpm_down_per_step),
-        ] {
-            c.positive(name, v)?;
-        }
-        c.non_negative("derivative_filter_s", spec.control.derivative_filter_s)?;
-        c.in_range(
-            "schedule_speed_mps",
-            spec.control.schedule_speed_mps,
-            0.0,
-            20.0,
-            "m/s",
-        )?;
-        let [lo, hi] = spec.control.schedule_limits;
-        if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo <= hi) {
-            return Err(c.invalid(
-                "schedule_limits",
-                format!("[{lo}, {hi}]: expected 0 < lo ≤ hi"),
-            ));
-        }
-        for (name, g) in [
-            ("speed.kp", spec.control.speed.kp),
-            ("speed.td_s", spec.control.speed.td_s),
-        ] {
-            c.finite(name, g)?;
-        }
-        if spec.control.speed.ti_s != f64::INFINITY {
-            c.positive("speed.ti_s", spec.control.speed.ti_s)?;
-        }
-        for (axis, g) in [("yaw", spec.control.yaw), ("pitch", spec.control.pitch)] {
-            let a = c.table(axis);
-            for (name, v) in [
-                ("alpha", g.alpha),
-                ("beta", g.beta),
-                ("position.kp", g.position.kp),
-                ("position.td_s", g.position.td_s),
-                ("orientation.kp", g.orientation.kp),
-                ("orientation.td_s", g.orientation.td_s),
-            ] {
-                a.finite(name, v)?;
-            }
-            for (name, v) in [
-                ("position.ti_s", g.position.ti_s),
-                ("orientation.ti_s", g.orientation.ti_s),
-            ] {
-                // Infinite: no integral term.
-                if v != f64::INFINITY {
-                    a.positive(name, v)?;
-                }
-            }
-        }
+        check_control(&f.table("control"), &spec.control, spec.dt_s)?;
         let (mut model, _) = catalog::resolve(path, &spec.vehicle, Water::default())?;
         if spec.neutral_buoyancy {
-            let mut v = model.spec.clone();
-            v.mass.weight_n = Some(v.mass.buoyancy_n);
-            v.mass.mass_kg = v.mass.buoyancy_n / model.water.gravity_mps2;
-            model = VehicleModel::compile(path, v, model.water)?;
+            model = ballasted(path, &model)?;
         }
         if model.kinematic.is_none() {
             return Err(f.invalid(
@@ -492,17 +427,7 @@ impl Study {
             spec,
             model,
         };
-        // Every parameter of the planner is checked on a start it can plan.
-        let probe = study.plan_params(0.0, 0.0);
-        super::plan::plan(DVec3::new(-1e3, 0.0, 0.0), 0.0, &probe).map_err(|e| {
-            let msg = e.to_string();
-            match msg.split_once(": ") {
-                Some((field, rest)) if field.starts_with("plan.") => {
-                    InputError::invalid(path, field, rest)
-                }
-                _ => InputError::invalid(path, "plan", msg),
-            }
-        })?;
+        probe_plan(path, "plan", &study.plan_params(0.0, 0.0))?;
         Ok(study)
     }
 
@@ -547,51 +472,19 @@ impl Study {
         mix(mix(self.spec.seed) ^ mix(((cell as u64) << 32) | u64::from(run)))
     }
 
-    /// The planner's parameters for a platform at `speed_mps`: the approach speed capped so
-    /// the vehicle needs at most `speed_margin` of its top speed.
+    /// The planner's parameters for a platform at `speed_mps` ([`plan_params`]).
     pub fn plan_params(&self, speed_mps: f64, yaw_rate_radps: f64) -> PlanParams {
-        let p = &self.spec.plan;
-        let top = self.top_speed_mps();
-        let cap = (p.speed_margin * top - speed_mps).max(p.arrival_speed_mps);
-        PlanParams {
-            turn_radius_m: p.turn_radius_m,
-            vehicle_radius_m: self.vehicle_radius_m(),
-            clothoid_m: p.clothoid_m,
-            final_leg_m: p.final_leg_m,
-            spacing_m: p.spacing_m,
-            final_spacing_m: p.final_spacing_m,
-            approach_speed_mps: p.approach_speed_mps.min(cap),
-            arrival_speed_mps: p.arrival_speed_mps,
-            slowdown_m: p.slowdown_m,
-            max_slope_rad: p.max_slope_deg.to_radians(),
-            overrun_m: 3.0,
-            platform_speed_mps: speed_mps,
-            platform_yaw_rate_radps: yaw_rate_radps,
-            top_speed_mps: TOP_SPEED_SHARE * top,
-            min_water_speed_mps: MIN_WATER_SPEED_MPS,
-            start_area_front_m: Some(p.start_area_front_m),
-        }
+        plan_params(&self.spec.plan, &self.model, speed_mps, yaw_rate_radps)
     }
 
-    /// Top speed through the water (m/s), from the screws' limit and the speed per rpm.
+    /// Top speed through the water (m/s) ([`top_speed_mps`]).
     pub fn top_speed_mps(&self) -> f64 {
-        let m = &self.model;
-        let max_rpm = m
-            .group("main")
-            .map(|g| {
-                g.iter()
-                    .map(|&i| m.actuators[i].limit)
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .unwrap_or(0.0);
-        m.kinematic.map_or(0.0, |k| k.speed_mps_per_rpm * max_rpm)
+        top_speed_mps(&self.model)
     }
 
     /// The vehicle's turning radius (m): its `[kinematic]` full-rudder radius.
     pub fn vehicle_radius_m(&self) -> f64 {
-        self.model
-            .kinematic
-            .map_or(0.0, |k| 1.0 / k.curvature_per_m_at_full_rudder)
+        vehicle_radius_m(&self.model)
     }
 
     /// The setup of one run: its cell's platform and refresh, its start drawn from its seed.
@@ -629,4 +522,141 @@ impl Study {
             start_pitch_rad: pitch,
         }
     }
+}
+
+/// Checks a `[plan]` table (`pl` names it in errors).
+pub fn check_plan(pl: &Fields, p: &PlanSpec) -> Result<(), InputError> {
+    pl.in_range("speed_margin", p.speed_margin, 0.1, 1.0, "")?;
+    pl.in_range(
+        "start_area_front_m",
+        p.start_area_front_m,
+        -10_000.0,
+        -(p.final_leg_m + 1.0),
+        "m",
+    )?;
+    Ok(())
+}
+
+/// Checks a `[control]` table (`c` names it in errors) for physics steps of `dt_s`.
+pub fn check_control(c: &Fields, g: &ControlGains, dt_s: f64) -> Result<(), InputError> {
+    c.in_range("period_s", g.period_s, dt_s, 1.0, "s")?;
+    for (name, v) in [
+        ("fin_limit_deg", g.fin_limit_deg),
+        ("rpm_up_per_step", g.rpm_up_per_step),
+        ("rpm_down_per_step", g.rpm_down_per_step),
+    ] {
+        c.positive(name, v)?;
+    }
+    c.non_negative("derivative_filter_s", g.derivative_filter_s)?;
+    c.in_range("schedule_speed_mps", g.schedule_speed_mps, 0.0, 20.0, "m/s")?;
+    let [lo, hi] = g.schedule_limits;
+    if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo <= hi) {
+        return Err(c.invalid(
+            "schedule_limits",
+            format!("[{lo}, {hi}]: expected 0 < lo ≤ hi"),
+        ));
+    }
+    for (name, v) in [("speed.kp", g.speed.kp), ("speed.td_s", g.speed.td_s)] {
+        c.finite(name, v)?;
+    }
+    if g.speed.ti_s != f64::INFINITY {
+        c.positive("speed.ti_s", g.speed.ti_s)?;
+    }
+    for (axis, g) in [("yaw", g.yaw), ("pitch", g.pitch)] {
+        let a = c.table(axis);
+        for (name, v) in [
+            ("alpha", g.alpha),
+            ("beta", g.beta),
+            ("position.kp", g.position.kp),
+            ("position.td_s", g.position.td_s),
+            ("orientation.kp", g.orientation.kp),
+            ("orientation.td_s", g.orientation.td_s),
+        ] {
+            a.finite(name, v)?;
+        }
+        for (name, v) in [
+            ("position.ti_s", g.position.ti_s),
+            ("orientation.ti_s", g.orientation.ti_s),
+        ] {
+            // Infinite: no integral term.
+            if v != f64::INFINITY {
+                a.positive(name, v)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every parameter of the planner checked on a start it can plan: an error names the field
+/// under `table` (`plan`, `recovery.plan`).
+pub fn probe_plan(path: &Path, table: &str, params: &PlanParams) -> Result<(), InputError> {
+    super::plan::plan(DVec3::new(-1e3, 0.0, 0.0), 0.0, params).map_err(|e| {
+        let msg = e.to_string();
+        match msg.split_once(": ") {
+            Some((field, rest)) if field.starts_with("plan.") => {
+                InputError::invalid(path, format!("{table}{}", &field[4..]), rest)
+            }
+            _ => InputError::invalid(path, table, msg),
+        }
+    })?;
+    Ok(())
+}
+
+/// `model` ballasted to neutral buoyancy: its weight made equal to its buoyancy, the mass
+/// with it (as a vehicle is trimmed for a recovery).
+pub fn ballasted(path: &Path, model: &VehicleModel) -> Result<VehicleModel, InputError> {
+    let mut v = model.spec.clone();
+    v.mass.weight_n = Some(v.mass.buoyancy_n);
+    v.mass.mass_kg = v.mass.buoyancy_n / model.water.gravity_mps2;
+    VehicleModel::compile(path, v, model.water)
+}
+
+/// The planner's parameters of `p` for `model` and a platform at `speed_mps` turning at
+/// `yaw_rate_radps`: the approach speed capped so the vehicle needs at most `speed_margin` of
+/// its top speed.
+pub fn plan_params(
+    p: &PlanSpec,
+    model: &VehicleModel,
+    speed_mps: f64,
+    yaw_rate_radps: f64,
+) -> PlanParams {
+    let top = top_speed_mps(model);
+    let cap = (p.speed_margin * top - speed_mps).max(p.arrival_speed_mps);
+    PlanParams {
+        turn_radius_m: p.turn_radius_m,
+        vehicle_radius_m: vehicle_radius_m(model),
+        clothoid_m: p.clothoid_m,
+        final_leg_m: p.final_leg_m,
+        spacing_m: p.spacing_m,
+        final_spacing_m: p.final_spacing_m,
+        approach_speed_mps: p.approach_speed_mps.min(cap),
+        arrival_speed_mps: p.arrival_speed_mps,
+        slowdown_m: p.slowdown_m,
+        max_slope_rad: p.max_slope_deg.to_radians(),
+        overrun_m: 3.0,
+        platform_speed_mps: speed_mps,
+        platform_yaw_rate_radps: yaw_rate_radps,
+        top_speed_mps: TOP_SPEED_SHARE * top,
+        min_water_speed_mps: MIN_WATER_SPEED_MPS,
+        start_area_front_m: Some(p.start_area_front_m),
+    }
+}
+
+/// Top speed through the water (m/s), from the screws' limit and the speed per rpm.
+pub fn top_speed_mps(m: &VehicleModel) -> f64 {
+    let max_rpm = m
+        .group("main")
+        .map(|g| {
+            g.iter()
+                .map(|&i| m.actuators[i].limit)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .unwrap_or(0.0);
+    m.kinematic.map_or(0.0, |k| k.speed_mps_per_rpm * max_rpm)
+}
+
+/// The vehicle's turning radius (m): its `[kinematic]` full-rudder radius.
+pub fn vehicle_radius_m(m: &VehicleModel) -> f64 {
+    m.kinematic
+        .map_or(0.0, |k| 1.0 / k.curvature_per_m_at_full_rudder)
 }
