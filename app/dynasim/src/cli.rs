@@ -642,8 +642,11 @@ pub fn scenario_check_line(s: &Scenario, terrain: Option<&dynasim_world::Terrain
     let mission = s.spec.mission.as_ref().map_or(String::new(), |m| {
         format!(", mission {:?} flown by {:?}", m.kind, m.law)
     });
+    let recovery = s.spec.recovery.as_ref().map_or(String::new(), |r| {
+        format!(", recovery into the platform's cage from t = {} s", r.at_s)
+    });
     format!(
-        "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{world}",
+        "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{recovery}{world}",
         s.path.display(),
         s.model.spec.name,
         s.vehicle_source,

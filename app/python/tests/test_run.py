@@ -9,13 +9,14 @@ import pytest
 
 import dynasim
 
-# Open water, a pool with sonars and a mission, a harbor, a moving platform with contacts,
-# a casualty: every kind of column the CSV has.
+# Open water, a pool with sonars and a mission, an obstacle, a moving platform with contacts,
+# a recovery into it, a casualty, a current: every kind of column the CSV has.
 SCENARIOS = [
     "default.toml",
     "pool-box.toml",
     "pool-obstacle.toml",
     "platform-cage.toml",
+    "platform-recovery.toml",
     "casualty-hardover.toml",
     "drift-in-current.toml",
 ]

@@ -112,6 +112,8 @@ pub struct TerrainMesh {
     pub size_m: f64,
     /// Its middle at mid-depth (m, NED).
     pub centre: DVec3,
+    /// Open water: a surface patch round the start and no floor (its centre frames nothing).
+    pub open_water: bool,
 }
 
 /// The mesh of a terrain, or of open water (a surface of `open_size_m` round `around`);
@@ -135,6 +137,7 @@ pub fn terrain_mesh(
                 contour_m: 0.0,
                 size_m: open_size_m,
                 centre: DVec3::new(around.x, around.y, around.z.max(0.0)),
+                open_water: true,
             }
         }
     }
@@ -277,6 +280,7 @@ fn pool_mesh(surroundings: bool) -> TerrainMesh {
         contour_m: 0.0,
         size_m: (POOL_W * POOL_W + POOL_L * POOL_L).sqrt(),
         centre: p(0.5 * POOL_W, 0.5 * POOL_L, 0.5 * deep),
+        open_water: false,
     }
 }
 
@@ -373,6 +377,7 @@ fn grid_mesh(g: &ElevationGrid) -> TerrainMesh {
             e0 + 0.5 * g.width_m(),
             0.25 * deepest,
         ),
+        open_water: false,
     }
 }
 

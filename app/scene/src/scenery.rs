@@ -120,10 +120,13 @@ impl Scenery {
             .as_ref()
             .map_or(self.terrain.centre, |v| v.position_ned_m);
         let cockpit = camera.fov_y_rad > COCKPIT_FOV_MIN_RAD;
-        let dist = match cockpit {
+        let dist = match (cockpit, self.terrain.open_water) {
             // The cockpit: lines sized for what lies a few lengths ahead.
-            true => 8.0,
-            false => camera
+            (true, _) => 8.0,
+            // Open water frames nothing but the vehicle: its patch of surface round the start
+            // is no reason to thicken lines once the vehicle has left it behind.
+            (false, true) => camera.eye.distance(target),
+            (false, false) => camera
                 .eye
                 .distance(target)
                 .max(camera.eye.distance(self.terrain.centre) * 0.3),

@@ -1,8 +1,10 @@
 //! The CSV log of a run. The first columns are fixed (others script against them):
 //! `t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,u_mps,v_mps,w_mps,p_radps,q_radps,r_radps`
 //! (SI, NED world frame, body velocities), then each actuator's actual and commanded value,
-//! then the current, then for a mission the guidance columns ([`GUIDANCE_COLUMNS`]; empty
-//! where a law has no such quantity). Each row is written with one `write` call and flushed, so a run that
+//! then the current, then the guidance columns ([`GUIDANCE_COLUMNS`]; empty while no mission
+//! flies and where a law has no such quantity: a mission can start and stop at any moment, and
+//! every row is as wide as the header), then for a `[recovery]` its path errors
+//! ([`RECOVERY_COLUMNS`]). Each row is written with one `write` call and flushed, so a run that
 //! crashes leaves a file that ends at its last complete row.
 
 use crate::simulation::{ScenarioRun, Simulation};
@@ -27,7 +29,7 @@ pub const CORE_COLUMNS: [&str; 13] = [
     "r_radps",
 ];
 
-/// Columns added when the scenario has a mission.
+/// The guidance columns (every log has them; empty while no mission flies).
 pub const GUIDANCE_COLUMNS: [&str; 15] = [
     "active_leg",
     "along_track_m",
@@ -46,6 +48,17 @@ pub const GUIDANCE_COLUMNS: [&str; 15] = [
     "forerunner_x_m",
 ];
 
+/// Columns added when the scenario has a `[recovery]` approach: the path errors of its last
+/// control step (empty before it starts and after it ends), as the study names them.
+pub const RECOVERY_COLUMNS: [&str; 6] = [
+    "recovery_e_h_m",
+    "recovery_e_z_m",
+    "recovery_xi_h_rad",
+    "recovery_xi_z_rad",
+    "recovery_e_v_mps",
+    "recovery_distance_m",
+];
+
 /// Writes rows of a simulation to any writer.
 pub struct CsvRecorder<W: Write> {
     out: W,
@@ -57,10 +70,13 @@ pub struct CsvRecorder<W: Write> {
 /// Every column name for a run.
 pub fn columns(run: &ScenarioRun) -> Vec<String> {
     let mut cols = sim_columns(&run.sim);
-    if run.mission.is_some() {
-        cols.extend(GUIDANCE_COLUMNS.iter().map(|s| s.to_string()));
-        cols.push("forerunner_y_m".into());
-        cols.push("forerunner_z_m".into());
+    // Always: a mission can start and stop at any moment (a command, the console), and every
+    // row must be as wide as the header.
+    cols.extend(GUIDANCE_COLUMNS.iter().map(|s| s.to_string()));
+    cols.push("forerunner_y_m".into());
+    cols.push("forerunner_z_m".into());
+    if run.approach.is_some() {
+        cols.extend(RECOVERY_COLUMNS.iter().map(|s| s.to_string()));
     }
     cols
 }
@@ -168,22 +184,35 @@ pub fn values(run: &ScenarioRun, out: &mut Vec<Option<f64>>) {
     }
     out.push(Some(c.x));
     out.push(Some(c.y));
-    if let Some(m) = &run.mission {
-        let g = m.last;
+    {
+        let m = run.mission.as_ref();
+        let g = m.and_then(|m| m.last);
         let e = g.map(|g| g.errors);
         let p3 = |p: Option<glam::DVec3>| [p.map(|p| p.x), p.map(|p| p.y), p.map(|p| p.z)];
         out.extend([
-            Some(m.mission.follower.active() as f64),
+            m.map(|m| m.mission.follower.active() as f64),
             e.map(|e| e.along_m),
             e.map(|e| e.cross_m),
             e.map(|e| e.vertical_m),
             g.and_then(|g| g.heading_rad),
-            g.and_then(|g| g.pitch_rad).or(m.output.pitch_cmd_rad),
+            g.and_then(|g| g.pitch_rad)
+                .or(m.and_then(|m| m.output.pitch_cmd_rad)),
             g.and_then(|g| g.depth_m),
             g.and_then(|g| g.curvature_per_m),
         ]);
         out.extend(p3(e.map(|e| e.closest_ned_m)));
         out.extend(p3(g.and_then(|g| g.los_point_ned_m)));
         out.extend(p3(g.and_then(|g| g.forerunner_ned_m)));
+    }
+    if let Some(a) = &run.approach {
+        let e = a.flying().then_some(a.last).flatten().map(|(e, _)| e);
+        out.extend([
+            e.map(|e| e.horizontal_m),
+            e.map(|e| e.vertical_m),
+            e.map(|e| e.yaw_rad),
+            e.map(|e| e.climb_rad),
+            e.map(|e| e.speed_mps),
+            e.map(|e| e.distance_m),
+        ]);
     }
 }

@@ -348,6 +348,9 @@ pub struct ScenarioRun {
     pub mission: Option<MissionRun>,
     /// DYNASIM's hold modes and hover in force.
     pub holds: Holds,
+    /// The scenario's approach into the platform's cage, if it has a `[recovery]`.
+    pub approach: Option<crate::recovery::approach::Approach>,
+
     hold_autopilot: Option<Autopilot>,
     commands: Vec<TimedCommand>,
     casualties: Vec<TimedCasualty>,
@@ -405,10 +408,19 @@ impl ScenarioRun {
             .spec
             .autopilot
             .and_then(|g| Autopilot::for_vehicle(&scenario.model, g));
+        let approach = match (&spec.recovery, &scenario.platform) {
+            (Some(r), Some((platform, _))) => Some(crate::recovery::approach::Approach::new(
+                r.clone(),
+                *platform,
+                spec.dt_s,
+            )),
+            _ => None,
+        };
         ScenarioRun {
             sim,
             total_steps,
             mission,
+            approach,
             holds: Holds::default(),
             hold_autopilot,
             commands: scenario.commands.clone(),
@@ -507,12 +519,28 @@ impl ScenarioRun {
             }
             self.next_casualty += 1;
         }
-        if self.mission.is_some() {
+        let approaching = match self.approach.as_mut() {
+            Some(a) => {
+                if a.control(&mut self.sim) {
+                    // The approach takes the vehicle: the mission and the holds end.
+                    self.mission = None;
+                    self.holds = Holds::default();
+                }
+                a.flying()
+            }
+            None => false,
+        };
+        if approaching {
+        } else if self.mission.is_some() {
             self.fly_mission();
         } else if self.holds.any() || self.holds.hover.is_some() {
             self.hold();
         }
-        self.sim.step()
+        self.sim.step()?;
+        if let Some(a) = self.approach.as_mut() {
+            a.judge(&mut self.sim);
+        }
+        Ok(())
     }
 
     fn group_command(&self, group: &str) -> f64 {

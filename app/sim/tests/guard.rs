@@ -101,7 +101,8 @@ fn a_model_tuned_to_diverge_stops_at_the_speed_bound_with_a_whole_finite_log() {
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();
         assert_eq!(cells.len(), width, "a whole row: {line}");
-        for c in &cells {
+        // Every number finite (the guidance cells are empty: no mission flies).
+        for c in cells.iter().filter(|c| !c.is_empty()) {
             let v: f64 = c.parse().unwrap();
             assert!(v.is_finite(), "{line}");
         }

@@ -321,3 +321,35 @@ fn live_controls_steer_start_and_stop_a_mission() {
         .to_string();
     assert!(e.contains("mission.speed_mps"), "{e}");
 }
+
+/// A mission started (and stopped) by commands: every CSV row is as wide as the header, the
+/// guidance cells empty while no mission flies (they were left out, and the rows were ragged).
+#[test]
+fn a_mission_started_by_a_command_keeps_every_row_as_wide_as_the_header() {
+    let text = "vehicle = \"nps-auv-iii\"\nduration_s = 5.0\n[initial]\nz_m = 1.0\n\
+                [[commands]]\nat_s = 1.0\nmission_start = { kind = \"box\", law = \"spatial-tracking\", \
+                speed_mps = 0.3, depth_m = 1.0, s0_m = 4.0 }\n\
+                [[commands]]\nat_s = 3.0\nmission_stop = true\n";
+    let s = dynasim_sim::Scenario::from_toml(std::path::Path::new("started.toml"), text).unwrap();
+    let mut run = dynasim_sim::ScenarioRun::new(&s);
+    let mut csv = dynasim_sim::recorder::CsvRecorder::new(Vec::new(), &run).unwrap();
+    let mut flown = 0;
+    while !run.finished() {
+        csv.record(&run).unwrap();
+        flown += usize::from(run.mission.is_some());
+        run.step().unwrap();
+    }
+    assert!(flown > 100, "the mission flew {flown} steps");
+    let text = String::from_utf8(csv.into_inner()).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(header.contains("cross_track_m"));
+    let width = header.split(',').count();
+    let mut empty = 0;
+    for (k, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), width, "row {k}");
+        empty += usize::from(cells[width - 1].is_empty());
+    }
+    assert!(empty > 100, "{empty} rows without a mission");
+}

@@ -819,7 +819,9 @@ impl RerunStream {
         for e in &w.events[self.logged_events..] {
             let (t, level) = match e {
                 WorldEvent::Contact(c) => (c.t_s, rerun::TextLogLevel::WARN),
-                WorldEvent::Avoider { t_s, .. } => (*t_s, rerun::TextLogLevel::INFO),
+                WorldEvent::Avoider { t_s, .. } | WorldEvent::Recovery { t_s, .. } => {
+                    (*t_s, rerun::TextLogLevel::INFO)
+                }
             };
             self.rec.set_duration_secs("sim_time", t + self.offset.0);
             self.rec

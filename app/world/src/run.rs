@@ -8,6 +8,7 @@ use crate::esri::GridError;
 use crate::terrain::Terrain;
 use dynasim_sim::avoider::{Avoider, AvoiderEvent};
 use dynasim_sim::guard::{Phase, StepError};
+use dynasim_sim::recovery::approach::ApproachEvent;
 use dynasim_sim::recovery::platform::{Cage, Platform, PlatformPose};
 use dynasim_sim::sensors::{Echo, RayCaster, Sensors};
 use dynasim_sim::{InputError, Scenario, ScenarioRun, VehicleState};
@@ -37,7 +38,7 @@ impl std::fmt::Display for ContactEvent {
 }
 
 /// Something that happened in the world, for the log.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum WorldEvent {
     /// The hull struck a surface (the first step of a contact with it after a second
     /// without).
@@ -49,12 +50,20 @@ pub enum WorldEvent {
         /// What it did.
         event: AvoiderEvent,
     },
+    /// The scenario's approach into the platform's cage started, arrived or gave up.
+    Recovery {
+        /// Simulated time (s).
+        t_s: f64,
+        /// What happened.
+        event: ApproachEvent,
+    },
 }
 
 impl std::fmt::Display for WorldEvent {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             WorldEvent::Contact(c) => c.fmt(f),
+            WorldEvent::Recovery { event, .. } => event.fmt(f),
             WorldEvent::Avoider { t_s, event } => match event {
                 AvoiderEvent::Started { echo_ned_m: e, side } => write!(
                     f,
@@ -375,6 +384,14 @@ impl WorldRun {
         if let Some(c) = on_platform {
             self.note_contact(c);
         }
+        if let Some(a) = self.run.approach.as_mut() {
+            let t_s = self.run.sim.time_s();
+            self.events.extend(
+                a.events
+                    .drain(..)
+                    .map(|event| WorldEvent::Recovery { t_s, event }),
+            );
+        }
         // Sonar switches the step's commands made act on this step's readings, as a switch
         // made live before the step does.
         for (i, on) in self.run.take_sonar_switches() {
@@ -416,7 +433,7 @@ impl WorldRun {
     pub fn contacts(&self) -> impl Iterator<Item = &ContactEvent> {
         self.events.iter().filter_map(|e| match e {
             WorldEvent::Contact(c) => Some(c),
-            WorldEvent::Avoider { .. } => None,
+            WorldEvent::Avoider { .. } | WorldEvent::Recovery { .. } => None,
         })
     }
 

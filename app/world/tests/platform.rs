@@ -175,3 +175,103 @@ fn a_forward_sonar_sees_the_moving_cage_where_it_is_at_the_ping() {
     }
     assert_eq!(w.sensors.readings.sonars[0].range_m, None);
 }
+
+/// The scenario's `[recovery]`: the study's approach planned at `at_s` from where the bow is,
+/// flown into the moving cage, judged at the recovery point, then held against the cage's
+/// front and carried with it.
+#[test]
+fn a_scenarios_recovery_arrives_within_the_bounds_and_stays_in_the_cage() {
+    let mut s = Scenario::load(Path::new("../../assets/scenarios/platform-recovery.toml")).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut w = WorldRun::new(&s, terrain);
+    while !w.finished() {
+        w.step().unwrap();
+    }
+    let log: Vec<String> = w.events.iter().map(ToString::to_string).collect();
+    let started = log
+        .iter()
+        .position(|e| e.contains("recovery: approach planned"));
+    let arrived = log.iter().position(|e| e.contains("within the bounds"));
+    assert!(
+        matches!((started, arrived), (Some(a), Some(b)) if a < b),
+        "{log:#?}"
+    );
+    let arrival = w
+        .events
+        .iter()
+        .find_map(|e| match e {
+            dynasim_world::run::WorldEvent::Recovery {
+                event: dynasim_sim::recovery::approach::ApproachEvent::Arrived(o),
+                ..
+            } => Some(o.clone()),
+            _ => None,
+        })
+        .unwrap();
+    assert!(
+        arrival.success && arrival.position_error_m() < 0.1,
+        "{arrival:?}"
+    );
+    // At the end: inside the cage, its bow at the front, moving with the platform.
+    let pw = w.platform.as_ref().unwrap();
+    let pose = pw.platform.pose(w.run.sim.time_s());
+    let st = &w.run.sim.state;
+    let bow =
+        pose.to_platform(st.position_ned_m + st.world_from_body * DVec3::new(0.665, 0.0, 0.0));
+    let front = pw.cage.zones()[4].min_m.x;
+    assert!(
+        bow.x > front - 0.3 && bow.y.abs() < 0.5 && bow.z.abs() < 0.5,
+        "bow at {bow}"
+    );
+    let v = st.world_from_body * DVec3::new(st.nu[0], st.nu[1], st.nu[2]);
+    assert!(pose.relative_velocity(st.position_ned_m, v).length() < 0.05);
+}
+
+#[test]
+fn a_recovery_is_checked_when_the_scenario_is_read() {
+    let base = "vehicle = \"remus100\"\nduration_s = 100.0\n[initial]\nx_m = -150.0\nz_m = 50.0\n";
+    let platform = "[platform]\nspeed_kn = 1.0\ndepth_m = 50.0\n";
+    for (extra, expect) in [
+        ("[recovery]\n", "recovery: an approach needs a [platform]"),
+        (
+            &format!("{platform}[recovery]\nat_s = 200.0\n") as &str,
+            "recovery.at_s: expected",
+        ),
+        (
+            &format!("{platform}[recovery]\nlost_m = -1.0\n"),
+            "recovery.lost_m: expected a number > 0",
+        ),
+        (
+            &format!("{platform}[recovery.control]\nperiod_s = 0.0\n"),
+            "recovery.control.period_s",
+        ),
+        (
+            &format!("{platform}[recovery]\nhurry = true\n"),
+            "unknown field `hurry`",
+        ),
+    ] {
+        let e = Scenario::from_toml(Path::new("r.toml"), &format!("{base}{extra}"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(expect), "{extra}: {e}");
+    }
+}
+
+#[test]
+fn the_approach_ends_the_mission_it_interrupts() {
+    let text = "vehicle = \"remus100\"\nduration_s = 20.0\n[initial]\nx_m = -150.0\nz_m = 55.0\n\
+                u_mps = 1.2\nrpm = 1200\n[mission]\nkind = \"waypoints\"\nlaw = \"los\"\n\
+                speed_mps = 1.2\nlookahead_m = 5.0\n[[mission.waypoints]]\nx_m = -150.0\n\
+                y_m = 0.0\nz_m = 55.0\n[[mission.waypoints]]\nx_m = -150.0\ny_m = 200.0\n\
+                z_m = 55.0\n[platform]\nspeed_kn = 1.0\ndepth_m = 50.0\n[recovery]\nat_s = 5.0\n";
+    let mut s = Scenario::from_toml(Path::new("interrupt.toml"), text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut w = WorldRun::new(&s, terrain);
+    while w.run.sim.time_s() < 4.9 {
+        w.step().unwrap();
+        assert!(w.run.mission.is_some() && !w.run.approach.as_ref().unwrap().flying());
+    }
+    while !w.finished() {
+        w.step().unwrap();
+    }
+    assert!(w.run.mission.is_none() && w.run.approach.as_ref().unwrap().flying());
+}

@@ -172,7 +172,7 @@ pub struct TraceRow {
 /// The sign that makes a positive command of `group` turn the vehicle to port (rudder: a
 /// negative yaw moment) or pitch its nose down (planes: a negative pitch moment), from the
 /// model's own forces at 1 m/s.
-fn command_sign(model: &VehicleModel, group: &str, dof: usize) -> Option<f64> {
+pub(crate) fn command_sign(model: &VehicleModel, group: &str, dof: usize) -> Option<f64> {
     let members = model.group(group)?;
     let nu = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let q = glam::DQuat::IDENTITY;
@@ -186,7 +186,7 @@ fn command_sign(model: &VehicleModel, group: &str, dof: usize) -> Option<f64> {
 }
 
 /// The bow's offset from the body origin (m).
-fn bow_x_m(model: &VehicleModel) -> f64 {
+pub(crate) fn bow_x_m(model: &VehicleModel) -> f64 {
     0.5 * model.spec.length_m
 }
 
@@ -577,7 +577,7 @@ impl Flight {
 
 /// The water speed the plan asks for at its point `i` (m/s): the platform's motion at the
 /// point plus the point's speed along the plan relative to the platform.
-fn water_speed(plan: &Plan, pose: &super::platform::PlatformPose, i: usize) -> f64 {
+pub(crate) fn water_speed(plan: &Plan, pose: &super::platform::PlatformPose, i: usize) -> f64 {
     let p = plan.points[i];
     let at = pose.to_world(p.position_m);
     (pose.point_velocity_ned_mps(at) + pose.world_from_platform() * (p.tangent * p.speed_mps))

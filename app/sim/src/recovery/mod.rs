@@ -11,6 +11,7 @@
 //! - [`fly`]: one run and its outcome at the recovery point.
 //! - [`study`]: a study file's matrix of runs, each seeded from the study, its cell and index.
 
+pub mod approach;
 pub mod control;
 pub mod fly;
 pub mod nav;

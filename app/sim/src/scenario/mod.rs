@@ -154,7 +154,19 @@ impl Scenario {
             None => Water::default(),
             Some(w) => water(&f.table("water"), w)?,
         };
-        let (model, vehicle_source) = catalog::resolve(path, &spec.vehicle, water)?;
+        let (mut model, vehicle_source) = catalog::resolve(path, &spec.vehicle, water)?;
+        if let Some(r) = &spec.recovery {
+            if spec.platform.is_none() {
+                return Err(f.invalid(
+                    "recovery",
+                    "an approach needs a [platform] to be recovered into",
+                ));
+            }
+            if r.neutral_buoyancy {
+                model = crate::recovery::study::ballasted(path, &model)?;
+            }
+            r.check(&f, &model, spec.dt_s, spec.duration_s)?;
+        }
         let initial_state = initial_state(
             &f.table("initial"),
             &spec.initial,

@@ -74,6 +74,10 @@ pub struct ScenarioSpec {
     /// A recovery platform moving through the world with its cage; none if omitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub platform: Option<crate::recovery::platform::PlatformSpec>,
+    /// The recovery study's approach into the platform's cage (needs `[platform]`); none if
+    /// omitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recovery: Option<crate::recovery::approach::ApproachSpec>,
 }
 
 fn default_dt() -> f64 {

@@ -1,0 +1,403 @@
+//! A scenario's `[recovery]`: the recovery study's approach flown inside an ordinary scenario,
+//! into the cage of its `[platform]`, so that `dynasim run`, the window, the renderer and the
+//! rerun stream show it. At `at_s` the three-stage path is planned in the platform's frame from
+//! where the bow is, any mission ends, and the study's controllers fly it every control period
+//! with the screw's feed-forward; the arrival at the recovery point's plane is judged as the
+//! study judges it. Then the fins centre and the screw turns for the platform's speed and
+//! [`HOLD_PRESS_MPS`] more, so the vehicle presses against the cage's front and is carried
+//! with it (the captured vehicle). Navigation is the true state (the study's IMU and USBL
+//! errors are the sweep's), and the cage's walls are met by the world's collisions, not judged
+//! here.
+
+use super::control::{Commands, ControlGains, Controller, PathErrors, Tracker};
+use super::fly::{arrival, bow_x_m, command_sign, water_speed, Outcome};
+use super::plan::{plan, Plan};
+use super::platform::Platform;
+use super::study::{check_control, check_plan, plan_params, probe_plan, PlanSpec};
+use crate::error::{Fields, InputError};
+use crate::math::{euler_zyx_from_quat, wrap_pi};
+use crate::{Simulation, VehicleModel};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// The `[recovery]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ApproachSpec {
+    /// When the approach starts (s): planned from where the bow is then.
+    #[serde(default)]
+    pub at_s: f64,
+    /// Ballast the vehicle to neutral buoyancy for the whole run, as the study does (on when
+    /// omitted: Prestero's REMUS 100 is 7 N light and cannot be held down at the arrival's
+    /// 0.5 m/s).
+    #[serde(default = "yes")]
+    pub neutral_buoyancy: bool,
+    /// The approach is given up when the bow is farther than this from the plan (m).
+    #[serde(default = "default_lost")]
+    pub lost_m: f64,
+    /// The planner (the study's `[plan]`; its defaults).
+    #[serde(default)]
+    pub plan: PlanSpec,
+    /// The controllers (the study's `[control]`; its defaults).
+    #[serde(default)]
+    pub control: ControlGains,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_lost() -> f64 {
+    30.0
+}
+
+impl ApproachSpec {
+    /// Checks the table (`f`: the scenario's top level) for `model` (already ballasted if
+    /// asked) and a run of `duration_s` at `dt_s`.
+    pub fn check(
+        &self,
+        f: &Fields,
+        model: &VehicleModel,
+        dt_s: f64,
+        duration_s: f64,
+    ) -> Result<(), InputError> {
+        let r = f.table("recovery");
+        r.in_range("at_s", self.at_s, 0.0, duration_s, "s")?;
+        r.positive("lost_m", self.lost_m)?;
+        check_plan(&r.table("plan"), &self.plan)?;
+        check_control(&r.table("control"), &self.control, dt_s)?;
+        if model.kinematic.is_none() {
+            return Err(r.invalid(
+                "",
+                "the recovery controller needs the vehicle's [kinematic] speed_mps_per_rpm",
+            ));
+        }
+        if command_sign(model, "rudder", 5).is_none()
+            || command_sign(model, "stern_plane", 4).is_none()
+        {
+            return Err(r.invalid(
+                "",
+                "the recovery controller needs rudder and stern_plane groups that turn and pitch the vehicle",
+            ));
+        }
+        probe_plan(
+            f.path(),
+            "recovery.plan",
+            &plan_params(&self.plan, model, 0.0, 0.0),
+        )
+    }
+}
+
+/// What an approach did, for the log.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ApproachEvent {
+    /// Planned and under way.
+    Started {
+        /// When (s).
+        t_s: f64,
+        /// The plan's length (m).
+        plan_length_m: f64,
+        /// The bow's start in the platform's frame (m).
+        start_m: DVec3,
+    },
+    /// No plan from where the bow was.
+    CannotPlan {
+        /// When (s).
+        t_s: f64,
+        /// Why.
+        message: String,
+    },
+    /// The bow reached the recovery point's plane.
+    Arrived(Outcome),
+    /// The bow went farther from the plan than `lost_m`.
+    Lost {
+        /// When (s).
+        t_s: f64,
+        /// How far (m).
+        distance_m: f64,
+    },
+}
+
+impl std::fmt::Display for ApproachEvent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ApproachEvent::Started {
+                t_s,
+                plan_length_m,
+                start_m: s,
+            } => write!(
+                f,
+                "t = {t_s:.2} s: recovery: approach planned from ({:.1}, {:.1}, {:.1}) m in the platform's frame, {plan_length_m:.1} m",
+                s.x, s.y, s.z
+            ),
+            ApproachEvent::CannotPlan { t_s, message } => {
+                write!(f, "t = {t_s:.2} s: recovery: no approach from here: {message}")
+            }
+            ApproachEvent::Arrived(o) => {
+                let t = o.arrival_time_s.unwrap_or(f64::NAN);
+                match (&o.failure, o.success) {
+                    (_, true) => write!(
+                        f,
+                        "t = {t:.2} s: recovery: arrived {:.3} m across, {:.3} m deep, yaw {:.1}°, pitch {:.1}°: within the bounds",
+                        o.position_error_h_m,
+                        o.position_error_v_m,
+                        o.bearing_error_yaw_deg,
+                        o.bearing_error_pitch_deg
+                    ),
+                    (Some(fail), false) => write!(f, "t = {t:.2} s: recovery: {}", fail.message),
+                    (None, false) => write!(f, "t = {t:.2} s: recovery: arrived outside the bounds"),
+                }
+            }
+            ApproachEvent::Lost { t_s, distance_m } => write!(
+                f,
+                "t = {t_s:.2} s: recovery: lost: the bow is {distance_m:.1} m from the plan"
+            ),
+        }
+    }
+}
+
+/// After the arrival the screw pushes this much faster than the platform moves, holding the
+/// vehicle against the cage's front (m/s).
+pub const HOLD_PRESS_MPS: f64 = 0.1;
+
+/// Where an approach is.
+#[derive(Debug, Clone)]
+enum Stage {
+    /// Before `at_s`.
+    Waiting,
+    /// Flying the plan.
+    Flying(Box<Flying>),
+    /// Arrived: the fins centred, the screw at this rpm, pressing against the cage's front.
+    Held {
+        /// The screw's speed (rpm).
+        rpm: f64,
+    },
+    /// Lost or unplannable: the controllers are off.
+    Done,
+}
+
+#[derive(Debug, Clone)]
+struct Flying {
+    plan: Plan,
+    controller: Controller,
+    tracker: Tracker,
+    rudder_sign: f64,
+    plane_sign: f64,
+    speed_per_rpm: f64,
+    bow: DVec3,
+    /// The step it started at: control steps are counted from it.
+    start_step: u64,
+    /// The bow in the platform's frame and its relative yaw and pitch after the last step.
+    prev: (DVec3, (f64, f64)),
+}
+
+/// A scenario's approach into the platform's cage.
+#[derive(Debug, Clone)]
+pub struct Approach {
+    /// As written.
+    pub spec: ApproachSpec,
+    platform: Platform,
+    stage: Stage,
+    control_every: u64,
+    /// The errors and commands of the last control step while flying.
+    pub last: Option<(PathErrors, Commands)>,
+    /// Events not yet taken by the world's log.
+    pub events: Vec<ApproachEvent>,
+}
+
+impl Approach {
+    /// `spec` into `platform`'s cage, at physics steps of `dt_s`.
+    pub fn new(spec: ApproachSpec, platform: Platform, dt_s: f64) -> Approach {
+        Approach {
+            control_every: ((spec.control.period_s / dt_s).round() as u64).max(1),
+            spec,
+            platform,
+            stage: Stage::Waiting,
+            last: None,
+            events: Vec::new(),
+        }
+    }
+
+    /// Whether the approach has the vehicle (flying the plan, or held in the cage after the
+    /// arrival): a mission and the holds stand aside.
+    pub fn flying(&self) -> bool {
+        matches!(self.stage, Stage::Flying(_) | Stage::Held { .. })
+    }
+
+    /// The plan being flown, in the platform's frame.
+    pub fn plan(&self) -> Option<&Plan> {
+        match &self.stage {
+            Stage::Flying(f) => Some(&f.plan),
+            _ => None,
+        }
+    }
+
+    /// The plan being flown where the platform is at `t_s` (m, NED; fixed in the platform's
+    /// frame, it moves with it); empty unless flying.
+    pub fn plan_ned_m(&self, t_s: f64) -> Vec<DVec3> {
+        let pose = self.platform.pose(t_s);
+        self.plan().map_or_else(Vec::new, |p| {
+            p.points
+                .iter()
+                .map(|q| pose.to_world(q.position_m))
+                .collect()
+        })
+    }
+
+    /// The bow in the platform's frame, its yaw relative to the platform and its pitch, for
+    /// `sim`'s state now.
+    fn bow_in_platform(&self, sim: &Simulation, bow: DVec3) -> (DVec3, (f64, f64)) {
+        let pose = self.platform.pose(sim.time_s());
+        let s = &sim.state;
+        let (_, pitch, yaw) = euler_zyx_from_quat(s.world_from_body);
+        (
+            pose.to_platform(s.position_ned_m + s.world_from_body * bow),
+            (wrap_pi(yaw - pose.heading_rad), pitch),
+        )
+    }
+
+    /// Before a step: starts the approach when it is due (returns `true` then: the caller
+    /// ends its mission and holds) and, on a control step, commands the fins and the screw.
+    pub fn control(&mut self, sim: &mut Simulation) -> bool {
+        let (t, dt, step) = (sim.time_s(), sim.dt_s, sim.step_index());
+        let mut started = false;
+        if matches!(self.stage, Stage::Waiting) && crate::scenario::is_due(self.spec.at_s, t, dt) {
+            started = self.start(sim);
+        }
+        if let Stage::Held { rpm } = self.stage {
+            sim.command_group("rudder", 0.0);
+            sim.command_group("stern_plane", 0.0);
+            sim.command_group("main", rpm);
+            return started;
+        }
+        let Stage::Flying(f) = &mut self.stage else {
+            return started;
+        };
+        if (step - f.start_step) % self.control_every != 0 {
+            return started;
+        }
+        let pose = self.platform.pose(t);
+        let s = &sim.state;
+        let bow_m = pose.to_platform(s.position_ned_m + s.world_from_body * f.bow);
+        let v_ned = s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
+        let v_rel = pose.relative_velocity(s.position_ned_m, v_ned);
+        let e = f.tracker.errors(&f.plan, bow_m, v_rel);
+        if e.distance_m > self.spec.lost_m {
+            self.events.push(ApproachEvent::Lost {
+                t_s: t,
+                distance_m: e.distance_m,
+            });
+            self.finish(sim);
+            return started;
+        }
+        let ff = water_speed(&f.plan, &pose, e.index) / f.speed_per_rpm;
+        let c = f.controller.update(&e, ff, v_ned.length());
+        sim.command_group("rudder", f.rudder_sign * c.rudder_rad);
+        sim.command_group("stern_plane", f.plane_sign * c.plane_rad);
+        sim.command_group("main", c.rpm);
+        self.last = Some((e, c));
+        started
+    }
+
+    fn start(&mut self, sim: &Simulation) -> bool {
+        let t = sim.time_s();
+        let model = &sim.model;
+        let (Some(k), Some(rudder_sign), Some(plane_sign)) = (
+            model.kinematic,
+            command_sign(model, "rudder", 5),
+            command_sign(model, "stern_plane", 4),
+        ) else {
+            // Checked when the scenario was read.
+            self.stage = Stage::Done;
+            return false;
+        };
+        let bow = DVec3::new(bow_x_m(model), 0.0, 0.0);
+        let (start_m, (yaw, _)) = self.bow_in_platform(sim, bow);
+        let params = plan_params(
+            &self.spec.plan,
+            model,
+            self.platform.speed_mps,
+            self.platform.yaw_rate_radps(),
+        );
+        let plan = match plan(start_m, yaw, &params) {
+            Ok(p) => p,
+            Err(e) => {
+                self.events.push(ApproachEvent::CannotPlan {
+                    t_s: t,
+                    message: e.to_string(),
+                });
+                self.stage = Stage::Done;
+                return false;
+            }
+        };
+        let max_rpm = model
+            .group("main")
+            .map(|g| {
+                g.iter()
+                    .map(|&i| model.actuators[i].limit)
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .unwrap_or(0.0);
+        let rpm0 = model
+            .group("main")
+            .and_then(|g| g.first())
+            .map_or(0.0, |&i| sim.actuators.actuators[i].actual);
+        self.events.push(ApproachEvent::Started {
+            t_s: t,
+            plan_length_m: plan.length_m(),
+            start_m,
+        });
+        let prev = self.bow_in_platform(sim, bow);
+        self.stage = Stage::Flying(Box::new(Flying {
+            plan,
+            controller: Controller::new(self.spec.control, rpm0, max_rpm),
+            tracker: Tracker::default(),
+            rudder_sign,
+            plane_sign,
+            speed_per_rpm: k.speed_mps_per_rpm,
+            bow,
+            start_step: sim.step_index(),
+            prev,
+        }));
+        true
+    }
+
+    /// After a step: the judge at the recovery point's plane; at the arrival the fins centre
+    /// and the screw holds the vehicle against the cage's front.
+    pub fn judge(&mut self, sim: &mut Simulation) {
+        let Stage::Flying(f) = &self.stage else {
+            return;
+        };
+        let bow = f.bow;
+        let prev = f.prev;
+        let now = self.bow_in_platform(sim, bow);
+        let (dt, t1) = (sim.dt_s, sim.time_s());
+        if let Some(mut o) = arrival(prev, now, t1 - dt, dt) {
+            if let Stage::Flying(f) = &self.stage {
+                o.plan_length_m = f.plan.length_m();
+            }
+            o.steps = sim.step_index();
+            self.events.push(ApproachEvent::Arrived(o));
+            let model = &sim.model;
+            let rpm = match (model.kinematic, model.group("main").and_then(|g| g.first())) {
+                (Some(k), Some(&i)) => ((self.platform.speed_mps + HOLD_PRESS_MPS)
+                    / k.speed_mps_per_rpm)
+                    .min(model.actuators[i].limit),
+                _ => 0.0,
+            };
+            self.stage = Stage::Held { rpm };
+            return;
+        }
+        if let Stage::Flying(f) = &mut self.stage {
+            f.prev = now;
+        }
+    }
+
+    /// The controllers off: the screw stopped, the fins centred.
+    fn finish(&mut self, sim: &mut Simulation) {
+        self.stage = Stage::Done;
+        sim.command_group("rudder", 0.0);
+        sim.command_group("stern_plane", 0.0);
+        sim.command_group("main", 0.0);
+    }
+}
