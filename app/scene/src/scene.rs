@@ -39,6 +39,9 @@ pub struct Overlay {
     pub vehicle: Option<VehicleView>,
     /// The reference path.
     pub path: Vec<Segment>,
+    /// A planned trajectory drawn like the path but without waypoint markers (the recovery
+    /// approach's closely spaced points) (m, NED).
+    pub planned: Vec<DVec3>,
     /// The travelled trail (m, NED).
     pub trail: Vec<DVec3>,
     /// Obstacles.
@@ -419,6 +422,9 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
         for run in clear_runs(&pts, o.hide_near) {
             m.tube(&run, r, path_color, unlit);
         }
+    }
+    for run in clear_runs(&o.planned, o.hide_near) {
+        m.tube(&run, r, path_color, unlit);
     }
     // Waypoints: the joints of the path.
     for seg in &o.path {

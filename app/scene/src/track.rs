@@ -3,7 +3,6 @@
 //! [`Overlay`], and [`CameraKind`] names DYNASIM's cameras.
 
 use crate::scene::{Overlay, VehicleView};
-use dynasim_sim::guidance::path::Segment;
 use dynasim_sim::vehicle::ActuatorKind;
 use dynasim_world::WorldRun;
 use glam::DVec3;
@@ -107,24 +106,25 @@ pub fn overlay(w: &WorldRun, tracker: &Tracker) -> Overlay {
             fin_rad: fins,
             shaft_rad: tracker.shaft_rad.clone(),
         }),
-        path: match (&w.run.mission, &w.run.approach) {
-            (Some(m), _) => w
-                .avoider
-                .as_ref()
-                .and_then(|a| a.reference_segments())
-                .unwrap_or(&m.mission.follower.segments)
-                .to_vec(),
-            // The recovery approach's plan, where the platform is now.
-            (None, Some(a)) => a
-                .plan_ned_m(sim.time_s())
-                .windows(2)
-                .map(|p| Segment::Line {
-                    from: p[0],
-                    to: p[1],
-                })
-                .collect(),
-            (None, None) => Vec::new(),
-        },
+        path: w
+            .run
+            .mission
+            .as_ref()
+            .map(|m| {
+                w.avoider
+                    .as_ref()
+                    .and_then(|a| a.reference_segments())
+                    .unwrap_or(&m.mission.follower.segments)
+                    .to_vec()
+            })
+            .unwrap_or_default(),
+        // The recovery approach's plan, where the platform is now.
+        planned: w
+            .run
+            .approach
+            .as_ref()
+            .map(|a| a.plan_ned_m(sim.time_s()))
+            .unwrap_or_default(),
         trail,
         obstacles: platform_boxes(w),
         contacts: w.contacts().map(|c| c.contact.position_ned_m).collect(),

@@ -81,6 +81,9 @@ impl App {
                 let f = &m.mission.follower;
                 parts.push(format!("leg {}/{}", f.active() + 1, f.segments.len()));
             }
+            None if run.approach.as_ref().is_some_and(|a| a.flying()) => {
+                parts.push("recovery".into())
+            }
             None if run.holds.any() => parts.push("holds".into()),
             None => parts.push("manual".into()),
         }
