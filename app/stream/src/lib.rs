@@ -15,6 +15,7 @@
 //! | `world/guidance/image_point`, `los_point`, `forerunner` | the law's internal points |
 //! | `world/vehicle/sonar` | the beams of the sonars switched on (body frame), labelled, each to the echo of its last ping or to its range |
 //! | `world/contacts` | where collisions happened |
+//! | `world/platform`, `world/platform/zones`, `world/platform/plan` | a recovery platform's pose every frame; its cage and zones once, in its frame; a `[recovery]` approach's plan in its frame once planned |
 //! | `plots/fins/<name>` | actual and commanded deflection (deg) |
 //! | `plots/rpm/<name>` | actual and commanded rpm |
 //! | `plots/velocity` | u, v, w (m/s), p, q, r (rad/s): DYNASIM's Velocities panel |
@@ -162,6 +163,8 @@ pub struct RerunStream {
     platform: bool,
     logged_events: usize,
     path_shown: Vec<Segment>,
+    /// Whether the recovery approach's plan has been sent (`world/platform/plan`).
+    approach_plan_shown: bool,
     emergency_shown: Vec<DVec3>,
     last_leg: Option<usize>,
     last_flush: std::time::Instant,
@@ -350,6 +353,7 @@ impl RerunStream {
             platform: layout.platform,
             logged_events: 0,
             path_shown: Vec::new(),
+            approach_plan_shown: false,
             emergency_shown: Vec::new(),
             last_leg: None,
             last_flush: std::time::Instant::now(),
@@ -436,6 +440,7 @@ impl RerunStream {
         self.trail_at = None;
         self.trail_piece += 1;
         self.path_shown.clear();
+        self.approach_plan_shown = false;
         self.emergency_shown.clear();
         self.last_leg = None;
         self.logged_events = 0;
@@ -719,6 +724,19 @@ impl RerunStream {
                 timed = true;
             }
         };
+        // The recovery approach's plan, once it is planned: fixed in the platform's frame, so
+        // under `world/platform` it moves with it.
+        if let Some(plan) = w.run.approach.as_ref().and_then(|a| a.plan()) {
+            if !self.approach_plan_shown {
+                at_frame();
+                rec.log(
+                    "world/platform/plan",
+                    &rerun::LineStrips3D::new([plan.points.iter().map(|p| f3(p.position_m))])
+                        .with_colors([rerun::Color::from_rgb(230, 40, 160)]),
+                )?;
+                self.approach_plan_shown = true;
+            }
+        }
         if let Some(m) = &w.run.mission {
             let avoiding = w.avoider.as_ref().is_some_and(|a| a.avoiding());
             let leg = m.mission.follower.active();

@@ -298,3 +298,43 @@ fn a_live_session_gets_plots_for_a_late_mission_and_restarts_along_the_timelines
     let last_s = *times.last().unwrap() as f64 * 1e-9;
     assert!((last_s - 4.0).abs() < 0.05, "{last_s}");
 }
+
+#[test]
+fn a_recovery_scenario_sends_its_platform_and_the_approach_plan_in_the_platform_frame() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/platform-recovery.toml"),
+    )
+    .unwrap()
+    .replace("duration_s = 400.0", "duration_s = 5.0");
+    let mut s = Scenario::from_toml(Path::new("platform-recovery.toml"), &text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let file = std::env::temp_dir().join(format!("dynasim-test-rec-{}.rrd", std::process::id()));
+    let mut w = WorldRun::new(&s, terrain);
+    let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &s.spec.obstacles, 30.0).unwrap();
+    loop {
+        st.observe(&w).unwrap();
+        if w.finished() {
+            break;
+        }
+        w.step().unwrap();
+    }
+    st.finish().unwrap();
+    let store = read_back(&file);
+    let _ = std::fs::remove_file(&file);
+    let mut entities: Vec<String> = store.iter().map(|c| c.entity_path().to_string()).collect();
+    entities.sort();
+    entities.dedup();
+    for e in [
+        "/world/platform",
+        "/world/platform/zones",
+        "/world/platform/plan",
+    ] {
+        assert!(entities.iter().any(|x| x == e), "{e} missing: {entities:?}");
+    }
+    // Sent once, when planned.
+    let plans = store
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/world/platform/plan")
+        .count();
+    assert_eq!(plans, 1);
+}
