@@ -521,6 +521,10 @@ impl ScenarioRun {
         }
         let approaching = match self.approach.as_mut() {
             Some(a) => {
+                // A mission or a hold started since (a command, the console) takes over.
+                if a.flying() && (self.mission.is_some() || self.holds.any()) {
+                    a.hand_over(now);
+                }
                 if a.control(&mut self.sim) {
                     // The approach takes the vehicle: the mission and the holds end.
                     self.mission = None;

@@ -275,3 +275,26 @@ fn the_approach_ends_the_mission_it_interrupts() {
     }
     assert!(w.run.mission.is_none() && w.run.approach.as_ref().unwrap().flying());
 }
+
+#[test]
+fn a_mission_started_during_the_approach_takes_the_vehicle() {
+    let text = "vehicle = \"remus100\"\nduration_s = 20.0\n[initial]\nx_m = -150.0\nz_m = 55.0\n\
+                u_mps = 1.2\nrpm = 1200\n[platform]\nspeed_kn = 1.0\ndepth_m = 50.0\n\
+                [recovery]\nat_s = 0.0\n[[commands]]\nat_s = 10.0\nmission_start = { kind = \"waypoints\", \
+                law = \"los\", speed_mps = 1.2, lookahead_m = 5.0, waypoints = [{ x_m = -150.0, y_m = 0.0, \
+                z_m = 55.0 }, { x_m = -150.0, y_m = 200.0, z_m = 55.0 }] }\n";
+    let mut s = Scenario::from_toml(Path::new("handover.toml"), text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut w = WorldRun::new(&s, terrain);
+    while !w.finished() {
+        w.step().unwrap();
+        let t = w.run.sim.time_s();
+        let flying = w.run.approach.as_ref().unwrap().flying();
+        // The command acts on the step that starts at 10 s.
+        assert_eq!(flying, t < 10.005, "t = {t}");
+    }
+    assert!(w.run.mission.is_some());
+    assert!(w.events.iter().any(|e| e
+        .to_string()
+        .contains("a mission or a hold took the vehicle")));
+}

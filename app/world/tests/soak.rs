@@ -1,6 +1,6 @@
 //! The soak: random scenarios (any built-in vehicle, open-loop commands, holds, hover, mode
 //! switches, missions of every kind flown by every law, casualties, currents, obstacles, a
-//! moving recovery platform with its cage, the
+//! moving recovery platform with its cage and the recovery study's approach into it, the
 //! avoider, in open water, the NPS pool, Monterey Harbor or the bay), each written as a
 //! scenario file, read, prepared and run in its world to its end, twice. Every run must end
 //! without a panic and without the step guard stopping it, with no NaN or infinity in any CSV
@@ -617,6 +617,10 @@ fn scenario_text(index: u64, terrains: &Terrains) -> String {
         );
         if g.p(0.5) {
             let _ = writeln!(out, "radius_m = {:.3}", g.f(20.0, 500.0));
+        }
+        if g.p(0.5) {
+            // The recovery study's approach into its cage, from wherever the vehicle is then.
+            let _ = writeln!(out, "[recovery]\nat_s = {:.3}", g.f(0.0, duration));
         }
     }
     out

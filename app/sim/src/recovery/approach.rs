@@ -109,6 +109,11 @@ pub enum ApproachEvent {
     },
     /// The bow reached the recovery point's plane.
     Arrived(Outcome),
+    /// A mission or a hold started (a command, the console) and took the vehicle.
+    HandedOver {
+        /// When (s).
+        t_s: f64,
+    },
     /// The bow went farther from the plan than `lost_m`.
     Lost {
         /// When (s).
@@ -148,6 +153,10 @@ impl std::fmt::Display for ApproachEvent {
                     (None, false) => write!(f, "t = {t:.2} s: recovery: arrived outside the bounds"),
                 }
             }
+            ApproachEvent::HandedOver { t_s } => write!(
+                f,
+                "t = {t_s:.2} s: recovery: ended: a mission or a hold took the vehicle"
+            ),
             ApproachEvent::Lost { t_s, distance_m } => write!(
                 f,
                 "t = {t_s:.2} s: recovery: lost: the bow is {distance_m:.1} m from the plan"
@@ -390,6 +399,15 @@ impl Approach {
         }
         if let Stage::Flying(f) = &mut self.stage {
             f.prev = now;
+        }
+    }
+
+    /// The operator's mission or hold takes the vehicle: the approach ends (its last commands
+    /// stay until they command otherwise).
+    pub fn hand_over(&mut self, t_s: f64) {
+        if self.flying() {
+            self.stage = Stage::Done;
+            self.events.push(ApproachEvent::HandedOver { t_s });
         }
     }
 
