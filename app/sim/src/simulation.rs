@@ -413,6 +413,7 @@ impl ScenarioRun {
                 r.clone(),
                 *platform,
                 spec.dt_s,
+                spec.seed,
             )),
             _ => None,
         };

@@ -298,3 +298,50 @@ fn a_mission_started_during_the_approach_takes_the_vehicle() {
         .to_string()
         .contains("a mission or a hold took the vehicle")));
 }
+
+/// The arrival of `platform-recovery.toml` with `extra` in its `[recovery]` table.
+fn recovery_arrival(extra: &str) -> dynasim_sim::recovery::fly::Outcome {
+    let text = std::fs::read_to_string("../../assets/scenarios/platform-recovery.toml")
+        .unwrap()
+        .replace("at_s = 0.0 ", &format!("{extra}\nat_s = 0.0 "));
+    let mut s = Scenario::from_toml(Path::new("platform-recovery.toml"), &text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut w = WorldRun::new(&s, terrain);
+    while !w.finished() {
+        w.step().unwrap();
+    }
+    w.events
+        .iter()
+        .find_map(|e| match e {
+            dynasim_world::run::WorldEvent::Recovery {
+                event: dynasim_sim::recovery::approach::ApproachEvent::Arrived(o),
+                ..
+            } => Some(o.clone()),
+            _ => None,
+        })
+        .expect("an arrival")
+}
+
+#[test]
+fn the_approach_flies_on_the_studys_navigation_when_asked() {
+    let truth = recovery_arrival("");
+    // The study's IMU and USBL errors: another arrival, still within the bounds, as in the
+    // study at this refresh.
+    let noisy = recovery_arrival("refresh_s = 0.5\nnavigation = {}");
+    assert!(noisy.success, "{noisy:?}");
+    assert!((noisy.position_error_h_m - truth.position_error_h_m).abs() > 0.01);
+    // Perfect sensors: the estimate is the truth but for the integration's rounding.
+    let perfect = recovery_arrival(
+        "navigation = { accel_bias_mg = 0.0, gyro_bias_degph = 0.0, accel_noise_mg_per_rthz = 0.0, \
+         gyro_arw_deg_per_rth = 0.0, usbl_position_m = 0.0, usbl_attitude_deg = 0.0 }",
+    );
+    assert!((perfect.position_error_m() - truth.position_error_m()).abs() < 0.01);
+    let e = Scenario::from_toml(
+        Path::new("r.toml"),
+        "vehicle = \"remus100\"\nduration_s = 100.0\n[initial]\nx_m = -150.0\nz_m = 50.0\n\
+         [platform]\nspeed_kn = 1.0\ndepth_m = 50.0\n[recovery.navigation]\naccel_bias_mg = -1.0\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("recovery.navigation.accel_bias_mg"), "{e}");
+}

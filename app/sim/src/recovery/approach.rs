@@ -5,12 +5,13 @@
 //! with the screw's feed-forward; the arrival at the recovery point's plane is judged as the
 //! study judges it. Then the fins centre and the screw turns for the platform's speed and
 //! [`HOLD_PRESS_MPS`] more, so the vehicle presses against the cage's front and is carried
-//! with it (the captured vehicle). Navigation is the true state (the study's IMU and USBL
-//! errors are the sweep's), and the cage's walls are met by the world's collisions, not judged
-//! here.
+//! with it (the captured vehicle). The controllers see the true state, or with a
+//! `[recovery.navigation]` the study's IMU + USBL estimate; the judge sees the truth, and the
+//! cage's walls are met by the world's collisions, not judged here.
 
 use super::control::{Commands, ControlGains, Controller, PathErrors, Tracker};
 use super::fly::{arrival, bow_x_m, command_sign, water_speed, Outcome};
+use super::nav::{NavErrors, Navigator};
 use super::plan::{plan, Plan};
 use super::platform::Platform;
 use super::study::{check_control, check_plan, plan_params, probe_plan, PlanSpec};
@@ -35,6 +36,13 @@ pub struct ApproachSpec {
     /// The approach is given up when the bow is farther than this from the plan (m).
     #[serde(default = "default_lost")]
     pub lost_m: f64,
+    /// The study's IMU and USBL errors (`[recovery.navigation]`): the controllers then fly on
+    /// the navigation's estimate, seeded by the scenario's seed; the true state when omitted.
+    #[serde(default)]
+    pub navigation: Option<NavErrors>,
+    /// USBL fixes this often with a `[recovery.navigation]` (s).
+    #[serde(default = "default_refresh")]
+    pub refresh_s: f64,
     /// The planner (the study's `[plan]`; its defaults).
     #[serde(default)]
     pub plan: PlanSpec,
@@ -51,6 +59,10 @@ fn default_lost() -> f64 {
     30.0
 }
 
+fn default_refresh() -> f64 {
+    0.1
+}
+
 impl ApproachSpec {
     /// Checks the table (`f`: the scenario's top level) for `model` (already ballasted if
     /// asked) and a run of `duration_s` at `dt_s`.
@@ -64,6 +76,10 @@ impl ApproachSpec {
         let r = f.table("recovery");
         r.in_range("at_s", self.at_s, 0.0, duration_s, "s")?;
         r.positive("lost_m", self.lost_m)?;
+        r.in_range("refresh_s", self.refresh_s, dt_s, 60.0, "s")?;
+        if let Some(n) = &self.navigation {
+            n.check(&r.table("navigation"))?;
+        }
         check_plan(&r.table("plan"), &self.plan)?;
         check_control(&r.table("control"), &self.control, dt_s)?;
         if model.kinematic.is_none() {
@@ -198,6 +214,12 @@ struct Flying {
     start_step: u64,
     /// The bow in the platform's frame and its relative yaw and pitch after the last step.
     prev: (DVec3, (f64, f64)),
+    /// The navigation, with `[recovery.navigation]`.
+    nav: Option<Navigator>,
+    /// The attitude and velocities before the step being taken (for the IMU's sample).
+    before: (glam::DQuat, [f64; 6]),
+    /// USBL fixes every this many steps.
+    fix_every: u64,
 }
 
 /// A scenario's approach into the platform's cage.
@@ -208,6 +230,8 @@ pub struct Approach {
     platform: Platform,
     stage: Stage,
     control_every: u64,
+    /// The scenario's seed (the navigation's noise).
+    seed: u64,
     /// The errors and commands of the last control step while flying.
     pub last: Option<(PathErrors, Commands)>,
     /// Events not yet taken by the world's log.
@@ -215,10 +239,12 @@ pub struct Approach {
 }
 
 impl Approach {
-    /// `spec` into `platform`'s cage, at physics steps of `dt_s`.
-    pub fn new(spec: ApproachSpec, platform: Platform, dt_s: f64) -> Approach {
+    /// `spec` into `platform`'s cage, at physics steps of `dt_s`; `seed` seeds the
+    /// navigation's noise.
+    pub fn new(spec: ApproachSpec, platform: Platform, dt_s: f64, seed: u64) -> Approach {
         Approach {
             control_every: ((spec.control.period_s / dt_s).round() as u64).max(1),
+            seed,
             spec,
             platform,
             stage: Stage::Waiting,
@@ -282,14 +308,23 @@ impl Approach {
         let Stage::Flying(f) = &mut self.stage else {
             return started;
         };
+        f.before = (sim.state.world_from_body, sim.state.nu);
         if (step - f.start_step) % self.control_every != 0 {
             return started;
         }
         let pose = self.platform.pose(t);
         let s = &sim.state;
-        let bow_m = pose.to_platform(s.position_ned_m + s.world_from_body * f.bow);
-        let v_ned = s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
-        let v_rel = pose.relative_velocity(s.position_ned_m, v_ned);
+        // What the controllers see: the navigation's estimate, or the truth.
+        let (p, q, v_ned) = match &f.nav {
+            Some(n) => (n.position_ned_m, n.world_from_body, n.velocity_ned_mps),
+            None => (
+                s.position_ned_m,
+                s.world_from_body,
+                s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]),
+            ),
+        };
+        let bow_m = pose.to_platform(p + q * f.bow);
+        let v_rel = pose.relative_velocity(p, v_ned);
         let e = f.tracker.errors(&f.plan, bow_m, v_rel);
         if e.distance_m > self.spec.lost_m {
             self.events.push(ApproachEvent::Lost {
@@ -357,7 +392,22 @@ impl Approach {
             start_m,
         });
         let prev = self.bow_in_platform(sim, bow);
+        let s = &sim.state;
+        let nav = self.spec.navigation.map(|errors| {
+            use rand::SeedableRng;
+            Navigator::new(
+                errors,
+                model.water.gravity_mps2,
+                s.position_ned_m,
+                s.world_from_body,
+                s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]),
+                rand_chacha::ChaCha8Rng::seed_from_u64(self.seed),
+            )
+        });
         self.stage = Stage::Flying(Box::new(Flying {
+            nav,
+            before: (s.world_from_body, s.nu),
+            fix_every: ((self.spec.refresh_s / sim.dt_s).round() as u64).max(1),
             plan,
             controller: Controller::new(self.spec.control, rpm0, max_rpm),
             tracker: Tracker::default(),
@@ -374,9 +424,26 @@ impl Approach {
     /// After a step: the judge at the recovery point's plane; at the arrival the fins centre
     /// and the screw holds the vehicle against the cage's front.
     pub fn judge(&mut self, sim: &mut Simulation) {
-        let Stage::Flying(f) = &self.stage else {
+        let Stage::Flying(f) = &mut self.stage else {
             return;
         };
+        if let Some(nav) = f.nav.as_mut() {
+            let dt = sim.dt_s;
+            let v = |nu: &[f64; 6]| DVec3::new(nu[0], nu[1], nu[2]);
+            let w = |nu: &[f64; 6]| DVec3::new(nu[3], nu[4], nu[5]);
+            let (q0, nu0) = f.before;
+            let s = &sim.state;
+            let sample = Navigator::true_sample(
+                sim.model.water.gravity_mps2,
+                dt,
+                (&q0, v(&nu0), w(&nu0)),
+                (&s.world_from_body, v(&s.nu), w(&s.nu)),
+            );
+            nav.propagate(dt, &sample);
+            if (sim.step_index() - f.start_step) % f.fix_every == 0 {
+                nav.fix(sim.time_s(), s.position_ned_m, s.world_from_body);
+            }
+        }
         let bow = f.bow;
         let prev = f.prev;
         let now = self.bow_in_platform(sim, bow);

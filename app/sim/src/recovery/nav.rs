@@ -58,6 +58,28 @@ impl Default for NavErrors {
 }
 
 impl NavErrors {
+    /// Checks a `[navigation]` table (`nv` names it in errors).
+    pub fn check(&self, nv: &crate::error::Fields) -> Result<(), crate::InputError> {
+        for (name, v) in [
+            ("accel_bias_mg", self.accel_bias_mg),
+            ("gyro_bias_degph", self.gyro_bias_degph),
+            ("accel_noise_mg_per_rthz", self.accel_noise_mg_per_rthz),
+            ("gyro_arw_deg_per_rth", self.gyro_arw_deg_per_rth),
+            ("usbl_position_m", self.usbl_position_m),
+            ("usbl_attitude_deg", self.usbl_attitude_deg),
+        ] {
+            nv.in_range(name, v, 0.0, 1e3, "")?;
+        }
+        nv.in_range(
+            "velocity_time_constant_s",
+            self.velocity_time_constant_s,
+            0.01,
+            1e4,
+            "s",
+        )?;
+        Ok(())
+    }
+
     /// No errors at all: the estimate is the truth (to the integration's rounding).
     pub fn perfect() -> NavErrors {
         NavErrors {

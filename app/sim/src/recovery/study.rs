@@ -386,27 +386,7 @@ impl Study {
             ));
         }
         check_plan(&f.table("plan"), &spec.plan)?;
-        let nv = f.table("navigation");
-        for (name, v) in [
-            ("accel_bias_mg", spec.navigation.accel_bias_mg),
-            ("gyro_bias_degph", spec.navigation.gyro_bias_degph),
-            (
-                "accel_noise_mg_per_rthz",
-                spec.navigation.accel_noise_mg_per_rthz,
-            ),
-            ("gyro_arw_deg_per_rth", spec.navigation.gyro_arw_deg_per_rth),
-            ("usbl_position_m", spec.navigation.usbl_position_m),
-            ("usbl_attitude_deg", spec.navigation.usbl_attitude_deg),
-        ] {
-            nv.in_range(name, v, 0.0, 1e3, "")?;
-        }
-        nv.in_range(
-            "velocity_time_constant_s",
-            spec.navigation.velocity_time_constant_s,
-            0.01,
-            1e4,
-            "s",
-        )?;
+        spec.navigation.check(&f.table("navigation"))?;
         check_control(&f.table("control"), &spec.control, spec.dt_s)?;
         let (mut model, _) = catalog::resolve(path, &spec.vehicle, Water::default())?;
         if spec.neutral_buoyancy {
