@@ -45,6 +45,22 @@ impl ScenarioRun {
             let _ = self.start_mission(spec, Path::new("[[commands]] mission_start"));
         }
         self.pending_sonars.extend_from_slice(&c.sonars);
+        if c.recovery_start {
+            self.start_recovery();
+        }
+    }
+
+    /// Starts the scenario's `[recovery]` approach now (the Recover button), planned at this
+    /// step from where the bow is; `false` without one.
+    pub fn start_recovery(&mut self) -> bool {
+        let t = self.sim.time_s();
+        match self.approach.as_mut() {
+            Some(a) => {
+                a.start_at(t);
+                true
+            }
+            None => false,
+        }
     }
 
     /// DYNASIM's Neutral button: the mission stops, every hold and hover ends, and every fin

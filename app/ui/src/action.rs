@@ -41,6 +41,8 @@ pub enum Action {
     },
     /// Back to manual control (the mission stops; its last commands stay).
     Manual,
+    /// Start the scenario's `[recovery]` approach now (the Recover button).
+    Recover,
     /// Every fin and rpm to zero.
     Neutral,
     /// An Auto box switched.
@@ -134,6 +136,15 @@ pub fn apply(action: &Action, w: &mut WorldRun) -> Result<Applied, String> {
             w.run.stop_mission();
             CommandSpec {
                 mission_stop: true,
+                ..CommandSpec::at(t)
+            }
+        }
+        Action::Recover => {
+            if !w.run.start_recovery() {
+                return Err("the scenario has no [recovery] approach to start".into());
+            }
+            CommandSpec {
+                recovery_start: true,
                 ..CommandSpec::at(t)
             }
         }

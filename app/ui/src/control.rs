@@ -120,6 +120,8 @@ pub struct ControlPanel {
     pub auto_speed: bool,
     /// Whether a mission is flying (the bars then show its commands).
     pub flying: bool,
+    /// Whether the scenario has a `[recovery]` approach (the Recover button shows).
+    pub can_recover: bool,
 }
 
 impl ControlPanel {
@@ -155,6 +157,7 @@ impl ControlPanel {
             auto_course: false,
             auto_speed: false,
             flying: false,
+            can_recover: false,
         }
     }
 
@@ -173,6 +176,7 @@ impl ControlPanel {
             }
         }
         self.flying = run.mission.is_some();
+        self.can_recover = run.approach.is_some();
         self.auto_depth = run.holds.depth_m.is_some();
         self.auto_course = run.holds.heading_rad.is_some();
         self.auto_speed = run.holds.speed_mps.is_some();
@@ -202,6 +206,9 @@ impl ControlPanel {
                 .clicked()
             {
                 out.push(Action::Manual);
+            }
+            if self.can_recover && ui.button("Recover").on_hover_text(help::RECOVER).clicked() {
+                out.push(Action::Recover);
             }
         });
         ui.separator();

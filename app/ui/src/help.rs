@@ -92,6 +92,9 @@ pub fn pattern(kind: MissionKind) -> &'static str {
 /// Manual.
 pub const MANUAL: &str =
     "Stop the mission and take the bars back; the fins and screws stay where the mission left them.";
+/// Recover.
+pub const RECOVER: &str = "Fly the recovery study's approach into the platform's cage from here: \
+    planned now from where the bow is, the study's controllers, held in the cage at the arrival.";
 /// Neutral.
 pub const NEUTRAL: &str = "Every fin and screw to zero, the Auto boxes off, any mission stopped.";
 /// Sep Ruds.

@@ -4,7 +4,7 @@
 //! ```toml
 //! [[action]]
 //! at_s = 1.0
-//! press = "Box"              # a button: Box, Snake, Figure 8, Manual, Neutral, Reset, Exit,
+//! press = "Box"              # a button: Box, Snake, Figure 8, Manual, Recover, Neutral, Reset, Exit,
 //!                            # Pool, Harbor, Bay, Screenshot
 //! [[action]]
 //! at_s = 3.0
@@ -38,6 +38,8 @@ pub enum Press {
     Mission(MissionKind),
     /// Manual.
     Manual,
+    /// Recover (a scenario with a `[recovery]`).
+    Recover,
     /// Neutral.
     Neutral,
     /// Reset.
@@ -148,7 +150,7 @@ struct ActionSpec {
 }
 
 const PRESSES: &str =
-    "Box, Snake, Figure 8, Manual, Neutral, Reset, Exit, Pool, Harbor, Bay, Screenshot";
+    "Box, Snake, Figure 8, Manual, Recover, Neutral, Reset, Exit, Pool, Harbor, Bay, Screenshot";
 const CHECKS: &str = "Velocities, Frames, Sonar, Control Panel, Help, Dynamics, Cockpit View, AUV Center, \
                       Sep Ruds, Sep Planes, Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1 to Sonar 5, Pause, \
                       Recorder, Coefficients, Mission Planner";
@@ -166,6 +168,7 @@ fn press(name: &str) -> Option<Press> {
         ("Snake", Press::Mission(MissionKind::Snake)),
         ("Figure 8", Press::Mission(MissionKind::Figure8)),
         ("Manual", Press::Manual),
+        ("Recover", Press::Recover),
         ("Neutral", Press::Neutral),
         ("Reset", Press::Reset),
         ("Exit", Press::Exit),

@@ -370,3 +370,54 @@ fn the_step_guard_stops_the_live_run_and_the_status_line_says_why() {
     );
     assert_eq!(h.state().time_s(), 0.0);
 }
+
+/// The Control Panel's Recover button, shown for a scenario with a `[recovery]`: the approach
+/// starts when pressed (not at its `at_s`), the status line says so, and the press is kept for
+/// a recording as a `recovery_start` command.
+#[test]
+fn the_recover_button_starts_the_scenarios_approach_now() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/platform-recovery.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("at_s = 0.0 ", "at_s = 400.0 ");
+    let s = Scenario::from_toml(&path, &text).unwrap();
+    let mut h = harness(App::new(Session::prepare(s).unwrap()));
+    h.get_by_role_and_label(Role::CheckBox, "Control Panel")
+        .click();
+    h.run();
+    for _ in 0..20 {
+        h.state_mut().advance(0.05);
+        h.run();
+    }
+    assert!(!h.state().world.run.approach.as_ref().unwrap().flying());
+    h.get_by_label("Recover").click();
+    h.run();
+    for _ in 0..4 {
+        h.state_mut().advance(0.05);
+        h.run();
+    }
+    let app = h.state();
+    assert!(app.world.run.approach.as_ref().unwrap().flying());
+    assert!(
+        app.status_text().contains("recovery"),
+        "{}",
+        app.status_text()
+    );
+    assert!(app.changes.iter().any(|c| c.recovery_start));
+    assert!(app
+        .world
+        .events
+        .iter()
+        .any(|e| e.to_string().contains("recovery: approach planned")));
+}
+
+/// Without a `[recovery]` there is no Recover button.
+#[test]
+fn no_recover_button_without_a_recovery() {
+    let mut h = harness(App::new(session()));
+    h.get_by_role_and_label(Role::CheckBox, "Control Panel")
+        .click();
+    h.run();
+    assert!(h.query_by_label("Recover").is_none());
+}

@@ -345,3 +345,36 @@ fn the_approach_flies_on_the_studys_navigation_when_asked() {
     .to_string();
     assert!(e.contains("recovery.navigation.accel_bias_mg"), "{e}");
 }
+
+#[test]
+fn a_recovery_start_command_starts_the_approach_then() {
+    let text = std::fs::read_to_string("../../assets/scenarios/platform-recovery.toml")
+        .unwrap()
+        .replace("at_s = 0.0 ", "at_s = 400.0 ")
+        .replace(
+            "duration_s = 400.0",
+            "duration_s = 400.0\n[[commands]]\nat_s = 3.0\nrecovery_start = true",
+        );
+    let mut s = Scenario::from_toml(Path::new("start.toml"), &text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let mut w = WorldRun::new(&s, terrain);
+    while w.run.sim.time_s() < 10.0 {
+        w.step().unwrap();
+        let t = w.run.sim.time_s();
+        assert_eq!(
+            w.run.approach.as_ref().unwrap().flying(),
+            t > 3.005,
+            "t = {t}"
+        );
+    }
+    let e = Scenario::from_toml(
+        Path::new("r.toml"),
+        "vehicle = \"remus100\"\nduration_s = 10.0\n[[commands]]\nat_s = 1.0\nrecovery_start = true\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("commands[0].recovery_start: the scenario has no [recovery]"),
+        "{e}"
+    );
+}

@@ -232,6 +232,8 @@ pub struct Approach {
     control_every: u64,
     /// The scenario's seed (the navigation's noise).
     seed: u64,
+    /// When it starts (s): `at_s`, or when the Recover button was pressed.
+    due_s: f64,
     /// The errors and commands of the last control step while flying.
     pub last: Option<(PathErrors, Commands)>,
     /// Events not yet taken by the world's log.
@@ -245,6 +247,7 @@ impl Approach {
         Approach {
             control_every: ((spec.control.period_s / dt_s).round() as u64).max(1),
             seed,
+            due_s: spec.at_s,
             spec,
             platform,
             stage: Stage::Waiting,
@@ -296,7 +299,7 @@ impl Approach {
     pub fn control(&mut self, sim: &mut Simulation) -> bool {
         let (t, dt, step) = (sim.time_s(), sim.dt_s, sim.step_index());
         let mut started = false;
-        if matches!(self.stage, Stage::Waiting) && crate::scenario::is_due(self.spec.at_s, t, dt) {
+        if matches!(self.stage, Stage::Waiting) && crate::scenario::is_due(self.due_s, t, dt) {
             started = self.start(sim);
         }
         if let Stage::Held { rpm } = self.stage {
@@ -467,6 +470,14 @@ impl Approach {
         if let Stage::Flying(f) = &mut self.stage {
             f.prev = now;
         }
+    }
+
+    /// Starts the approach at `t_s` (the Recover button): planned then from where the bow is,
+    /// whatever became of an earlier one.
+    pub fn start_at(&mut self, t_s: f64) {
+        self.stage = Stage::Waiting;
+        self.due_s = t_s;
+        self.last = None;
     }
 
     /// The operator's mission or hold takes the vehicle: the approach ends (its last commands

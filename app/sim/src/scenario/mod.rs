@@ -480,6 +480,15 @@ fn commands(
             settings: resolve_command(&cf, c, model)?,
             holds,
             sonars: operator::resolve_sonars(&cf, c, &sonar_names)?,
+            recovery_start: match (c.recovery_start, &spec.recovery) {
+                (true, None) => {
+                    return Err(cf.invalid(
+                        "recovery_start",
+                        "the scenario has no [recovery] approach to start",
+                    ))
+                }
+                (on, _) => on,
+            },
         });
     }
     Ok(commands)

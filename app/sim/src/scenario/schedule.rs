@@ -30,6 +30,8 @@ pub struct TimedCommand {
     pub holds: HoldChanges,
     /// Sonars switched, as (index in `[[sensors.sonar]]`, on); the world carries them out.
     pub sonars: Vec<(usize, bool)>,
+    /// The `[recovery]` approach started now.
+    pub recovery_start: bool,
 }
 
 /// A mission started or stopped by a command.

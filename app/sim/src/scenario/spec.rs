@@ -254,6 +254,10 @@ pub struct CommandSpec {
     /// Stop the mission (the Manual button): the actuators keep its last commands.
     #[serde(default, skip_serializing_if = "is_false")]
     pub mission_stop: bool,
+    /// Start the scenario's `[recovery]` approach now, planned from where the bow is (the
+    /// Control Panel's Recover button; again after an earlier approach ended). Last of all.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub recovery_start: bool,
     /// Neutral: the mission stops, every hold and hover ends, every fin and screw is commanded
     /// to zero ([`crate::ScenarioRun::neutral`]).
     #[serde(default, skip_serializing_if = "is_false")]

@@ -355,6 +355,7 @@ impl App {
             Operation::Press(p) => match p {
                 Press::Mission(kind) => self.act(Action::Mission(kind)),
                 Press::Manual => self.act(Action::Manual),
+                Press::Recover => self.act(Action::Recover),
                 Press::Neutral => {
                     let a = self.console.control.neutral();
                     self.act(a);
