@@ -463,6 +463,11 @@ impl ScenarioRun {
     /// Stops the mission: the actuators keep their last commands until told otherwise.
     pub fn stop_mission(&mut self) {
         self.mission = None;
+        // Manual and Neutral take the vehicle from a recovery approach too.
+        let t = self.sim.time_s();
+        if let Some(a) = self.approach.as_mut() {
+            a.hand_over(t, "the operator (Manual or Neutral)");
+        }
     }
 
     /// What `group` is commanded (its first member's command), if the vehicle has it. The
@@ -524,7 +529,7 @@ impl ScenarioRun {
             Some(a) => {
                 // A mission or a hold started since (a command, the console) takes over.
                 if a.flying() && (self.mission.is_some() || self.holds.any()) {
-                    a.hand_over(now);
+                    a.hand_over(now, "a mission or a hold");
                 }
                 if a.control(&mut self.sim) {
                     // The approach takes the vehicle: the mission and the holds end.

@@ -140,7 +140,11 @@ impl Console {
             let speed = nav.velocity_ned_mps.length();
             self.sonar.observe(t, &w.sensors, speed, nav.euler_rad.2);
         }
-        if run.mission.is_some() || run.holds.any() || self.control.flying {
+        if run.mission.is_some()
+            || run.holds.any()
+            || run.approach.as_ref().is_some_and(|a| a.flying())
+            || self.control.flying
+        {
             self.control.follow(run);
         }
         self.dynamic = sim.mode == Mode::Dynamic;

@@ -175,7 +175,8 @@ impl ControlPanel {
                 b.value = run.sim.actuators.actuators[i].command;
             }
         }
-        self.flying = run.mission.is_some();
+        // A mission or the recovery approach has the bars.
+        self.flying = run.mission.is_some() || run.approach.as_ref().is_some_and(|a| a.flying());
         self.can_recover = run.approach.is_some();
         self.auto_depth = run.holds.depth_m.is_some();
         self.auto_course = run.holds.heading_rad.is_some();

@@ -410,6 +410,17 @@ fn the_recover_button_starts_the_scenarios_approach_now() {
         .events
         .iter()
         .any(|e| e.to_string().contains("recovery: approach planned")));
+    // The bars follow the approach; Manual takes the vehicle back.
+    assert!(app.console.control.flying);
+    h.get_by_label("Manual").click();
+    h.run();
+    h.state_mut().advance(0.05);
+    h.run();
+    let app = h.state();
+    assert!(!app.world.run.approach.as_ref().unwrap().flying());
+    assert!(app.world.events.iter().any(|e| e
+        .to_string()
+        .contains("ended: the operator (Manual or Neutral) took the vehicle")));
 }
 
 /// Without a `[recovery]` there is no Recover button.

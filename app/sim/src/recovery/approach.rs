@@ -125,10 +125,13 @@ pub enum ApproachEvent {
     },
     /// The bow reached the recovery point's plane.
     Arrived(Outcome),
-    /// A mission or a hold started (a command, the console) and took the vehicle.
+    /// Something else took the vehicle: a mission or a hold started, or Manual or Neutral
+    /// (a command, the console).
     HandedOver {
         /// When (s).
         t_s: f64,
+        /// What took it, in words.
+        to: &'static str,
     },
     /// The bow went farther from the plan than `lost_m`.
     Lost {
@@ -169,10 +172,9 @@ impl std::fmt::Display for ApproachEvent {
                     (None, false) => write!(f, "t = {t:.2} s: recovery: arrived outside the bounds"),
                 }
             }
-            ApproachEvent::HandedOver { t_s } => write!(
-                f,
-                "t = {t_s:.2} s: recovery: ended: a mission or a hold took the vehicle"
-            ),
+            ApproachEvent::HandedOver { t_s, to } => {
+                write!(f, "t = {t_s:.2} s: recovery: ended: {to} took the vehicle")
+            }
             ApproachEvent::Lost { t_s, distance_m } => write!(
                 f,
                 "t = {t_s:.2} s: recovery: lost: the bow is {distance_m:.1} m from the plan"
@@ -480,12 +482,12 @@ impl Approach {
         self.last = None;
     }
 
-    /// The operator's mission or hold takes the vehicle: the approach ends (its last commands
-    /// stay until they command otherwise).
-    pub fn hand_over(&mut self, t_s: f64) {
+    /// `to` (in words: "a mission or a hold", "the operator") takes the vehicle: the approach
+    /// ends (its last commands stay until they are commanded otherwise).
+    pub fn hand_over(&mut self, t_s: f64, to: &'static str) {
         if self.flying() {
             self.stage = Stage::Done;
-            self.events.push(ApproachEvent::HandedOver { t_s });
+            self.events.push(ApproachEvent::HandedOver { t_s, to });
         }
     }
 
