@@ -9,8 +9,8 @@
 //! `[recovery.navigation]` the study's IMU + USBL estimate; the judge sees the truth, and the
 //! cage's walls are met by the world's collisions, not judged here.
 
-use super::control::{Commands, ControlGains, Controller, PathErrors, Tracker};
-use super::fly::{arrival, bow_x_m, command_sign, water_speed, Outcome};
+use super::control::{Commands, ControlGains, PathErrors};
+use super::fly::{arrival, Drive, Outcome, Pilot};
 use super::nav::{NavErrors, Navigator};
 use super::plan::{plan, Plan};
 use super::platform::Platform;
@@ -82,19 +82,8 @@ impl ApproachSpec {
         }
         check_plan(&r.table("plan"), &self.plan)?;
         check_control(&r.table("control"), &self.control, dt_s)?;
-        if model.kinematic.is_none() {
-            return Err(r.invalid(
-                "",
-                "the recovery controller needs the vehicle's [kinematic] speed_mps_per_rpm",
-            ));
-        }
-        if command_sign(model, "rudder", 5).is_none()
-            || command_sign(model, "stern_plane", 4).is_none()
-        {
-            return Err(r.invalid(
-                "",
-                "the recovery controller needs rudder and stern_plane groups that turn and pitch the vehicle",
-            ));
+        if let Err(why) = Drive::of(model) {
+            return Err(r.invalid("", format!("the recovery controller cannot fly it: {why}")));
         }
         probe_plan(
             f.path(),
@@ -205,13 +194,8 @@ enum Stage {
 
 #[derive(Debug, Clone)]
 struct Flying {
-    plan: Plan,
-    controller: Controller,
-    tracker: Tracker,
-    rudder_sign: f64,
-    plane_sign: f64,
-    speed_per_rpm: f64,
-    bow: DVec3,
+    /// The plan and the study's controllers.
+    pilot: Pilot,
     /// The step it started at: control steps are counted from it.
     start_step: u64,
     /// The bow in the platform's frame and its relative yaw and pitch after the last step.
@@ -267,7 +251,7 @@ impl Approach {
     /// The plan being flown, in the platform's frame.
     pub fn plan(&self) -> Option<&Plan> {
         match &self.stage {
-            Stage::Flying(f) => Some(&f.plan),
+            Stage::Flying(f) => Some(&f.pilot.plan),
             _ => None,
         }
     }
@@ -320,7 +304,7 @@ impl Approach {
         let pose = self.platform.pose(t);
         let s = &sim.state;
         // What the controllers see: the navigation's estimate, or the truth.
-        let (p, q, v_ned) = match &f.nav {
+        let seen = match &f.nav {
             Some(n) => (n.position_ned_m, n.world_from_body, n.velocity_ned_mps),
             None => (
                 s.position_ned_m,
@@ -328,9 +312,7 @@ impl Approach {
                 s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]),
             ),
         };
-        let bow_m = pose.to_platform(p + q * f.bow);
-        let v_rel = pose.relative_velocity(p, v_ned);
-        let e = f.tracker.errors(&f.plan, bow_m, v_rel);
+        let (e, _, c) = f.pilot.steer(sim, &pose, seen, None);
         if e.distance_m > self.spec.lost_m {
             self.events.push(ApproachEvent::Lost {
                 t_s: t,
@@ -339,11 +321,6 @@ impl Approach {
             self.finish(sim);
             return started;
         }
-        let ff = water_speed(&f.plan, &pose, e.index) / f.speed_per_rpm;
-        let c = f.controller.update(&e, ff, v_ned.length());
-        sim.command_group("rudder", f.rudder_sign * c.rudder_rad);
-        sim.command_group("stern_plane", f.plane_sign * c.plane_rad);
-        sim.command_group("main", c.rpm);
         self.last = Some((e, c));
         started
     }
@@ -351,17 +328,12 @@ impl Approach {
     fn start(&mut self, sim: &Simulation) -> bool {
         let t = sim.time_s();
         let model = &sim.model;
-        let (Some(k), Some(rudder_sign), Some(plane_sign)) = (
-            model.kinematic,
-            command_sign(model, "rudder", 5),
-            command_sign(model, "stern_plane", 4),
-        ) else {
+        let Ok(drive) = Drive::of(model) else {
             // Checked when the scenario was read.
             self.stage = Stage::Done;
             return false;
         };
-        let bow = DVec3::new(bow_x_m(model), 0.0, 0.0);
-        let (start_m, (yaw, _)) = self.bow_in_platform(sim, bow);
+        let (start_m, (yaw, _)) = self.bow_in_platform(sim, drive.bow);
         let params = plan_params(
             &self.spec.plan,
             model,
@@ -379,14 +351,6 @@ impl Approach {
                 return false;
             }
         };
-        let max_rpm = model
-            .group("main")
-            .map(|g| {
-                g.iter()
-                    .map(|&i| model.actuators[i].limit)
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .unwrap_or(0.0);
         let rpm0 = model
             .group("main")
             .and_then(|g| g.first())
@@ -396,7 +360,7 @@ impl Approach {
             plan_length_m: plan.length_m(),
             start_m,
         });
-        let prev = self.bow_in_platform(sim, bow);
+        let prev = self.bow_in_platform(sim, drive.bow);
         let s = &sim.state;
         let nav = self.spec.navigation.map(|errors| {
             use rand::SeedableRng;
@@ -413,13 +377,7 @@ impl Approach {
             nav,
             before: (s.world_from_body, s.nu),
             fix_every: ((self.spec.refresh_s / sim.dt_s).round() as u64).max(1),
-            plan,
-            controller: Controller::new(self.spec.control, rpm0, max_rpm),
-            tracker: Tracker::default(),
-            rudder_sign,
-            plane_sign,
-            speed_per_rpm: k.speed_mps_per_rpm,
-            bow,
+            pilot: Pilot::new(drive, plan, self.spec.control, rpm0),
             start_step: sim.step_index(),
             prev,
         }));
@@ -432,40 +390,24 @@ impl Approach {
         let Stage::Flying(f) = &mut self.stage else {
             return;
         };
+        let s = &sim.state;
         if let Some(nav) = f.nav.as_mut() {
-            let dt = sim.dt_s;
-            let v = |nu: &[f64; 6]| DVec3::new(nu[0], nu[1], nu[2]);
-            let w = |nu: &[f64; 6]| DVec3::new(nu[3], nu[4], nu[5]);
-            let (q0, nu0) = f.before;
-            let s = &sim.state;
-            let sample = Navigator::true_sample(
-                sim.model.water.gravity_mps2,
-                dt,
-                (&q0, v(&nu0), w(&nu0)),
-                (&s.world_from_body, v(&s.nu), w(&s.nu)),
-            );
-            nav.propagate(dt, &sample);
+            let after = (s.world_from_body, s.nu);
+            nav.propagate_over(sim.model.water.gravity_mps2, sim.dt_s, f.before, after);
             if (sim.step_index() - f.start_step) % f.fix_every == 0 {
                 nav.fix(sim.time_s(), s.position_ned_m, s.world_from_body);
             }
         }
-        let bow = f.bow;
-        let prev = f.prev;
-        let now = self.bow_in_platform(sim, bow);
+        let (drive, prev) = (f.pilot.drive, f.prev);
+        let plan_length_m = f.pilot.plan.length_m();
+        let now = self.bow_in_platform(sim, drive.bow);
         let (dt, t1) = (sim.dt_s, sim.time_s());
         if let Some(mut o) = arrival(prev, now, t1 - dt, dt) {
-            if let Stage::Flying(f) = &self.stage {
-                o.plan_length_m = f.plan.length_m();
-            }
+            o.plan_length_m = plan_length_m;
             o.steps = sim.step_index();
             self.events.push(ApproachEvent::Arrived(o));
-            let model = &sim.model;
-            let rpm = match (model.kinematic, model.group("main").and_then(|g| g.first())) {
-                (Some(k), Some(&i)) => ((self.platform.speed_mps + HOLD_PRESS_MPS)
-                    / k.speed_mps_per_rpm)
-                    .min(model.actuators[i].limit),
-                _ => 0.0,
-            };
+            let rpm = ((self.platform.speed_mps + HOLD_PRESS_MPS) / drive.speed_per_rpm)
+                .min(drive.max_rpm);
             self.stage = Stage::Held { rpm };
             return;
         }

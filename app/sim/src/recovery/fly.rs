@@ -4,7 +4,7 @@
 use super::control::{Commands, ControlGains, Controller, PathErrors, Tracker};
 use super::nav::{NavErrors, Navigator};
 use super::plan::{plan, Plan, PlanParams};
-use super::platform::{Cage, Platform};
+use super::platform::{Cage, Platform, PlatformPose};
 use crate::dynamics::{ActuatorValues, VehicleState};
 use crate::environment::Current;
 use crate::math::{euler_zyx_from_quat, quat_from_euler_zyx, wrap_pi};
@@ -221,17 +221,11 @@ pub struct FinOverride {
 #[derive(Debug, Clone)]
 pub struct Flight {
     setup: Setup,
-    plan: Plan,
+    pilot: Pilot,
     /// The vehicle.
     pub sim: Simulation,
     nav: Navigator,
-    controller: Controller,
-    tracker: Tracker,
     true_tracker: Tracker,
-    speed_per_rpm: f64,
-    rudder_sign: f64,
-    plane_sign: f64,
-    bow: DVec3,
     radius_m: f64,
     control_every: u64,
     fix_every: u64,
@@ -240,12 +234,124 @@ pub struct Flight {
     prev_bow: DVec3,
     prev_attitude: (f64, f64),
     k: u64,
-    /// The errors from the estimate at the last control step (what the controllers saw).
-    pub errors: PathErrors,
-    /// The estimated bow in the platform's frame at the last control step (m).
-    pub bow_estimate_m: DVec3,
-    /// The commands of the last control step.
-    pub commands: Commands,
+}
+
+/// How the study's controllers drive a vehicle: the signs that make a positive rudder turn it
+/// to port and positive planes pitch its nose down, the screw's speed per rpm and limit, and
+/// the bow's offset from the body origin.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Drive {
+    rudder_sign: f64,
+    plane_sign: f64,
+    /// Through the water (m/s per rpm), the screw's feed-forward.
+    pub speed_per_rpm: f64,
+    /// The main screws' limit (rpm).
+    pub max_rpm: f64,
+    /// The bow in the body frame (m).
+    pub bow: DVec3,
+}
+
+impl Drive {
+    /// `model`'s, or why the controllers cannot fly it.
+    pub fn of(model: &VehicleModel) -> Result<Drive, &'static str> {
+        let Some(speed_per_rpm) = model.kinematic.map(|k| k.speed_mps_per_rpm) else {
+            return Err(
+                "the vehicle file has no [kinematic] speed_mps_per_rpm for the screw's feed-forward",
+            );
+        };
+        let (Some(rudder_sign), Some(plane_sign)) = (
+            command_sign(model, "rudder", 5),
+            command_sign(model, "stern_plane", 4),
+        ) else {
+            return Err("the vehicle needs rudder and stern_plane groups that turn and pitch it");
+        };
+        let max_rpm = model
+            .group("main")
+            .unwrap_or_default()
+            .iter()
+            .map(|&i| model.actuators[i].limit)
+            .fold(f64::INFINITY, f64::min);
+        Ok(Drive {
+            rudder_sign,
+            plane_sign,
+            speed_per_rpm,
+            max_rpm,
+            bow: DVec3::new(bow_x_m(model), 0.0, 0.0),
+        })
+    }
+}
+
+/// The plan and the study's controllers flying it (eqs. 1–8): shared by a study's run
+/// ([`Flight`]) and a scenario's approach ([`super::approach`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Pilot {
+    /// The vehicle's signs, screw and bow.
+    pub drive: Drive,
+    /// The plan, in the platform's frame.
+    pub plan: Plan,
+    controller: Controller,
+    tracker: Tracker,
+}
+
+/// What the controllers see of the vehicle: its position (m, NED), attitude (world from body)
+/// and velocity (m/s, NED).
+pub(crate) type Seen = (DVec3, glam::DQuat, DVec3);
+
+impl Pilot {
+    /// Flies `plan` with `gains`, the screw at `rpm0` to begin with.
+    pub fn new(drive: Drive, plan: Plan, gains: ControlGains, rpm0: f64) -> Pilot {
+        Pilot {
+            controller: Controller::new(gains, rpm0, drive.max_rpm),
+            tracker: Tracker::default(),
+            drive,
+            plan,
+        }
+    }
+
+    /// The bow in the platform's frame and its velocity relative to the platform, for what the
+    /// controllers see.
+    fn bow(&self, pose: &PlatformPose, (p, q, v): Seen) -> (DVec3, DVec3) {
+        (
+            pose.to_platform(p + q * self.drive.bow),
+            pose.relative_velocity(p, v),
+        )
+    }
+
+    /// The errors from the plan and the bow in the platform's frame, as the next control step
+    /// will take them (the tracker untouched).
+    pub fn look(&self, pose: &PlatformPose, seen: Seen) -> (PathErrors, DVec3) {
+        let (bow_m, v_rel) = self.bow(pose, seen);
+        (self.tracker.clone().errors(&self.plan, bow_m, v_rel), bow_m)
+    }
+
+    /// One control step: the errors, the three controllers, and their commands to `sim`'s
+    /// rudder, stern planes (or `fins` in their place) and screw. Returns the errors, the bow
+    /// in the platform's frame and the commands.
+    pub fn steer(
+        &mut self,
+        sim: &mut Simulation,
+        pose: &PlatformPose,
+        seen: Seen,
+        fins: Option<FinOverride>,
+    ) -> (PathErrors, DVec3, Commands) {
+        let (bow_m, v_rel) = self.bow(pose, seen);
+        let e = self.tracker.errors(&self.plan, bow_m, v_rel);
+        let ff = water_speed(&self.plan, pose, e.index) / self.drive.speed_per_rpm;
+        let c = self.controller.update(&e, ff, seen.2.length());
+        let d = &self.drive;
+        match fins {
+            None => {
+                sim.command_group("rudder", d.rudder_sign * c.rudder_rad);
+                sim.command_group("stern_plane", d.plane_sign * c.plane_rad);
+            }
+            Some(f) => {
+                sim.command_group("rudder", f.rudder_rad);
+                sim.command_group("stern_plane", f.stern_plane_rad);
+            }
+        }
+        sim.command_group("main", c.rpm);
+        (e, bow_m, c)
+    }
 }
 
 impl Flight {
@@ -265,35 +371,15 @@ impl Flight {
             }
         };
         let model = &setup.model;
-        let Some(speed_per_rpm) = model.kinematic.map(|k| k.speed_mps_per_rpm) else {
-            return Err(Box::new(Outcome::failed(
+        let drive = Drive::of(model).map_err(|why| {
+            Box::new(Outcome::failed(
                 FailureKind::Plan,
-                "the vehicle file has no [kinematic] speed_mps_per_rpm for the screw's feed-forward"
-                    .into(),
+                why.into(),
                 0.0,
                 setup.start_m,
-            )));
-        };
-        let (Some(rudder_sign), Some(plane_sign)) = (
-            command_sign(model, "rudder", 5),
-            command_sign(model, "stern_plane", 4),
-        ) else {
-            return Err(Box::new(Outcome::failed(
-                FailureKind::Plan,
-                "the vehicle needs rudder and stern_plane groups that turn and pitch it".into(),
-                0.0,
-                setup.start_m,
-            )));
-        };
-        let main = model
-            .group("main")
-            .map(<[usize]>::to_vec)
-            .unwrap_or_default();
-        let max_rpm = main
-            .iter()
-            .map(|&i| model.actuators[i].limit)
-            .fold(f64::INFINITY, f64::min);
-        let bow = DVec3::new(bow_x_m(model), 0.0, 0.0);
+            ))
+        })?;
+        let bow = drive.bow;
         let radius_m = 0.5 * model.spec.beam_m.max(model.spec.height_m);
 
         // The start: on the plan's first point, moving at the first point's speed relative to
@@ -313,7 +399,7 @@ impl Flight {
             Mode::Dynamic,
             setup.dt_s,
         );
-        let rpm0 = (u0 / speed_per_rpm).min(max_rpm);
+        let rpm0 = (u0 / drive.speed_per_rpm).min(drive.max_rpm);
         sim.start_group_at("main", rpm0);
         let g = model.water.gravity_mps2;
         let nav = Navigator::new(
@@ -325,9 +411,8 @@ impl Flight {
             ChaCha8Rng::seed_from_u64(seed),
         );
         let period = setup.gains.period_s;
-        let mut flight = Flight {
-            controller: Controller::new(setup.gains, rpm0, max_rpm),
-            tracker: Tracker::default(),
+        Ok(Flight {
+            pilot: Pilot::new(drive, plan, setup.gains, rpm0),
             // The same errors from the true state, for the judge and the log (never the
             // controller).
             true_tracker: Tracker::default(),
@@ -338,43 +423,33 @@ impl Flight {
             prev_bow: setup.start_m,
             prev_attitude: (setup.start_yaw_rad, setup.start_pitch_rad),
             k: 0,
-            errors: PathErrors::default(),
-            bow_estimate_m: setup.start_m,
-            commands: Commands {
-                rudder_rad: 0.0,
-                plane_rad: 0.0,
-                rpm: rpm0,
-            },
             setup: setup.clone(),
-            plan,
             sim,
             nav,
-            speed_per_rpm,
-            rudder_sign,
-            plane_sign,
-            bow,
             radius_m,
-        };
-        (flight.errors, flight.bow_estimate_m) = flight.look();
-        Ok(flight)
+        })
     }
 
     /// The errors of the navigation estimate from the plan now, and the estimated bow in the
     /// platform's frame, as the next control step will take them (its tracker untouched).
     pub fn look(&self) -> (PathErrors, DVec3) {
         let pose = self.setup.platform.pose(self.time_s());
+        self.pilot.look(&pose, self.seen())
+    }
+
+    /// What the controllers see: the navigation's estimate.
+    fn seen(&self) -> Seen {
         let nav = &self.nav;
-        let bow_est = pose.to_platform(nav.position_ned_m + nav.world_from_body * self.bow);
-        let v_rel = pose.relative_velocity(nav.position_ned_m, nav.velocity_ned_mps);
         (
-            self.tracker.clone().errors(&self.plan, bow_est, v_rel),
-            bow_est,
+            nav.position_ned_m,
+            nav.world_from_body,
+            nav.velocity_ned_mps,
         )
     }
 
     /// The plan being flown.
     pub fn plan(&self) -> &Plan {
-        &self.plan
+        &self.pilot.plan
     }
 
     /// The run's setup.
@@ -387,14 +462,9 @@ impl Flight {
         self.k as f64 * self.setup.dt_s
     }
 
-    /// The fins' limit of the controllers (rad).
-    pub fn fin_limit_rad(&self) -> f64 {
-        self.setup.gains.fin_limit_deg.to_radians()
-    }
-
     fn outcome(&self, mut o: Outcome, steps: u64) -> Outcome {
         o.steps = steps;
-        o.plan_length_m = self.plan.length_m();
+        o.plan_length_m = self.pilot.plan.length_m();
         o
     }
 
@@ -441,37 +511,17 @@ impl Flight {
         trace: Option<&mut Vec<TraceRow>>,
     ) -> Option<Outcome> {
         let t = self.time_s();
-        let (sim, nav, bow) = (&mut self.sim, &self.nav, self.bow);
         let pose = self.setup.platform.pose(t);
-        let bow_est_ned = nav.position_ned_m + nav.world_from_body * bow;
-        let bow_est = pose.to_platform(bow_est_ned);
-        let v_rel = pose.relative_velocity(nav.position_ned_m, nav.velocity_ned_mps);
-        let e = self.tracker.errors(&self.plan, bow_est, v_rel);
-        let ff = water_speed(&self.plan, &pose, e.index) / self.speed_per_rpm;
-        let c = self
-            .controller
-            .update(&e, ff, nav.velocity_ned_mps.length());
-        match fins {
-            None => {
-                sim.command_group("rudder", self.rudder_sign * c.rudder_rad);
-                sim.command_group("stern_plane", self.plane_sign * c.plane_rad);
-            }
-            Some(f) => {
-                sim.command_group("rudder", f.rudder_rad);
-                sim.command_group("stern_plane", f.stern_plane_rad);
-            }
-        }
-        sim.command_group("main", c.rpm);
-        self.errors = e;
-        self.bow_estimate_m = bow_est;
-        self.commands = c;
+        let seen = self.seen();
+        let (e, bow_est, c) = self.pilot.steer(&mut self.sim, &pose, seen, fins);
+        let (sim, bow) = (&self.sim, self.pilot.drive.bow);
         let bow_true = pose.to_platform(sim.state.position_ned_m + sim.state.world_from_body * bow);
         let v_true = pose.relative_velocity(
             sim.state.position_ned_m,
             sim.state.world_from_body
                 * DVec3::new(sim.state.nu[0], sim.state.nu[1], sim.state.nu[2]),
         );
-        let truth = self.true_tracker.errors(&self.plan, bow_true, v_true);
+        let truth = self.true_tracker.errors(&self.pilot.plan, bow_true, v_true);
         if truth.distance_m > self.setup.lost_m {
             return Some(self.outcome(
                 Outcome::failed(
@@ -490,7 +540,7 @@ impl Flight {
             let (roll, pitch, yaw) = euler_zyx_from_quat(sim.state.world_from_body);
             rows.push(TraceRow {
                 t_s: t,
-                stage: self.plan.points[e.index].stage,
+                stage: self.pilot.plan.points[e.index].stage,
                 bow_m: bow_true,
                 bow_estimate_m: bow_est,
                 errors: e,
@@ -520,16 +570,8 @@ impl Flight {
         }
         self.k = k + 1;
         let after = (sim.state.world_from_body, sim.state.nu);
-        let v = |nu: &[f64; 6]| DVec3::new(nu[0], nu[1], nu[2]);
-        let w = |nu: &[f64; 6]| DVec3::new(nu[3], nu[4], nu[5]);
-        let g = self.setup.model.water.gravity_mps2;
-        let sample = Navigator::true_sample(
-            g,
-            dt,
-            (&before.0, v(&before.1), w(&before.1)),
-            (&after.0, v(&after.1), w(&after.1)),
-        );
-        self.nav.propagate(dt, &sample);
+        self.nav
+            .propagate_over(self.setup.model.water.gravity_mps2, dt, before, after);
         let t1 = (k + 1) as f64 * dt;
         if (k + 1) % self.fix_every == 0 {
             self.nav
@@ -538,11 +580,12 @@ impl Flight {
         let pose = self.setup.platform.pose(t1);
         let q = sim.state.world_from_body;
         let origin = sim.state.position_ned_m;
-        let bow_m = pose.to_platform(origin + q * self.bow);
+        let bow = self.pilot.drive.bow;
+        let bow_m = pose.to_platform(origin + q * bow);
         for point in [
             bow_m,
             pose.to_platform(origin),
-            pose.to_platform(origin + q * -self.bow),
+            pose.to_platform(origin + q * -bow),
         ] {
             if let Some(z) = self.zones.iter().find(|z| z.contains(point, self.radius_m)) {
                 return Some(self.outcome(
@@ -577,7 +620,7 @@ impl Flight {
 
 /// The water speed the plan asks for at its point `i` (m/s): the platform's motion at the
 /// point plus the point's speed along the plan relative to the platform.
-pub(crate) fn water_speed(plan: &Plan, pose: &super::platform::PlatformPose, i: usize) -> f64 {
+pub(crate) fn water_speed(plan: &Plan, pose: &PlatformPose, i: usize) -> f64 {
     let p = plan.points[i];
     let at = pose.to_world(p.position_m);
     (pose.point_velocity_ned_mps(at) + pose.world_from_platform() * (p.tangent * p.speed_mps))

@@ -182,6 +182,27 @@ impl Navigator {
         }
     }
 
+    /// Integrates the step of `dt_s` between the true attitudes and body velocities (u, v, w,
+    /// p, q, r) `before` and `after` it, as the IMU measures it ([`Navigator::true_sample`],
+    /// then [`Navigator::propagate`]).
+    pub fn propagate_over(
+        &mut self,
+        gravity_mps2: f64,
+        dt_s: f64,
+        before: (DQuat, [f64; 6]),
+        after: (DQuat, [f64; 6]),
+    ) {
+        let v = |nu: &[f64; 6]| DVec3::new(nu[0], nu[1], nu[2]);
+        let w = |nu: &[f64; 6]| DVec3::new(nu[3], nu[4], nu[5]);
+        let sample = Navigator::true_sample(
+            gravity_mps2,
+            dt_s,
+            (&before.0, v(&before.1), w(&before.1)),
+            (&after.0, v(&after.1), w(&after.1)),
+        );
+        self.propagate(dt_s, &sample);
+    }
+
     /// Integrates one step of `dt_s` of measurements (the truth plus the IMU's errors).
     pub fn propagate(&mut self, dt_s: f64, truth: &ImuSample) {
         let accel_sigma = self.errors.accel_noise_mg_per_rthz * 1e-3 * G0_MPS2 / dt_s.sqrt();
