@@ -80,6 +80,28 @@ pub fn overlay(setup: &Setup, trace: &[TraceRow], at: usize) -> Overlay {
     }
 }
 
+/// Trace row `at` from behind the vehicle, a little below it and 25° off the platform's
+/// heading, `near_m` away, by `r` (its scenery re-centred there, so that lines are sized for
+/// this view): how the cage's open mouth looks as the bow comes to it.
+pub fn from_behind(
+    r: &mut SceneRenderer,
+    setup: &Setup,
+    trace: &[TraceRow],
+    at: usize,
+    near_m: f64,
+    (width, height): (u32, u32),
+) -> Result<dynasim_render::Picture> {
+    let row = &trace[at.min(trace.len() - 1)];
+    r.set_scenery(dynasim_scene::Scenery::new(None, row.position_ned_m));
+    let o = overlay(setup, trace, at);
+    let mut view = r.default_view(CameraKind::Follow, setup.model.spec.length_m);
+    view.near_m = near_m;
+    view.inclination_deg = -12.0;
+    view.azimuth_deg = setup.platform.pose(row.t_s).heading_rad.to_degrees() + 25.0;
+    let camera = r.camera(CameraKind::Follow, view, &o);
+    Ok(r.render(&o, &camera, width, height)?)
+}
+
 /// Draws run `setup`'s trace twice into `dir`: near the cage as the bow enters it
 /// (`NAME-arrival.png`) and from farther back over the whole approach (`NAME-approach.png`).
 /// Returns the files written.
@@ -92,21 +114,9 @@ pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Re
     // Near the cage, from behind its open mouth and a little below (clear of the hull above
     // it), as the bow enters it.
     let arrival = trace.iter().position(|t| t.bow_m.x > -1.0).unwrap_or(last);
-    let o = overlay(setup, trace, arrival);
-    // Open water centred where the picture looks, so lines are sized for this view.
     let mut r = SceneRenderer::new(None, trace[arrival].position_ned_m)?;
-    let mut view = r.default_view(CameraKind::Follow, setup.model.spec.length_m);
-    view.near_m = 7.0;
-    view.inclination_deg = -12.0;
-    view.azimuth_deg = setup
-        .platform
-        .pose(trace[arrival].t_s)
-        .heading_rad
-        .to_degrees()
-        + 25.0;
-    let camera = r.camera(CameraKind::Follow, view, &o);
     let p = dir.join(format!("{name}-arrival.png"));
-    r.render(&o, &camera, 1280, 720)?
+    from_behind(&mut r, setup, trace, arrival, 7.0, (1280, 720))?
         .save(&p)
         .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
     written.push(p.display().to_string());
@@ -115,7 +125,8 @@ pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Re
     let mid = last / 2;
     let o = overlay(setup, trace, last);
     let span = (trace[0].position_ned_m - trace[last].position_ned_m).length();
-    let mut r = SceneRenderer::new(None, trace[mid].position_ned_m)?;
+    // The same device, its scenery round the middle of the approach.
+    r.set_scenery(dynasim_scene::Scenery::new(None, trace[mid].position_ned_m));
     let mut view = r.default_view(CameraKind::Follow, setup.model.spec.length_m);
     view.near_m = 0.8 * span.max(10.0);
     view.inclination_deg = 10.0;

@@ -20,6 +20,13 @@ pub fn vehicles() -> Vec<(String, String, String, bool, bool)> {
         .collect()
 }
 
+/// The scenario's command keys for actuator groups and the group each moves
+/// (`("rudder_deg", "rudder")`, …; `_deg` keys are in degrees).
+#[pyfunction]
+pub fn group_keys() -> Vec<(&'static str, &'static str)> {
+    dynasim_sim::scenario::GROUP_KEYS.to_vec()
+}
+
 /// `dynasim manoeuvres VEHICLE --json` (with `--rudder-deg`, `--rpm`, `--set`): the figures
 /// as the CLI's JSON text, and its text report. Every failure here comes of the arguments (a
 /// vehicle, a coefficient, an angle or speed it cannot fly), so each is an `InputError`.

@@ -3,8 +3,7 @@
 
 use crate::errors::{self, OrPy};
 use dynasim_render::SceneRenderer;
-use dynasim_scene::CameraKind;
-use dynasim_sim::recovery::fly::{FinOverride, Flight, Outcome, TraceRow};
+use dynasim_sim::recovery::fly::{FinOverride, Flight, Outcome, Setup, TraceRow};
 use dynasim_sim::recovery::study::RunId;
 use dynasim_sim::recovery::Study;
 use pyo3::prelude::*;
@@ -17,13 +16,10 @@ const DEFAULT_STUDY: &str = include_str!("recovery-v0.toml");
 /// One recovery run, its start drawn from `seed` within the study's start distribution.
 #[pyclass(module = "dynasim._dynasim")]
 pub struct RecoveryFlight {
+    /// The run's setup (kept too when it cannot be flown).
+    setup: Setup,
     flight: Option<Flight>,
     outcome: Option<Outcome>,
-    dt_s: f64,
-    period_s: f64,
-    max_time_s: f64,
-    fin_limit_rad: f64,
-    start_m: [f64; 3],
     /// One row per control step, kept for pictures.
     trace: Option<Vec<TraceRow>>,
     renderer: Option<SceneRenderer>,
@@ -92,21 +88,14 @@ impl RecoveryFlight {
             seed,
         };
         let setup = study.setup(&id);
-        let start_m = setup.start_m.to_array();
-        let (dt_s, period_s, max_time_s) = (setup.dt_s, setup.gains.period_s, setup.max_time_s);
-        let fin_limit_rad = setup.gains.fin_limit_deg.to_radians();
         let (flight, outcome) = match py.detach(|| Flight::new(&setup, seed)) {
             Ok(f) => (Some(f), None),
             Err(o) => (None, Some(*o)),
         };
         Ok(RecoveryFlight {
+            setup,
             flight,
             outcome,
-            dt_s,
-            period_s,
-            max_time_s,
-            fin_limit_rad,
-            start_m,
             trace: trace.then(Vec::new),
             renderer: None,
         })
@@ -168,7 +157,7 @@ impl RecoveryFlight {
         let (e, b) = f.look();
         let s = &f.sim.state;
         let (roll, pitch, yaw) = f.sim.euler_rad();
-        let heading = f.setup().platform.pose(f.time_s()).heading_rad;
+        let heading = self.setup.platform.pose(f.time_s()).heading_rad;
         vec![
             b.x,
             b.y,
@@ -186,17 +175,6 @@ impl RecoveryFlight {
             s.nu[4],
             s.nu[5],
         ]
-    }
-
-    /// The vehicle's position (m, NED) and the recovery point's, now.
-    fn positions(&self) -> ([f64; 3], [f64; 3]) {
-        match &self.flight {
-            Some(f) => (
-                f.sim.state.position_ned_m.to_array(),
-                f.setup().platform.pose(f.time_s()).origin_ned_m.to_array(),
-            ),
-            None => ([0.0; 3], [0.0; 3]),
-        }
     }
 
     /// The plan's points in the platform's frame (m).
@@ -244,26 +222,22 @@ impl RecoveryFlight {
                 "nothing flown yet: advance the flight first",
             ));
         };
-        let setup = flight.setup();
-        let renderer = &mut self.renderer;
+        let (setup, renderer) = (flight.setup(), &mut self.renderer);
         let picture = py
             .detach(|| -> anyhow::Result<_> {
-                let o = dynasim::recovery_view::overlay(setup, trace, trace.len() - 1);
-                // Open water round where the picture looks, so lines and markers are sized for
-                // this view (the device is made once; the scenery each picture).
+                // The device is made once; the scenery each picture.
                 let r = match renderer {
-                    Some(r) => {
-                        r.set_scenery(dynasim_scene::Scenery::new(None, last.position_ned_m));
-                        r
-                    }
+                    Some(r) => r,
                     None => renderer.insert(SceneRenderer::new(None, last.position_ned_m)?),
                 };
-                let mut view = r.default_view(CameraKind::Follow, setup.model.spec.length_m);
-                view.near_m = distance_m;
-                view.inclination_deg = -12.0;
-                view.azimuth_deg = setup.platform.pose(last.t_s).heading_rad.to_degrees() + 25.0;
-                let camera = r.camera(CameraKind::Follow, view, &o);
-                Ok(r.render(&o, &camera, size.0, size.1)?)
+                dynasim::recovery_view::from_behind(
+                    r,
+                    setup,
+                    trace,
+                    trace.len() - 1,
+                    distance_m,
+                    size,
+                )
             })
             .or_py(py)?;
         let (w, h) = picture.dimensions();
@@ -272,14 +246,12 @@ impl RecoveryFlight {
 
     /// The cage's forbidden zones in the platform's frame: (name, min corner, max corner) (m).
     fn zones(&self) -> Vec<(&'static str, [f64; 3], [f64; 3])> {
-        self.flight.as_ref().map_or_else(Vec::new, |f| {
-            f.setup()
-                .cage
-                .zones()
-                .iter()
-                .map(|z| (z.name, z.min_m.to_array(), z.max_m.to_array()))
-                .collect()
-        })
+        self.setup
+            .cage
+            .zones()
+            .iter()
+            .map(|z| (z.name, z.min_m.to_array(), z.max_m.to_array()))
+            .collect()
     }
 
     /// The outcome, once the run has ended.
@@ -299,30 +271,30 @@ impl RecoveryFlight {
     /// Physics step (s).
     #[getter]
     fn dt_s(&self) -> f64 {
-        self.dt_s
+        self.setup.dt_s
     }
 
     /// Control period (s): one `advance`.
     #[getter]
     fn period_s(&self) -> f64 {
-        self.period_s
+        self.setup.gains.period_s
     }
 
     /// Longest run (s).
     #[getter]
     fn max_time_s(&self) -> f64 {
-        self.max_time_s
+        self.setup.max_time_s
     }
 
     /// The fins' limit (rad).
     #[getter]
     fn fin_limit_rad(&self) -> f64 {
-        self.fin_limit_rad
+        self.setup.gains.fin_limit_deg.to_radians()
     }
 
     /// The bow's start in the platform's frame (m).
     #[getter]
     fn start_m(&self) -> [f64; 3] {
-        self.start_m
+        self.setup.start_m.to_array()
     }
 }

@@ -23,10 +23,25 @@ const COLUMNS_LIMIT_BYTES: f64 = 4e9;
 /// every other column as f64 (NaN where the CSV's cell is empty).
 struct ColumnLog {
     names: Vec<String>,
+    /// Where `contact_surface` stands among `names`.
+    surface_at: usize,
     numeric: Vec<Vec<f64>>,
     surface: Vec<Option<String>>,
     scratch: Vec<Option<f64>>,
 }
+
+/// A run whose columns would not fit in memory (the message says by how much), refused
+/// before its first step.
+#[derive(Debug)]
+struct TooBig(String);
+
+impl std::fmt::Display for TooBig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for TooBig {}
 
 /// The index of the text column among the CSV's columns.
 fn surface_index(w: &WorldRun) -> usize {
@@ -52,14 +67,29 @@ fn row(w: &mut WorldRun, out: &mut Vec<Option<f64>>) -> Option<String> {
 }
 
 impl ColumnLog {
-    fn new(w: &WorldRun) -> ColumnLog {
+    /// The log of `w` at a row every `every` steps, refused if its columns would pass
+    /// [`COLUMNS_LIMIT_BYTES`] (8 bytes a cell), as the CLI refuses a CSV past its limit.
+    fn new(w: &WorldRun, every: u64) -> Result<ColumnLog, TooBig> {
         let names = column_names(w);
-        ColumnLog {
+        let (rows, _) = dynasim::headless::csv_estimate(w.run.total_steps, every, names.len());
+        let bytes = rows as f64 * names.len() as f64 * 8.0;
+        if bytes > COLUMNS_LIMIT_BYTES {
+            return Err(TooBig(format!(
+                "the run's columns would take about {:.1} GB ({rows} rows of {} columns), above \
+                 the limit of {:.0} GB: lower log_hz or duration_s, or step a Session and keep \
+                 what you need",
+                bytes / 1e9,
+                names.len(),
+                COLUMNS_LIMIT_BYTES / 1e9
+            )));
+        }
+        Ok(ColumnLog {
+            surface_at: surface_index(w),
             numeric: vec![Vec::new(); names.len() - 1],
             names,
             surface: Vec::new(),
             scratch: Vec::with_capacity(64),
-        }
+        })
     }
 
     fn record(&mut self, w: &mut WorldRun) {
@@ -71,12 +101,14 @@ impl ColumnLog {
     }
 }
 
-/// The `.rrd` sink for `rerun`, its rate and size checked as the CLI checks them.
+/// The `.rrd` sink for `rerun`, its rate checked and, unless `endless` (a session with no
+/// length to check against), its size, as the CLI checks them.
 fn rerun_sink(
     py: Python<'_>,
     s: &dynasim_sim::Scenario,
     rerun: Option<PathBuf>,
     rerun_hz: f64,
+    endless: bool,
 ) -> PyResult<Option<Sink>> {
     let Some(file) = rerun else { return Ok(None) };
     if !(rerun_hz.is_finite() && rerun_hz > 0.0) {
@@ -86,9 +118,29 @@ fn rerun_sink(
             format!("expected a rate > 0, got {rerun_hz}"),
         ));
     }
-    dynasim::headless::check_rrd_size(s, rerun_hz, &file)
-        .map_err(|e| errors::argument(py, "rerun", e.to_string()))?;
+    if !endless {
+        dynasim::headless::check_rrd_size(s, rerun_hz, &file)
+            .map_err(|e| errors::argument(py, "rerun", e.to_string()))?;
+    }
     Ok(Some(Sink::Save(file)))
+}
+
+/// A rerun recording that failed (a file it could not write).
+fn stream_error(e: dynasim_stream::StreamError) -> PyErr {
+    errors::DynasimError::new_err(format!("rerun: {e}"))
+}
+
+/// A command's value, finite (`name` names it in the error).
+fn finite(py: Python<'_>, name: &str, value: f64) -> PyResult<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(errors::argument(
+            py,
+            name,
+            format!("expected a finite command, got {value}"),
+        ))
+    }
 }
 
 /// The summary as a dict.
@@ -123,37 +175,10 @@ pub fn run_columns<'py>(
     rerun_hz: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, terrain) = scenario.prepared(py)?;
-    let sink = rerun_sink(py, &s, rerun, rerun_hz)?;
+    let sink = rerun_sink(py, &s, rerun, rerun_hz, false)?;
     let hz = self::log_hz(log_hz, &s, "log_hz")
         .map_err(|e| errors::argument(py, "log_hz", e.to_string().replacen("log_hz: ", "", 1)))?;
     let every = log_every_steps(hz, s.spec.dt_s);
-    // The columns live in memory: refuse, as the CLI refuses a CSV past its limit, a log that
-    // would not fit comfortably.
-    let total_steps = (s.spec.duration_s / s.spec.dt_s).round() as u64;
-    let (rows, _) = dynasim::headless::csv_estimate(total_steps, every, 1);
-    let sonars = s.spec.sensors.clone().unwrap_or_default().sonar.len();
-    let columns = dynasim_sim::recorder::CORE_COLUMNS.len()
-        + 2 * s.model.actuators.len()
-        + 2
-        + dynasim_sim::recorder::GUIDANCE_COLUMNS.len()
-        + 2
-        + 6
-        + sonars;
-    let bytes = rows as f64 * columns as f64 * 8.0;
-    if bytes > COLUMNS_LIMIT_BYTES {
-        return Err(errors::argument(
-            py,
-            "log_hz",
-            format!(
-                "the run's columns would take about {:.1} GB ({rows} rows at {hz} a second over \
-                 duration_s = {} s), above the limit of {:.0} GB: lower log_hz or duration_s, or \
-                 step a Session and keep what you need",
-                bytes / 1e9,
-                s.spec.duration_s,
-                COLUMNS_LIMIT_BYTES / 1e9
-            ),
-        ));
-    }
     let opts = RunOptions {
         csv: None,
         log_hz: hz,
@@ -164,7 +189,10 @@ pub fn run_columns<'py>(
     let mut stream: Option<RerunStream> = None;
     let result = py.detach(|| -> anyhow::Result<RunSummary> {
         let r = run_with(&s, terrain, &opts, &mut |w| {
-            let l = log.get_or_insert_with(|| ColumnLog::new(w));
+            let l = match log.as_mut() {
+                Some(l) => l,
+                None => log.insert(ColumnLog::new(w, every)?),
+            };
             if w.run.sim.step_index() % every == 0 {
                 l.record(w);
             }
@@ -183,18 +211,16 @@ pub fn run_columns<'py>(
         finished?;
         Ok(summary)
     });
-    let summary = result.or_py(py)?;
+    let summary = result.map_err(|e| match e.downcast_ref::<TooBig>() {
+        Some(t) => errors::argument(py, "log_hz", t.0.clone()),
+        None => errors::any(py, &e),
+    })?;
     let Some(log) = log else {
         return Err(errors::DynasimError::new_err("the run never started"));
     };
     let d = PyDict::new(py);
-    let surface_at = log
-        .names
-        .iter()
-        .position(|n| n == "contact_surface")
-        .unwrap_or(log.numeric.len());
     d.set_item("columns", &log.names)?;
-    d.set_item("surface_index", surface_at)?;
+    d.set_item("surface_index", log.surface_at)?;
     let numeric = PyList::empty(py);
     for col in &log.numeric {
         numeric.append(f64_bytes(py, col)?)?;
@@ -256,11 +282,7 @@ impl Session {
         rerun_hz: f64,
     ) -> PyResult<Session> {
         let (s, terrain) = scenario.prepared(py)?;
-        // An endless session has no length to check a recording's size against.
-        let sink = match endless {
-            false => rerun_sink(py, &s, rerun, rerun_hz)?,
-            true => rerun_sink(py, &s, None, rerun_hz)?.or(rerun.map(Sink::Save)),
-        };
+        let sink = rerun_sink(py, &s, rerun, rerun_hz, endless)?;
         let mut world = py.detach(|| WorldRun::new(&s, terrain));
         if endless {
             world.run.run_endlessly();
@@ -270,9 +292,8 @@ impl Session {
         let stream = match &sink {
             Some(sink) => {
                 let mut st = RerunStream::new(sink, &world, &s.spec.obstacles, rerun_hz)
-                    .map_err(|e| errors::DynasimError::new_err(format!("rerun: {e}")))?;
-                st.observe(&world)
-                    .map_err(|e| errors::DynasimError::new_err(format!("rerun: {e}")))?;
+                    .map_err(stream_error)?;
+                st.observe(&world).map_err(stream_error)?;
                 Some(Mutex::new(st))
             }
             None => None,
@@ -296,8 +317,7 @@ impl Session {
         };
         let st = st.into_inner().unwrap_or_else(PoisonError::into_inner);
         let frames = st.frames;
-        py.detach(|| st.finish())
-            .map_err(|e| errors::DynasimError::new_err(format!("rerun: {e}")))?;
+        py.detach(|| st.finish()).map_err(stream_error)?;
         Ok(Some(frames))
     }
 
@@ -419,13 +439,7 @@ impl Session {
     /// actuators saturate). A mission in flight takes the fins and screws back at its next
     /// update.
     fn command_group(&mut self, py: Python<'_>, name: &str, value: f64) -> PyResult<()> {
-        if !value.is_finite() {
-            return Err(errors::argument(
-                py,
-                name,
-                format!("expected a finite command, got {value}"),
-            ));
-        }
+        let value = finite(py, name, value)?;
         let g = self.group(py, name)?;
         self.world.run.sim.actuators.command_all(&g, value);
         Ok(())
@@ -433,13 +447,7 @@ impl Session {
 
     /// Commands one actuator by its name in the vehicle file (rad or rpm).
     fn command_actuator(&mut self, py: Python<'_>, name: &str, value: f64) -> PyResult<()> {
-        if !value.is_finite() {
-            return Err(errors::argument(
-                py,
-                name,
-                format!("expected a finite command, got {value}"),
-            ));
-        }
+        let value = finite(py, name, value)?;
         let model = &self.world.run.sim.model;
         let Some(i) = model.actuator_index(name) else {
             let known: Vec<&str> = model.actuators.iter().map(|a| a.name.as_str()).collect();

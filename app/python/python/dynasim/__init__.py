@@ -72,35 +72,34 @@ def _build(
     sensors: Optional[Dict[str, Any]] = None,
     avoider: Optional[Dict[str, Any]] = None,
     platform: Optional[Dict[str, Any]] = None,
+    recovery: Optional[Dict[str, Any]] = None,
     name: Optional[str] = None,
     **initial_fields: Any,
 ) -> Scenario:
     """A scenario from keyword arguments: the scenario file's fields and tables, each as the
     file writes it (`initial={"u_mps": 1.5}`, `mission={"kind": "box", ...}`). Initial-state
     fields may also be given directly (`x_m=`, `z_m=`, `yaw_deg=`, `u_mps=`, `rpm=`)."""
-    spec: Dict[str, Any] = {"vehicle": vehicle, "duration_s": float(duration_s)}
-    for key, value in (
-        ("dt_s", dt_s),
-        ("mode", mode),
-        ("seed", seed),
-        ("log_hz", log_hz),
-        ("terrain", terrain),
-        ("current", current),
-        ("water", water),
-        ("mission", mission),
-        ("commands", list(commands) if commands is not None else None),
-        ("casualties", list(casualties) if casualties is not None else None),
-        ("obstacles", list(obstacles) if obstacles is not None else None),
-        ("sensors", sensors),
-        ("avoider", avoider),
-        ("platform", platform),
-    ):
-        if value is not None:
-            spec[key] = value
-    init = dict(initial or {})
-    init.update(initial_fields)
-    if init:
-        spec["initial"] = init
+    # Fields left at None are left out (from_dict drops them).
+    spec: Dict[str, Any] = {
+        "vehicle": vehicle,
+        "duration_s": float(duration_s),
+        "dt_s": dt_s,
+        "mode": mode,
+        "seed": seed,
+        "log_hz": log_hz,
+        "terrain": terrain,
+        "initial": {**(initial or {}), **initial_fields} or None,
+        "current": current,
+        "water": water,
+        "mission": mission,
+        "commands": commands,
+        "casualties": casualties,
+        "obstacles": obstacles,
+        "sensors": sensors,
+        "avoider": avoider,
+        "platform": platform,
+        "recovery": recovery,
+    }
     return Scenario.from_dict(spec, name)
 
 
@@ -205,14 +204,7 @@ def run(
     (rows at `log_hz`, default the scenario's `log_hz`, else 10 a second), the GIL
     released. `rerun`: also save it for rerun's viewer to this `.rrd` file, `rerun_hz` frames
     a simulated second (`dynasim run --rerun save FILE`)."""
-    return Run(
-        _dynasim.run_columns(
-            _as_scenario(scenario),
-            log_hz,
-            _os.fspath(rerun) if rerun is not None else None,
-            float(rerun_hz),
-        )
-    )
+    return Run(_dynasim.run_columns(_as_scenario(scenario), log_hz, rerun, rerun_hz))
 
 
 @_dataclass(frozen=True)
@@ -238,18 +230,15 @@ class State:
         return float(self.position_ned_m[2])
 
 
-#: Keyword commands of `Session.command`: keyword -> (actuator group, factor to rad or rpm).
-_GROUP_KEYWORDS = {
-    "rudder_deg": ("rudder", _math.pi / 180.0),
-    "rudder_rad": ("rudder", 1.0),
-    "stern_plane_deg": ("stern_plane", _math.pi / 180.0),
-    "stern_plane_rad": ("stern_plane", 1.0),
-    "bow_plane_deg": ("bow_plane", _math.pi / 180.0),
-    "bow_plane_rad": ("bow_plane", 1.0),
-    "rpm": ("main", 1.0),
-    "lateral_rpm": ("lateral", 1.0),
-    "vertical_rpm": ("vertical", 1.0),
-}
+#: Keyword commands of `Session.command`: keyword -> (actuator group, factor to rad or rpm):
+#: the scenario's command keys (`rudder_deg`, `rpm`, …), each `_deg` one with a `_rad` twin.
+_GROUP_KEYWORDS: Dict[str, Tuple[str, float]] = {}
+for _key, _group in _dynasim.group_keys():
+    if _key.endswith("_deg"):
+        _GROUP_KEYWORDS[_key] = (_group, _math.pi / 180.0)
+        _GROUP_KEYWORDS[_key[: -len("_deg")] + "_rad"] = (_group, 1.0)
+    else:
+        _GROUP_KEYWORDS[_key] = (_group, 1.0)
 
 
 class Session:
@@ -266,18 +255,16 @@ class Session:
         rerun_hz: float = 30.0,
     ):
         self.scenario = _as_scenario(scenario)
-        self._s = _dynasim.Session(
-            self.scenario,
-            endless,
-            _os.fspath(rerun) if rerun is not None else None,
-            float(rerun_hz),
-        )
+        self._s = _dynasim.Session(self.scenario, endless, rerun, rerun_hz)
         acts = self._s.actuators()
         self.actuator_names: List[str] = [a[0] for a in acts]
         #: name -> ("fin" or "propeller", limit in rad or rpm)
         self.actuator_limits: Dict[str, Tuple[str, float]] = {a[0]: (a[1], a[2]) for a in acts}
         #: group name -> actuator names
         self.groups: Dict[str, List[str]] = dict(self._s.groups())
+        #: The CSV's columns (fixed for the run) and where the one text column stands.
+        self.columns: List[str] = self._s.columns()
+        self._surface_index: int = self._s.surface_index()
 
     def close_rerun(self) -> Optional[int]:
         """Writes and closes the rerun recording; returns its frames (None without one)."""
@@ -386,22 +373,13 @@ class Session:
     def events(self) -> List[str]:
         return self._s.events()
 
-    @property
-    def columns(self) -> List[str]:
-        """The CSV's columns for this run."""
-        return self._s.columns()
-
     def row(self) -> Dict[str, Any]:
         """The CSV's row for now, by column (NaN where the cell is empty). Takes the strongest
         contact since the last row, as the CSV does."""
         values, surface = self._s.row()
-        cols = self._s.columns()
-        at = self._s.surface_index()
-        out: Dict[str, Any] = {}
-        it = iter(values)
-        for i, c in enumerate(cols):
-            out[c] = surface if i == at else next(it)
-        return out
+        cells: List[Any] = list(values)
+        cells.insert(self._surface_index, surface)
+        return dict(zip(self.columns, cells))
 
     def render(
         self,
