@@ -6,45 +6,36 @@ use anyhow::Result;
 use dynasim_render::SceneRenderer;
 use dynasim_scene::scene::{Overlay, VehicleView};
 use dynasim_scene::CameraKind;
-use dynasim_sim::guidance::path::Segment;
 use dynasim_sim::math::quat_from_euler_zyx;
 use dynasim_sim::obstacle::ObstacleSpec;
 use dynasim_sim::recovery::fly::{Setup, TraceRow};
-use dynasim_sim::recovery::plan::plan;
+use dynasim_sim::recovery::plan::{plan, Plan};
 use glam::DVec3;
 use std::path::Path;
 
-/// The overlay at trace row `at`.
-pub fn overlay(setup: &Setup, trace: &[TraceRow], at: usize) -> Overlay {
+/// The overlay at trace row `at` of a run flying `plan`: the plan as it was tracked (no
+/// waypoint markers: its points are closely spaced), the trail, the cage and zones.
+pub fn overlay(setup: &Setup, plan: &Plan, trace: &[TraceRow], at: usize) -> Overlay {
     let row = trace[at.min(trace.len() - 1)];
     let pose = setup.platform.pose(row.t_s);
     // The planned trajectory in the world: each point the controller tracked, where it was
     // when the vehicle tracked it (the plan is fixed in the moving platform's frame).
-    let mut path = Vec::new();
-    if let Ok(pl) = plan(setup.start_m, setup.start_yaw_rad, &setup.plan) {
-        let mut pts: Vec<DVec3> = Vec::new();
-        let mut last_index = usize::MAX;
-        for r in trace {
-            if r.errors.index != last_index {
-                last_index = r.errors.index;
-                let p = pl.points[r.errors.index.min(pl.points.len() - 1)];
-                pts.push(setup.platform.pose(r.t_s).to_world(p.position_m));
-            }
-        }
-        // Ahead of the vehicle: the rest of the plan where it is now.
-        let now = trace[at.min(trace.len() - 1)].errors.index;
-        pts.extend(
-            pl.points[now.min(pl.points.len() - 1)..]
-                .iter()
-                .map(|p| pose.to_world(p.position_m)),
-        );
-        for w in pts.windows(2) {
-            path.push(Segment::Line {
-                from: w[0],
-                to: w[1],
-            });
+    let mut planned: Vec<DVec3> = Vec::new();
+    let mut last_index = usize::MAX;
+    for r in trace {
+        if r.errors.index != last_index {
+            last_index = r.errors.index;
+            let p = plan.points[r.errors.index.min(plan.points.len() - 1)];
+            planned.push(setup.platform.pose(r.t_s).to_world(p.position_m));
         }
     }
+    // Ahead of the vehicle: the rest of the plan where it is now.
+    let now = trace[at.min(trace.len() - 1)].errors.index;
+    planned.extend(
+        plan.points[now.min(plan.points.len() - 1)..]
+            .iter()
+            .map(|p| pose.to_world(p.position_m)),
+    );
     let obstacles = setup
         .cage
         .zones()
@@ -70,7 +61,7 @@ pub fn overlay(setup: &Setup, trace: &[TraceRow], at: usize) -> Overlay {
             fin_rad: vec![0.0; fins],
             shaft_rad: vec![0.0; setup.model.propellers.len()],
         }),
-        path,
+        planned,
         trail: trace[..=at.min(trace.len() - 1)]
             .iter()
             .map(|r| r.position_ned_m)
@@ -86,6 +77,7 @@ pub fn overlay(setup: &Setup, trace: &[TraceRow], at: usize) -> Overlay {
 pub fn from_behind(
     r: &mut SceneRenderer,
     setup: &Setup,
+    plan: &Plan,
     trace: &[TraceRow],
     at: usize,
     near_m: f64,
@@ -93,7 +85,7 @@ pub fn from_behind(
 ) -> Result<dynasim_render::Picture> {
     let row = &trace[at.min(trace.len() - 1)];
     r.set_scenery(dynasim_scene::Scenery::new(None, row.position_ned_m));
-    let o = overlay(setup, trace, at);
+    let o = overlay(setup, plan, trace, at);
     let mut view = r.default_view(CameraKind::Follow, setup.model.spec.length_m);
     view.near_m = near_m;
     view.inclination_deg = -12.0;
@@ -106,6 +98,10 @@ pub fn from_behind(
 /// (`NAME-arrival.png`) and from farther back over the whole approach (`NAME-approach.png`).
 /// Returns the files written.
 pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Result<Vec<String>> {
+    // A run that could not be planned flew nothing.
+    let Ok(plan) = plan(setup.start_m, setup.start_yaw_rad, &setup.plan) else {
+        return Ok(Vec::new());
+    };
     if trace.is_empty() {
         return Ok(Vec::new());
     }
@@ -116,14 +112,14 @@ pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Re
     let arrival = trace.iter().position(|t| t.bow_m.x > -1.0).unwrap_or(last);
     let mut r = SceneRenderer::new(None, trace[arrival].position_ned_m)?;
     let p = dir.join(format!("{name}-arrival.png"));
-    from_behind(&mut r, setup, trace, arrival, 7.0, (1280, 720))?
+    from_behind(&mut r, setup, &plan, trace, arrival, 7.0, (1280, 720))?
         .save(&p)
         .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
     written.push(p.display().to_string());
     // The approach: from the side, under the surface, far enough to see the start and the
     // cage.
     let mid = last / 2;
-    let o = overlay(setup, trace, last);
+    let o = overlay(setup, &plan, trace, last);
     let span = (trace[0].position_ned_m - trace[last].position_ned_m).length();
     // The same device, its scenery round the middle of the approach.
     r.set_scenery(dynasim_scene::Scenery::new(None, trace[mid].position_ned_m));

@@ -233,6 +233,7 @@ impl RecoveryFlight {
                 dynasim::recovery_view::from_behind(
                     r,
                     setup,
+                    flight.plan(),
                     trace,
                     trace.len() - 1,
                     distance_m,
