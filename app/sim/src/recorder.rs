@@ -205,7 +205,7 @@ pub fn values(run: &ScenarioRun, out: &mut Vec<Option<f64>>) {
         out.extend(p3(g.and_then(|g| g.forerunner_ned_m)));
     }
     if let Some(a) = &run.approach {
-        let e = a.flying().then_some(a.last).flatten().map(|(e, _)| e);
+        let e = a.last.map(|(e, _)| e);
         out.extend([
             e.map(|e| e.horizontal_m),
             e.map(|e| e.vertical_m),

@@ -224,6 +224,8 @@ fn a_scenarios_recovery_arrives_within_the_bounds_and_stays_in_the_cage() {
     );
     let v = st.world_from_body * DVec3::new(st.nu[0], st.nu[1], st.nu[2]);
     assert!(pose.relative_velocity(st.position_ned_m, v).length() < 0.05);
+    // Held in the cage, the approach has no path errors (the CSV's recovery cells are empty).
+    assert!(w.run.approach.as_ref().unwrap().last.is_none());
 }
 
 #[test]

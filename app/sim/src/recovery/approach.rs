@@ -220,7 +220,8 @@ pub struct Approach {
     seed: u64,
     /// When it starts (s): `at_s`, or when the Recover button was pressed.
     due_s: f64,
-    /// The errors and commands of the last control step while flying.
+    /// The errors and commands of the last control step while flying the plan (none before
+    /// and after).
     pub last: Option<(PathErrors, Commands)>,
     /// Events not yet taken by the world's log.
     pub events: Vec<ApproachEvent>,
@@ -406,6 +407,7 @@ impl Approach {
             o.plan_length_m = plan_length_m;
             o.steps = sim.step_index();
             self.events.push(ApproachEvent::Arrived(o));
+            self.last = None;
             let rpm = ((self.platform.speed_mps + HOLD_PRESS_MPS) / drive.speed_per_rpm)
                 .min(drive.max_rpm);
             self.stage = Stage::Held { rpm };
@@ -429,6 +431,7 @@ impl Approach {
     pub fn hand_over(&mut self, t_s: f64, to: &'static str) {
         if self.flying() {
             self.stage = Stage::Done;
+            self.last = None;
             self.events.push(ApproachEvent::HandedOver { t_s, to });
         }
     }
@@ -436,6 +439,7 @@ impl Approach {
     /// The controllers off: the screw stopped, the fins centred.
     fn finish(&mut self, sim: &mut Simulation) {
         self.stage = Stage::Done;
+        self.last = None;
         sim.command_group("rudder", 0.0);
         sim.command_group("stern_plane", 0.0);
         sim.command_group("main", 0.0);
