@@ -181,12 +181,7 @@ fn a_forward_sonar_sees_the_moving_cage_where_it_is_at_the_ping() {
 /// front and carried with it.
 #[test]
 fn a_scenarios_recovery_arrives_within_the_bounds_and_stays_in_the_cage() {
-    let mut s = Scenario::load(Path::new("../../assets/scenarios/platform-recovery.toml")).unwrap();
-    let terrain = prepare(&mut s).unwrap();
-    let mut w = WorldRun::new(&s, terrain);
-    while !w.finished() {
-        w.step().unwrap();
-    }
+    let w = flown_recovery("");
     let log: Vec<String> = w.events.iter().map(ToString::to_string).collect();
     let started = log
         .iter()
@@ -196,17 +191,7 @@ fn a_scenarios_recovery_arrives_within_the_bounds_and_stays_in_the_cage() {
         matches!((started, arrived), (Some(a), Some(b)) if a < b),
         "{log:#?}"
     );
-    let arrival = w
-        .events
-        .iter()
-        .find_map(|e| match e {
-            dynasim_world::run::WorldEvent::Recovery {
-                event: dynasim_sim::recovery::approach::ApproachEvent::Arrived(o),
-                ..
-            } => Some(o.clone()),
-            _ => None,
-        })
-        .unwrap();
+    let arrival = arrival_of(&w);
     assert!(
         arrival.success && arrival.position_error_m() < 0.1,
         "{arrival:?}"
@@ -301,8 +286,8 @@ fn a_mission_started_during_the_approach_takes_the_vehicle() {
         .contains("a mission or a hold took the vehicle")));
 }
 
-/// The arrival of `platform-recovery.toml` with `extra` in its `[recovery]` table.
-fn recovery_arrival(extra: &str) -> dynasim_sim::recovery::fly::Outcome {
+/// `platform-recovery.toml`, `extra` in its `[recovery]` table, run to its end.
+fn flown_recovery(extra: &str) -> WorldRun {
     let text = std::fs::read_to_string("../../assets/scenarios/platform-recovery.toml")
         .unwrap()
         .replace("at_s = 0.0 ", &format!("{extra}\nat_s = 0.0 "));
@@ -312,6 +297,11 @@ fn recovery_arrival(extra: &str) -> dynasim_sim::recovery::fly::Outcome {
     while !w.finished() {
         w.step().unwrap();
     }
+    w
+}
+
+/// The arrival `w`'s approach logged.
+fn arrival_of(w: &WorldRun) -> dynasim_sim::recovery::fly::Outcome {
     w.events
         .iter()
         .find_map(|e| match e {
@@ -326,17 +316,17 @@ fn recovery_arrival(extra: &str) -> dynasim_sim::recovery::fly::Outcome {
 
 #[test]
 fn the_approach_flies_on_the_studys_navigation_when_asked() {
-    let truth = recovery_arrival("");
+    let truth = arrival_of(&flown_recovery(""));
     // The study's IMU and USBL errors: another arrival, still within the bounds, as in the
     // study at this refresh.
-    let noisy = recovery_arrival("refresh_s = 0.5\nnavigation = {}");
+    let noisy = arrival_of(&flown_recovery("refresh_s = 0.5\nnavigation = {}"));
     assert!(noisy.success, "{noisy:?}");
     assert!((noisy.position_error_h_m - truth.position_error_h_m).abs() > 0.01);
     // Perfect sensors: the estimate is the truth but for the integration's rounding.
-    let perfect = recovery_arrival(
+    let perfect = arrival_of(&flown_recovery(
         "navigation = { accel_bias_mg = 0.0, gyro_bias_degph = 0.0, accel_noise_mg_per_rthz = 0.0, \
          gyro_arw_deg_per_rth = 0.0, usbl_position_m = 0.0, usbl_attitude_deg = 0.0 }",
-    );
+    ));
     assert!((perfect.position_error_m() - truth.position_error_m()).abs() < 0.01);
     let e = Scenario::from_toml(
         Path::new("r.toml"),
