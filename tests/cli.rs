@@ -22,34 +22,76 @@ fn run_without_a_file_runs_the_embedded_default_and_says_what_it_did() {
     assert!(s.contains("6000 steps, 60.0 s simulated"), "{s}");
 }
 
-/// `dynasim` alone where there is no display: one line says so, the embedded default runs
-/// headless and a PNG of its last frame is written where the last line says.
+/// `dynasim` alone where there is no display (the README's first command on a server): one
+/// line says so, the window's own session (the NPS AUV III in the NPS pool) runs headless with
+/// DYNASIM's box flown from the start, and a PNG of its last frame, with the box's path and the
+/// trail in it, is written where the last line says. Nothing on stderr starts with `error`
+/// (no Wayland probe complaining that XDG_RUNTIME_DIR is unset, as on a server it is).
 #[test]
-fn no_arguments_without_a_display_runs_the_default_headless_with_a_picture() {
+fn no_arguments_without_a_display_flies_the_sessions_box_headless_with_a_picture() {
+    let dir = tmp("first-command");
+    std::fs::create_dir_all(&dir).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_dynasim"))
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
+        .env_remove("XDG_RUNTIME_DIR")
         .env_remove("DYNASIM_VEHICLE_PATH")
+        .env("TMPDIR", &dir)
         .output()
         .expect("runs");
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.trim_start().to_lowercase().starts_with("error"))
+        .collect();
+    assert!(
+        errors.is_empty(),
+        "a run that succeeds says no error: {errors:?}"
+    );
     let s = text(&out.stdout);
     let first = s.lines().next().unwrap_or("");
     assert!(
         first.starts_with(
-            "no display: neither DISPLAY nor WAYLAND_DISPLAY is set: running the embedded default"
+            "no display: neither DISPLAY nor WAYLAND_DISPLAY is set: running the window's session headless"
         ),
         "{first}"
     );
-    assert!(s.contains("6000 steps, 60.0 s simulated"), "{s}");
+    for part in [
+        "scenario  <embedded session, Box pressed at 0 s>",
+        "vehicle   nps-auv-iii",
+        "15000 steps, 150.0 s simulated",
+        "world     pool; 0 collisions",
+    ] {
+        assert!(s.contains(part), "{part:?} missing from\n{s}");
+    }
     let picture = s
         .lines()
         .find_map(|l| l.strip_prefix("picture   "))
         .expect("a picture line");
     match picture.strip_suffix(" (the last frame)") {
         Some(path) => {
-            let img = image::open(path).unwrap();
+            assert!(path.starts_with(dir.to_str().unwrap()), "{path}");
+            let img = image::open(path).unwrap().to_rgba8();
             assert_eq!((img.width(), img.height()), (1280, 720));
+            // The path is drawn magenta (230, 40, 160), the trail amber (255, 200, 30); seen
+            // through the pool's water they come out about (190, 110, 170) and (195, 180, 135),
+            // where the water, tiles, deck and grass are grey, blue or green.
+            let count = |f: &dyn Fn(i32, i32, i32) -> bool| {
+                img.pixels()
+                    .filter(|p| f(p.0[0].into(), p.0[1].into(), p.0[2].into()))
+                    .count()
+            };
+            let path_px = count(&|r, g, b| r > g + 40 && b > g + 20);
+            let trail_px = count(&|r, g, b| r > g && g > b + 30 && r > b + 45);
+            assert!(
+                path_px > 2000,
+                "the box's path is in the picture: {path_px} pixels"
+            );
+            assert!(
+                trail_px > 1000,
+                "the trail is in the picture: {trail_px} pixels"
+            );
         }
         None => assert!(
             !adapter_or_skip(picture),
@@ -74,6 +116,25 @@ fn window_without_a_display_says_what_to_install_and_what_still_works() {
     for part in ["no display", "mesa-vulkan-drivers", "xvfb", "dynasim run"] {
         assert!(e.contains(part), "{part:?} missing from {e}");
     }
+}
+
+/// `dynasim window --msaa 3`: refused as the command line is parsed, before the window (or
+/// the no-display check) is reached, naming the flag, the value and what it takes.
+#[test]
+fn window_msaa_other_than_1_or_4_is_refused_naming_the_flag_and_the_value() {
+    let out = Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .args(["window", "--msaa", "3"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("DYNASIM_VEHICLE_PATH")
+        .output()
+        .expect("runs");
+    assert!(!out.status.success());
+    let e = text(&out.stderr);
+    for part in ["--msaa", "'3'", "expected 1 or 4"] {
+        assert!(e.contains(part), "{part:?} missing from {e}");
+    }
+    assert!(!e.contains("no display"), "{e}");
 }
 
 #[test]

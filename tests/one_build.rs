@@ -5,6 +5,11 @@
 //! rebuilds those crates and everything above them (rerun, wgpu, egui) a second time; the root
 //! package's feature pins in `Cargo.toml` prevent it. This test compares what cargo resolves
 //! for the two builds and names any crate whose features differ, with the pin to add.
+//!
+//! It asks cargo about the workspace's default members only: what the README's two commands
+//! build, and so all that a newcomer's registry holds after them (the Python module's crate,
+//! not a default member, needs pyo3, which neither command downloads). `--offline` keeps the
+//! test from fetching anything itself.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -15,14 +20,7 @@ use std::process::Command;
 fn features(edges: &str) -> BTreeMap<String, BTreeSet<String>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
-        .args([
-            "tree",
-            "--workspace",
-            "--offline",
-            "--locked",
-            "--prefix",
-            "none",
-        ])
+        .args(["tree", "--offline", "--locked", "--prefix", "none"])
         .args(["-e", edges, "-f", "{p}|{f}"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()

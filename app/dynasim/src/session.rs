@@ -7,7 +7,9 @@ use crate::render_cmd::{render_at, save, Shot};
 use crate::window::{self, WindowOptions};
 use anyhow::{anyhow, Result};
 use dynasim_scene::CameraKind;
+use dynasim_sim::mission::MissionKind;
 use dynasim_sim::obstacle::ObstacleSpec;
+use dynasim_sim::scenario::CommandSpec;
 use dynasim_sim::Scenario;
 use dynasim_stream::RerunStream;
 use dynasim_ui::{App, Observer, Script, Session};
@@ -35,7 +37,8 @@ pub struct SessionOptions {
 }
 
 /// `dynasim` with no arguments: the window on the embedded session, or where there is no
-/// display, the embedded default run headless (its summary, and a PNG of its last frame).
+/// display, the same session headless with DYNASIM's box flown from the start (its summary,
+/// and a PNG of its last frame with the path and the trail).
 pub fn default() -> Result<()> {
     let Some(why) = window::no_display() else {
         return open(SessionOptions {
@@ -56,10 +59,8 @@ pub fn default() -> Result<()> {
             },
         });
     };
-    println!("{why}: running the embedded default scenario headless instead (`dynasim window` opens the window where there is a display)");
-    let path = Path::new("<embedded default scenario>");
-    let mut scenario = Scenario::from_toml(path, crate::DEFAULT_SCENARIO)?;
-    let terrain = dynasim_world::prepare(&mut scenario)?;
+    println!("{why}: running the window's session headless instead, with Box pressed at 0 s (`dynasim window` opens the window where there is a display)");
+    let (scenario, terrain) = fallback_scenario()?;
     let opts = RunOptions {
         csv: None,
         log_hz: 10.0,
@@ -69,10 +70,10 @@ pub fn default() -> Result<()> {
     let summary = run(&scenario, terrain.clone(), &opts)?;
     print!("{}", summary.report(&scenario, None));
     let png = std::env::temp_dir().join("dynasim-default-last-frame.png");
-    // The vehicle in the middle of the picture (DYNASIM's AUV Center), with its trail.
+    // DYNASIM's external view of the whole pool: the box's path, the trail, the vehicle.
     let shot = Shot {
-        camera: CameraKind::Follow,
-        view: Some("dist=8".into()),
+        camera: CameraKind::External,
+        view: None,
         size: (1280, 720),
     };
     match render_at(&scenario, terrain, scenario.spec.duration_s, &shot)
@@ -82,6 +83,33 @@ pub fn default() -> Result<()> {
         Err(e) => println!("picture   none: {e:#}"),
     }
     Ok(())
+}
+
+/// How long the headless fallback flies the box (s): one lap around the pool at the speed a
+/// box started at rest flies, and the start of the next.
+pub const FALLBACK_S: f64 = 150.0;
+
+/// The session the window opens without a scenario, with DYNASIM's Box pressed at 0 s as the
+/// Control Panel presses it (from where the vehicle is, at its depth and speed, clear of the
+/// floor: [`dynasim_world::patterns::pattern_here`]), run for [`FALLBACK_S`]: what `dynasim` runs headless
+/// where there is no display.
+pub fn fallback_scenario() -> Result<(Scenario, Option<dynasim_world::Terrain>)> {
+    let path = Path::new("<embedded session, Box pressed at 0 s>");
+    let mut session = Scenario::from_toml(path, SESSION_SCENARIO)?;
+    let terrain = dynasim_world::prepare(&mut session)?;
+    let at_start = dynasim_world::WorldRun::new(&session, terrain);
+    let mut spec = session.spec.clone();
+    spec.duration_s = FALLBACK_S;
+    spec.commands.push(CommandSpec {
+        mission_start: Some(dynasim_world::patterns::pattern_here(
+            &at_start,
+            MissionKind::Box,
+        )),
+        ..CommandSpec::at(0.0)
+    });
+    let mut scenario = Scenario::from_spec(path, spec)?;
+    let terrain = dynasim_world::prepare(&mut scenario)?;
+    Ok((scenario, terrain))
 }
 
 /// Opens the window on the session `opts` asks for and runs it until it ends.

@@ -24,6 +24,11 @@ pub use errors::{DynasimError, InputError, SimulationError};
 #[pymodule]
 fn _dynasim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // As the CLI does first thing: no `error:` line from a graphics probe where there is
+    // nothing to probe (a server). Imported before the renderer makes any thread.
+    if let Some((key, value)) = dynasim_render::quiet_instance_env() {
+        std::env::set_var(key, value);
+    }
     m.add("InputError", py.get_type::<InputError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("DynasimError", py.get_type::<DynasimError>())?;

@@ -613,3 +613,27 @@ pub fn read_back(
     Picture::from_raw(width, height, pixels)
         .ok_or_else(|| RenderError::Readback("short frame buffer".into()))
 }
+
+/// The environment variable to set, before any thread starts, so that making a graphics
+/// instance prints nothing where nothing is wrong; `None` where none is needed.
+///
+/// wgpu enables `VK_KHR_wayland_surface` on every Vulkan instance. Mesa's device-select layer
+/// (an implicit Vulkan layer, on wherever Mesa's drivers are installed) then connects to a
+/// Wayland compositor to learn which GPU drives the display, and libwayland prints
+/// `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` when it cannot even look
+/// for one: on a server, in CI, over ssh. Where no Wayland connection is possible (no
+/// `XDG_RUNTIME_DIR`, no `WAYLAND_SOCKET`, no absolute `WAYLAND_DISPLAY`) the layer has nothing
+/// to find, so it is switched off with Mesa's own `NODEVICE_SELECT=1`; wgpu then chooses the
+/// adapter itself, as it does everywhere else. A user who asked Mesa for a device
+/// (`MESA_VK_DEVICE_SELECT`, `DRI_PRIME`) or set `NODEVICE_SELECT` keeps the layer as set.
+pub fn quiet_instance_env() -> Option<(&'static str, &'static str)> {
+    let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
+    let wayland_possible = set("XDG_RUNTIME_DIR")
+        || set("WAYLAND_SOCKET")
+        || std::env::var_os("WAYLAND_DISPLAY")
+            .is_some_and(|d| std::path::Path::new(&d).is_absolute());
+    let asked = ["NODEVICE_SELECT", "MESA_VK_DEVICE_SELECT", "DRI_PRIME"]
+        .iter()
+        .any(|k| std::env::var_os(k).is_some());
+    (!wayland_possible && !asked).then_some(("NODEVICE_SELECT", "1"))
+}

@@ -11,5 +11,5 @@ pub mod frame;
 pub mod gpu;
 
 pub use frame::SceneRenderer;
-pub use gpu::{read_back, Gpu, Picture, RenderError, Renderer};
+pub use gpu::{quiet_instance_env, read_back, Gpu, Picture, RenderError, Renderer};
 pub use wgpu;

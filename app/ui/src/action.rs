@@ -92,7 +92,7 @@ pub enum HostAction {
     /// A coefficient back to its base value.
     ResetCoefficient(String),
     /// Every coefficient of a table back to its base.
-    ResetTable(dynasim_sim::vehicle::tuning::CoefficientTable),
+    ResetTable(dynasim_sim::tuning::CoefficientTable),
     /// Save File: the tuned vehicle to this file.
     SaveVehicle(std::path::PathBuf),
     /// Read File: this vehicle file as the new base.
@@ -215,17 +215,11 @@ fn start(w: &mut WorldRun, spec: &MissionSpec, from: &str, t: f64) -> Result<Com
     })
 }
 
-/// The preprogrammed pattern `kind`, flown at the vehicle's present depth and speed (at least
-/// 0.3 m/s) with spatial tracking.
+/// The preprogrammed pattern `kind`, flown from where the vehicle is, at its depth and speed,
+/// with spatial tracking, clear of the floor ([`dynasim_world::patterns::pattern_here`]).
 fn pattern(kind: MissionKind, w: &WorldRun) -> Result<MissionSpec, String> {
-    if !matches!(
-        kind,
-        MissionKind::Box | MissionKind::Snake | MissionKind::Figure8
-    ) {
+    if !kind.is_pattern() {
         return Err(format!("{kind:?} is not a preprogrammed pattern"));
     }
-    let nav = w.run.nav_state();
-    let speed = nav.velocity_rel_body_mps.x.max(0.3);
-    let depth = nav.position_ned_m.z.max(0.3);
-    Ok(MissionSpec::pattern(kind, speed, depth))
+    Ok(dynasim_world::patterns::pattern_here(w, kind))
 }

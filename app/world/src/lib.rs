@@ -11,6 +11,7 @@ pub mod collision;
 pub mod esri;
 pub mod geotiff;
 pub mod grid;
+pub mod patterns;
 pub mod pool;
 pub mod run;
 pub mod terrain;

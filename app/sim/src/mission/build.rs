@@ -115,7 +115,7 @@ impl MissionSpec {
         for (i, w) in self.waypoints.iter().enumerate() {
             let wf = f.table(format!("waypoints[{i}]"));
             for (n, x) in [("x_m", w.x_m), ("y_m", w.y_m), ("z_m", w.z_m)] {
-                let max = crate::scenario::MAX_START_M;
+                let max = crate::limits::MAX_START_M;
                 wf.in_range(n, x, -max, max, "m")?;
             }
             let speed = match w.speed_mps {
@@ -303,7 +303,32 @@ impl MissionSpec {
     ) -> Result<PathFollower, InputError> {
         let depth = f.non_negative("depth_m", self.depth_m.unwrap_or(1.0))?;
         let scale = f.positive("pattern_scale", self.pattern_scale.unwrap_or(1.0))?;
-        let pattern = pattern_segments(self.kind, depth, scale);
+        let mut pattern = pattern_segments(self.kind, depth, scale);
+        // The pattern is joined where the vehicle is nearest to it: the loop starts with the
+        // segment after the nearest one, reached straight from the start (a start on the
+        // pattern flies the rest of its segment). Joining at a fixed first corner could ask
+        // for a turn of 160° a few metres from a wall (the box from the pool's default start).
+        let distance_m = |seg: &Segment| {
+            let along = seg.errors(start).along_m.clamp(0.0, seg.length_m());
+            (seg.point_at(along) - start).length()
+        };
+        // The figure-8 is joined at its first circle's start, as before: both its circles pass
+        // through the pool's centre, and which to join there depends on the heading, which a
+        // start position does not give.
+        let join_nearest = self.kind != MissionKind::Figure8;
+        let nearest_m = pattern.iter().map(distance_m).fold(f64::INFINITY, f64::min);
+        // Of the segments as near as that (a start on a corner is on two), the one whose end
+        // is nearest: a start at a segment's beginning joins there, with no entry leg.
+        let to_end_m = |seg: &Segment| (seg.point_at(seg.length_m()) - start).length();
+        let nearest = (0..pattern.len())
+            .filter(|&k| distance_m(&pattern[k]) <= nearest_m + 1e-6)
+            .min_by(|&a, &b| to_end_m(&pattern[a]).total_cmp(&to_end_m(&pattern[b])))
+            .unwrap_or(0);
+        let first = match join_nearest {
+            true => (nearest + 1) % pattern.len().max(1),
+            false => 0,
+        };
+        pattern.rotate_left(first);
         let entry = segment_start(&pattern[0]);
         let from_start = (entry - start).length() > 1e-6;
         let mut segments = Vec::new();

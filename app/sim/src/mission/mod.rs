@@ -53,6 +53,12 @@ pub const PATTERN_SWITCH_RADIUS_M: f64 = 4.0;
 /// [`MissionSpec::pattern`] (m): about the 150 in (3.8 m) of the box in the pool tests of
 /// Magrino 1991 §VI.B.1, and what the pool-box scenario flies.
 pub const PATTERN_S0_M: f64 = 4.0;
+/// The slowest speed through the water a pattern is flown at when started from where the
+/// vehicle is ([`MissionSpec::pattern_here`]): the console's Box, Snake and Figure 8 started
+/// at rest fly at this speed (m/s).
+pub const PATTERN_MIN_SPEED_MPS: f64 = 0.3;
+/// The shallowest depth a pattern started from where the vehicle is flies at (m).
+pub const PATTERN_MIN_DEPTH_M: f64 = 0.3;
 
 /// Kinds of mission.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]

@@ -2,7 +2,7 @@
 
 use super::{
     DepthControl, LawName, MissionKind, PathSpec, RaySpec, SwitchingName, VerticalName,
-    PATTERN_S0_M,
+    PATTERN_MIN_DEPTH_M, PATTERN_MIN_SPEED_MPS, PATTERN_S0_M,
 };
 use crate::autopilot::sliding_mode::{SlidingModeDepth, SlidingModeParams};
 use crate::error::{Fields, InputError};
@@ -218,6 +218,22 @@ impl MissionSpec {
             s0_m: Some(PATTERN_S0_M),
             ..MissionSpec::new(kind, speed_mps)
         }
+    }
+
+    /// The pattern `kind` as the console's Box, Snake and Figure 8 buttons start it from where
+    /// the vehicle is: at its present speed through the water and depth, but at least
+    /// [`PATTERN_MIN_SPEED_MPS`] and [`PATTERN_MIN_DEPTH_M`] (so a vehicle at rest at the
+    /// surface still flies it).
+    pub fn pattern_here(
+        kind: MissionKind,
+        speed_through_water_mps: f64,
+        depth_m: f64,
+    ) -> MissionSpec {
+        MissionSpec::pattern(
+            kind,
+            speed_through_water_mps.max(PATTERN_MIN_SPEED_MPS),
+            depth_m.max(PATTERN_MIN_DEPTH_M),
+        )
     }
 
     /// The sliding-mode depth controller this mission asks for, designed for `model` at the
