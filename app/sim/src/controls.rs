@@ -11,7 +11,7 @@
 
 use crate::holds::{HoldChange, HoldChanges};
 use crate::scenario::{MissionChange, Mode, TimedCommand};
-use crate::simulation::ScenarioRun;
+use crate::scenario_run::{CommandRefused, ScenarioRun};
 use crate::VehicleModel;
 use std::path::Path;
 
@@ -19,11 +19,19 @@ impl ScenarioRun {
     /// Carries out `c` now, in the order its fields act (see [`crate::scenario::CommandSpec`]):
     /// coefficients, Neutral, mission stop, mode, actuator settings, holds, mission start, sonar switches.
     /// A mission that cannot be built where the vehicle now is (it was checked from the start
-    /// when the scenario was loaded) leaves the run as it was, as the console's button does.
+    /// when the scenario was loaded) leaves the run as it was, as the console's button does,
+    /// and is noted in [`ScenarioRun::refused`].
     pub fn apply(&mut self, c: &TimedCommand) {
+        let t_s = self.sim.time_s();
         if let Some(model) = &c.model {
             // Compiled from the same file with other coefficients: the same actuators.
-            let _ = self.sim.set_model(VehicleModel::clone(model));
+            if let Err(e) = self.sim.set_model(VehicleModel::clone(model)) {
+                self.refused.push(CommandRefused {
+                    t_s,
+                    field: "coefficients",
+                    message: e.to_string(),
+                });
+            }
         }
         if c.neutral {
             self.neutral();
@@ -42,7 +50,13 @@ impl ScenarioRun {
             self.switch_holds(&c.holds);
         }
         if let Some(MissionChange::Start(spec)) = &c.mission {
-            let _ = self.start_mission(spec, Path::new("[[commands]] mission_start"));
+            if let Err(e) = self.start_mission(spec, Path::new("[[commands]] mission_start")) {
+                self.refused.push(CommandRefused {
+                    t_s,
+                    field: "mission_start",
+                    message: e.to_string(),
+                });
+            }
         }
         self.pending_sonars.extend_from_slice(&c.sonars);
         if c.recovery_start {

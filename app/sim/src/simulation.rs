@@ -2,19 +2,24 @@
 //! kinematic) step. [`ScenarioRun`] adds a scenario's command and casualty schedule.
 
 use crate::actuators::ActuatorBank;
-use crate::autopilot::{Autopilot, AutopilotOutput, Measured};
 use crate::dynamics::{kinematic_step, ActuatorValues, VehicleState};
 use crate::environment::Current;
-use crate::error::InputError;
 use crate::guard::{self, Phase, StepError};
-use crate::guidance::NavState;
-use crate::holds::{rpm_for_thrust, HoldChanges, Holds, Hover};
 use crate::math::{euler_zyx_from_quat, Vec6};
-use crate::mission::{MissionRun, MissionSpec};
-use crate::scenario::{Mode, Scenario, TimedCasualty, TimedCommand};
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
-use std::path::Path;
+use serde::{Deserialize, Serialize};
+
+/// Dynamic (the 6-DOF model) or kinematic (commands move the vehicle directly).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Full hydrodynamics.
+    #[default]
+    Dynamic,
+    /// Commanded motion, no dynamics (DYNASIM's "Dynamics" toggle off).
+    Kinematic,
+}
 
 /// Why [`Simulation::set_model`] refused a model.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -58,7 +63,7 @@ pub struct Simulation {
     last_values: ActuatorValues,
     step_acceleration: Vec6,
     /// The step the guard refused; once set, every step is refused with it.
-    fault: Option<StepError>,
+    pub(crate) fault: Option<StepError>,
     /// The actuators' actual values before the step, to put back if it is refused.
     saved_actuals: Vec<f64>,
 }
@@ -334,348 +339,5 @@ impl Simulation {
     /// Roll, pitch, yaw (rad).
     pub fn euler_rad(&self) -> (f64, f64, f64) {
         euler_zyx_from_quat(self.state.world_from_body)
-    }
-}
-
-/// A scenario being run: the simulation plus what is still to happen.
-#[derive(Debug)]
-pub struct ScenarioRun {
-    /// The simulation.
-    pub sim: Simulation,
-    /// Total steps to take.
-    pub total_steps: u64,
-    /// The mission, if the scenario has one.
-    pub mission: Option<MissionRun>,
-    /// DYNASIM's hold modes and hover in force.
-    pub holds: Holds,
-    /// The scenario's approach into the platform's cage, if it has a `[recovery]`.
-    pub approach: Option<crate::recovery::approach::Approach>,
-
-    hold_autopilot: Option<Autopilot>,
-    commands: Vec<TimedCommand>,
-    casualties: Vec<TimedCasualty>,
-    next_command: usize,
-    next_casualty: usize,
-    /// Sonar switches the commands made, for the world (which owns the sensors) to take.
-    pub(crate) pending_sonars: Vec<(usize, bool)>,
-}
-
-impl ScenarioRun {
-    /// Sets up a scenario at time 0.
-    pub fn new(scenario: &Scenario) -> ScenarioRun {
-        let spec = &scenario.spec;
-        let mut sim = Simulation::new(
-            scenario.model.clone(),
-            scenario.initial_state,
-            scenario.current.clone(),
-            spec.mode,
-            spec.dt_s,
-        );
-        sim.start_group_at("main", scenario.initial_rpm);
-        let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
-        // A scenario builds its mission from where it starts: checked when it was loaded and
-        // again when it was moved ([`Scenario::start_at`]). Should it not build all the same
-        // (the scenario's fields edited by hand since), the run refuses to step rather than
-        // fly without it.
-        let mission = match spec.mission.as_ref().map(|m| {
-            MissionRun::new(
-                m,
-                &scenario.path,
-                &scenario.model,
-                scenario.initial_state.position_ned_m,
-                scenario.initial_rpm,
-                spec.dt_s,
-            )
-        }) {
-            None => None,
-            Some(Ok(m)) => Some(m),
-            Some(Err(e)) => {
-                sim.fault = Some(StepError {
-                    t_s: 0.0,
-                    step: 0,
-                    dt_s: spec.dt_s,
-                    quantity: format!("the mission cannot be built: {e}"),
-                    value: f64::NAN,
-                    unit: "",
-                    phase: Phase::Setup,
-                    limit: None,
-                });
-                None
-            }
-        };
-        let hold_autopilot = scenario
-            .model
-            .spec
-            .autopilot
-            .and_then(|g| Autopilot::for_vehicle(&scenario.model, g));
-        let approach = match (&spec.recovery, &scenario.platform) {
-            (Some(r), Some((platform, _))) => Some(crate::recovery::approach::Approach::new(
-                r.clone(),
-                *platform,
-                spec.dt_s,
-                spec.seed,
-            )),
-            _ => None,
-        };
-        ScenarioRun {
-            sim,
-            total_steps,
-            mission,
-            approach,
-            holds: Holds::default(),
-            hold_autopilot,
-            commands: scenario.commands.clone(),
-            casualties: scenario.casualties.clone(),
-            next_command: 0,
-            next_casualty: 0,
-            pending_sonars: Vec::new(),
-        }
-    }
-
-    /// Drops the scheduled commands that have not acted yet (a playback stopped: the session
-    /// goes on live from here).
-    pub fn clear_schedule(&mut self) {
-        self.commands.truncate(self.next_command);
-    }
-
-    /// Runs on without end (an interactive session): `finished` stays false.
-    pub fn run_endlessly(&mut self) {
-        self.total_steps = u64::MAX;
-    }
-
-    /// Starts flying `spec` from where the vehicle is now (DYNASIM's mission buttons): holds
-    /// and any mission before it end. `path` names where the spec came from, for errors.
-    pub fn start_mission(&mut self, spec: &MissionSpec, path: &Path) -> Result<(), InputError> {
-        let rpm = self.group_command("main");
-        let run = MissionRun::new(
-            spec,
-            path,
-            &self.sim.model,
-            self.sim.state.position_ned_m,
-            rpm,
-            self.sim.dt_s,
-        )?;
-        self.holds = Holds::default();
-        self.mission = Some(run);
-        Ok(())
-    }
-
-    /// Stops the mission: the actuators keep their last commands until told otherwise.
-    pub fn stop_mission(&mut self) {
-        self.mission = None;
-        // Manual and Neutral take the vehicle from a recovery approach too.
-        let t = self.sim.time_s();
-        if let Some(a) = self.approach.as_mut() {
-            a.hand_over(t, "the operator (Manual or Neutral)");
-        }
-    }
-
-    /// What `group` is commanded (its first member's command), if the vehicle has it. The
-    /// manual controls command through [`Simulation::command_group`]; a mission in flight
-    /// overrides fins and screws at its next update.
-    pub fn commanded(&self, group: &str) -> Option<f64> {
-        let &i = self.sim.model.group(group)?.first()?;
-        Some(self.sim.actuators.actuators[i].command)
-    }
-
-    /// Whether every step has been taken.
-    pub fn finished(&self) -> bool {
-        self.sim.step_index() >= self.total_steps
-    }
-
-    /// What guidance sees (the true state; a navigator with noise comes later).
-    pub fn nav_state(&self) -> NavState {
-        let s = &self.sim.state;
-        let v_body = DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
-        let current_body = s.world_from_body.conjugate() * self.sim.current.velocity_ned_mps();
-        NavState {
-            position_ned_m: s.position_ned_m,
-            velocity_ned_mps: s.world_from_body * v_body,
-            euler_rad: self.sim.euler_rad(),
-            velocity_rel_body_mps: v_body - current_body,
-        }
-    }
-
-    /// Applies what is due now (commands and casualties at or before the current time, within
-    /// half a step: [`crate::scenario::is_due`]; each command through [`ScenarioRun::apply`]),
-    /// runs guidance and the autopilots, then takes one step. A step the guard refuses
-    /// ([`Simulation::step`]) ends the run: this and every later step return its error.
-    pub fn step(&mut self) -> Result<(), StepError> {
-        if let Some(f) = self.sim.fault() {
-            return Err(f.clone());
-        }
-        let (now, dt) = (self.sim.time_s(), self.sim.dt_s);
-        let t = now + 0.5 * dt;
-        while let Some(c) = self
-            .commands
-            .get(self.next_command)
-            .filter(|c| crate::scenario::is_due(c.at_s, now, dt))
-            .cloned()
-        {
-            self.next_command += 1;
-            self.apply(&c);
-        }
-        while let Some(c) = self
-            .casualties
-            .get(self.next_casualty)
-            .filter(|c| c.at_s <= t)
-        {
-            for &i in &c.actuators {
-                self.sim.actuators.actuators[i].casualty = Some(c.casualty);
-            }
-            self.next_casualty += 1;
-        }
-        let approaching = match self.approach.as_mut() {
-            Some(a) => {
-                // A mission or a hold started since (a command, the console) takes over.
-                if a.flying() && (self.mission.is_some() || self.holds.any()) {
-                    a.hand_over(now, "a mission or a hold");
-                }
-                if a.control(&mut self.sim) {
-                    // The approach takes the vehicle: the mission and the holds end.
-                    self.mission = None;
-                    self.holds = Holds::default();
-                }
-                a.flying()
-            }
-            None => false,
-        };
-        if approaching {
-        } else if self.mission.is_some() {
-            self.fly_mission();
-        } else if self.holds.any() || self.holds.hover.is_some() {
-            self.hold();
-        }
-        self.sim.step()?;
-        if let Some(a) = self.approach.as_mut() {
-            a.judge(&mut self.sim);
-        }
-        Ok(())
-    }
-
-    fn group_command(&self, group: &str) -> f64 {
-        self.commanded(group).unwrap_or(0.0)
-    }
-
-    /// Commands actuator `i` (a propeller) to give `force_n`.
-    fn thrust_one(&mut self, i: usize, force_n: f64) {
-        let n_fins = self.sim.model.fin_count();
-        let Some(p) = i
-            .checked_sub(n_fins)
-            .and_then(|j| self.sim.model.propellers.get(j))
-        else {
-            return;
-        };
-        let rpm = rpm_for_thrust(
-            force_n,
-            p.thrust_n_per_rpm2,
-            self.sim.model.actuators[i].limit,
-        );
-        self.sim.actuators.command(i, rpm);
-    }
-
-    /// Shares `force_n` evenly over the members of a propeller group.
-    fn thrust_group(&mut self, group: &str, force_n: f64) {
-        let Some(g) = self.sim.model.group(group).map(<[usize]>::to_vec) else {
-            return;
-        };
-        let share = force_n / g.len() as f64;
-        for i in g {
-            self.thrust_one(i, share);
-        }
-    }
-
-    fn measured(&self, nav: &NavState) -> Measured {
-        let s = &self.sim.state;
-        Measured {
-            yaw_rad: nav.euler_rad.2,
-            pitch_rad: nav.euler_rad.1,
-            depth_m: s.position_ned_m.z,
-            u_mps: nav.velocity_rel_body_mps.x,
-            w_mps: nav.velocity_rel_body_mps.z,
-            q_radps: s.nu[4],
-            r_radps: s.nu[5],
-            depth_rate_mps: nav.velocity_ned_mps.z,
-        }
-    }
-
-    /// Switches DYNASIM's holds (Auto Depth, Course, Speed, hover) as `c` says; a hold switched
-    /// on to `Current` keeps what the vehicle has now.
-    pub fn switch_holds(&mut self, c: &HoldChanges) {
-        let nav = self.nav_state();
-        self.holds.apply(
-            c,
-            nav.position_ned_m.z,
-            nav.euler_rad.2,
-            nav.velocity_rel_body_mps.x,
-        );
-        if let Some(on) = c.hover {
-            let gains = self.sim.model.spec.autopilot.and_then(|a| a.hover);
-            self.holds.hover = match (on, gains) {
-                (true, Some(gains)) => Some(Hover {
-                    gains,
-                    target_ned_m: nav.position_ned_m,
-                    heading_rad: nav.euler_rad.2,
-                }),
-                _ => None,
-            };
-        }
-        if let Some(ap) = self.hold_autopilot.as_mut() {
-            ap.reset();
-        }
-    }
-
-    fn hold(&mut self) {
-        let nav = self.nav_state();
-        let dt = self.sim.dt_s;
-        if let Some(h) = self.holds.hover {
-            let f = h.update(nav.position_ned_m, nav.euler_rad.2, &self.sim.state.nu);
-            self.thrust_group("main", f.main_n);
-            self.thrust_group("vertical", f.vertical_n);
-            if let Some(&[fwd, aft]) = self.sim.model.group("lateral") {
-                self.thrust_one(fwd, f.lateral_fwd_n);
-                self.thrust_one(aft, f.lateral_aft_n);
-            }
-        }
-        if !self.holds.any() {
-            return;
-        }
-        let manual = AutopilotOutput {
-            rudder_rad: self.group_command("rudder"),
-            stern_plane_rad: self.group_command("stern_plane"),
-            rpm: self.group_command("main"),
-            pitch_cmd_rad: None,
-        };
-        let m = self.measured(&nav);
-        let Some(ap) = self.hold_autopilot.as_mut() else {
-            return;
-        };
-        let out = self.holds.autopilot(ap, &m, &manual, dt);
-        if self.holds.heading_rad.is_some() {
-            self.sim.command_group("rudder", out.rudder_rad);
-        }
-        if self.holds.depth_m.is_some() {
-            self.sim.command_group("stern_plane", out.stern_plane_rad);
-        }
-        if self.holds.speed_mps.is_some() {
-            self.sim.command_group("main", out.rpm);
-        }
-    }
-
-    fn fly_mission(&mut self) {
-        let nav = self.nav_state();
-        let measured = self.measured(&nav);
-        let step = self.sim.step_index();
-        let dt = self.sim.dt_s;
-        let Some(out) = self
-            .mission
-            .as_mut()
-            .and_then(|m| m.update(step, &nav, &measured, dt))
-        else {
-            return;
-        };
-        self.sim.command_group("rudder", out.rudder_rad);
-        self.sim.command_group("stern_plane", out.stern_plane_rad);
-        self.sim.command_group("main", out.rpm);
     }
 }

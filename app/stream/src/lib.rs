@@ -93,6 +93,9 @@ pub enum StreamError {
     /// The thread sending the columns failed.
     #[error("rerun stream worker: {0}")]
     Worker(String),
+    /// The sink did not take everything at the end (a write failed, the viewer went away).
+    #[error("rerun: the recording is incomplete: {0}")]
+    Flush(String),
 }
 
 fn f3(v: DVec3) -> [f32; 3] {
@@ -149,18 +152,8 @@ pub struct RerunStream {
     trail_piece: usize,
     /// Frames since the last flush, as the worker's feed reads them.
     pending: Frames,
-    /// Values a frame.
-    width: usize,
-    fins: Vec<usize>,
-    props: Vec<usize>,
-    /// Whether there are guidance errors and points (a mission).
-    guided: bool,
-    /// The sonars switched on (their beams go in one entity).
-    sonars_on: Vec<usize>,
-    /// Their mounts and axes in the body frame.
-    beams_body: Vec<(DVec3, DVec3)>,
-    /// Whether the run has a recovery platform (its pose is fed every frame).
-    platform: bool,
+    /// What each frame sends, for the run as it is now configured.
+    layout: Layout,
     logged_events: usize,
     path_shown: Vec<Segment>,
     /// Whether the recovery approach's plan has been sent (`world/platform/plan`).
@@ -188,21 +181,28 @@ impl std::fmt::Debug for RerunStream {
     }
 }
 
-/// What each frame sends for a run as it is configured: the entities fed every frame and the
-/// actuators and sonars behind them.
+/// What each frame sends for a run as it is configured: the actuators and sonars behind the
+/// entities fed every frame ([`Layout::of`] also gives the worker's [`Feed`] of them).
+#[derive(Debug)]
 struct Layout {
-    feed: Feed,
+    /// Values a frame.
     width: usize,
+    /// The fins' actuator indices.
     fins: Vec<usize>,
+    /// The propellers' actuator indices.
     props: Vec<usize>,
+    /// Whether there are guidance errors and points (a mission).
     guided: bool,
+    /// The sonars switched on (their beams go in one entity).
     sonars_on: Vec<usize>,
+    /// Their mounts and axes in the body frame.
     beams_body: Vec<(DVec3, DVec3)>,
+    /// Whether the run has a recovery platform (its pose is fed every frame).
     platform: bool,
 }
 
 impl Layout {
-    fn of(w: &WorldRun) -> Layout {
+    fn of(w: &WorldRun) -> (Layout, Feed) {
         let sim = &w.run.sim;
         let model = &sim.model;
         let fins: Vec<usize> = (0..model.actuators.len())
@@ -267,16 +267,16 @@ impl Layout {
                 )
             })
             .collect();
-        Layout {
+        let layout = Layout {
             width: feed.width(),
-            feed,
             fins,
             props,
             guided,
             sonars_on,
             beams_body,
             platform,
-        }
+        };
+        (layout, feed)
     }
 }
 
@@ -330,9 +330,9 @@ impl RerunStream {
                 rec
             }
         };
-        let layout = Layout::of(w);
+        let (layout, feed) = Layout::of(w);
         let mut stream = RerunStream {
-            worker: Worker::start(rec.clone(), layout.feed)?,
+            worker: Worker::start(rec.clone(), feed)?,
             rec,
             url,
             _web: web,
@@ -344,13 +344,7 @@ impl RerunStream {
             trail: Vec::new(),
             trail_piece: 0,
             pending: Frames::default(),
-            width: layout.width,
-            fins: layout.fins,
-            props: layout.props,
-            guided: layout.guided,
-            beams_body: layout.beams_body,
-            sonars_on: layout.sonars_on,
-            platform: layout.platform,
+            layout,
             logged_events: 0,
             path_shown: Vec::new(),
             approach_plan_shown: false,
@@ -373,15 +367,10 @@ impl RerunStream {
     fn reconfigure(&mut self, w: &WorldRun) -> Result<(), StreamError> {
         self.flush()?;
         self.worker.finish()?;
-        let layout = Layout::of(w);
-        self.worker = Worker::start(self.rec.clone(), layout.feed)?;
+        let (layout, feed) = Layout::of(w);
+        self.worker = Worker::start(self.rec.clone(), feed)?;
         self.pending = Frames::default();
-        self.width = layout.width;
-        self.fins = layout.fins;
-        self.props = layout.props;
-        self.guided = layout.guided;
-        self.sonars_on = layout.sonars_on;
-        self.beams_body = layout.beams_body;
+        self.layout = layout;
         self.log_names(w)
     }
 
@@ -395,7 +384,8 @@ impl RerunStream {
             .enumerate()
             .filter(|(_, s)| s.enabled)
             .map(|(k, _)| k);
-        self.guided == w.run.mission.is_some() && on.by_ref().eq(self.sonars_on.iter().copied())
+        self.layout.guided == w.run.mission.is_some()
+            && on.by_ref().eq(self.layout.sonars_on.iter().copied())
     }
 
     /// The session started again (a reset, another terrain): `w` is the new run at its start,
@@ -523,11 +513,11 @@ impl RerunStream {
         let rec = &self.rec;
         let pair = |a: &str, b: &str| rerun::SeriesLines::new().with_names([a, b]);
         let model = &w.run.sim.model;
-        for &i in &self.fins {
+        for &i in &self.layout.fins {
             let p = format!("plots/fins/{}", model.actuators[i].name);
             rec.log_static(p.as_str(), &pair("actual (deg)", "command (deg)"))?;
         }
-        for &i in &self.props {
+        for &i in &self.layout.props {
             let p = format!("plots/rpm/{}", model.actuators[i].name);
             rec.log_static(p.as_str(), &pair("actual (rpm)", "command (rpm)"))?;
         }
@@ -554,8 +544,9 @@ impl RerunStream {
                 "dr/dt (rad/s²)",
             ]),
         )?;
-        if !self.sonars_on.is_empty() {
+        if !self.layout.sonars_on.is_empty() {
             let names = self
+                .layout
                 .sonars_on
                 .iter()
                 .map(|&k| rerun::Text::from(format!("sonar {}", w.sensors.spec.sonar[k].name)));
@@ -566,7 +557,7 @@ impl RerunStream {
                     .with_colors([rerun::Color::from_rgb(80, 220, 255)]),
             )?;
         }
-        if self.guided {
+        if self.layout.guided {
             rec.log_static(
                 "plots/errors",
                 &triple("along-track (m)", "cross-track (m)", "vertical (m)"),
@@ -645,22 +636,22 @@ impl RerunStream {
         let (p, q) = (s.position_ned_m, s.world_from_body);
         v.extend_from_slice(&[p.x, p.y, p.z, q.x, q.y, q.z, q.w]);
         let acts = &sim.actuators.actuators;
-        v.extend(self.fins.iter().map(|&i| acts[i].actual));
+        v.extend(self.layout.fins.iter().map(|&i| acts[i].actual));
         let limited = |i: usize| {
             let a = &acts[i];
             (a.actual, a.command.clamp(-a.spec.limit, a.spec.limit))
         };
-        for &i in &self.fins {
+        for &i in &self.layout.fins {
             let (actual, cmd) = limited(i);
             v.extend_from_slice(&[actual.to_degrees(), cmd.to_degrees()]);
         }
-        for &i in &self.props {
+        for &i in &self.layout.props {
             let (actual, cmd) = limited(i);
             v.extend_from_slice(&[actual, cmd]);
         }
         v.extend_from_slice(&s.nu);
         v.extend_from_slice(&sim.step_acceleration());
-        if self.guided {
+        if self.layout.guided {
             // Errors, then the image point, LOS point and forerunner; NaN where absent.
             let out = w.run.mission.as_ref().and_then(|m| m.last);
             let nan3 = [f64::NAN; 3];
@@ -675,12 +666,13 @@ impl RerunStream {
         // ping or to its range (so that it changes only when an echo does), once every sonar
         // switched on has pinged.
         let sonar = &w.sensors;
-        if !self.sonars_on.is_empty() {
+        if !self.layout.sonars_on.is_empty() {
             let pinged = self
+                .layout
                 .sonars_on
                 .iter()
                 .all(|&k| sonar.readings.sonars[k].at_s >= 0.0);
-            for (&k, &(o, axis)) in self.sonars_on.iter().zip(&self.beams_body) {
+            for (&k, &(o, axis)) in self.layout.sonars_on.iter().zip(&self.layout.beams_body) {
                 let (spec, r) = (&sonar.spec.sonar[k], &sonar.readings.sonars[k]);
                 let reach = r
                     .hit_ned_m
@@ -700,14 +692,14 @@ impl RerunStream {
                 .iter()
                 .map(|r| r.range_m.unwrap_or(f64::NAN)),
         );
-        if let (true, Some(pw)) = (self.platform, &w.platform) {
+        if let (true, Some(pw)) = (self.layout.platform, &w.platform) {
             // The platform's frame: where its recovery point is and how it is turned.
             let pose = pw.platform.pose(sim.time_s());
             let q = pose.world_from_platform();
             let o = pose.origin_ned_m;
             v.extend_from_slice(&[o.x, o.y, o.z, q.x, q.y, q.z, q.w]);
         }
-        debug_assert_eq!(v.len() - start, self.width, "a frame's values");
+        debug_assert_eq!(v.len() - start, self.layout.width, "a frame's values");
         self.paths(w, t, tick)?;
         Ok(())
     }
@@ -837,6 +829,7 @@ impl RerunStream {
         for e in &w.events[self.logged_events..] {
             let (t, level) = match e {
                 WorldEvent::Contact(c) => (c.t_s, rerun::TextLogLevel::WARN),
+                WorldEvent::CommandRefused(c) => (c.t_s, rerun::TextLogLevel::WARN),
                 WorldEvent::Avoider { t_s, .. } | WorldEvent::Recovery { t_s, .. } => {
                     (*t_s, rerun::TextLogLevel::INFO)
                 }
@@ -889,12 +882,15 @@ impl RerunStream {
         self.worker.hand_over(Batch { frames, strips })
     }
 
-    /// Sends the rest and waits until the sink has it (the file is complete). For
-    /// `Sink::Serve` the servers stay up as long as the returned value lives.
+    /// Sends the rest and waits until the sink has it (the file is complete); an error when
+    /// the sink could not take it all (a failed write, a viewer gone). For `Sink::Serve` the
+    /// servers stay up as long as the returned value lives.
     pub fn finish(mut self) -> Result<Option<Served>, StreamError> {
         self.flush()?;
         self.worker.finish()?;
-        let _ = self.rec.flush_blocking();
+        self.rec
+            .flush_blocking()
+            .map_err(|e| StreamError::Flush(e.to_string()))?;
         match self._web.take() {
             Some(web) => Ok(Some(Served {
                 _rec: self.rec.clone(),

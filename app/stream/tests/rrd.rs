@@ -338,3 +338,108 @@ fn a_recovery_scenario_sends_its_platform_and_the_approach_plan_in_the_platform_
         .count();
     assert_eq!(plans, 1);
 }
+
+/// A session restarted into a scenario with a moving platform (the window's Recorder → Play
+/// of another file, or a switch): the platform's pose is sent every frame after the restart,
+/// as it is for a stream opened on that scenario (the layout is taken whole from the new run,
+/// its platform included).
+#[test]
+fn a_session_restarted_into_a_platform_scenario_sends_the_platform_every_frame() {
+    let text = "vehicle = \"remus100\"\nduration_s = 60.0\n[initial]\nu_mps = 1.0\nrpm = 1000.0\n";
+    let mut first = Scenario::from_toml(Path::new("open.toml"), text).unwrap();
+    let terrain = prepare(&mut first).unwrap();
+    let recovery = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/platform-recovery.toml"),
+    )
+    .unwrap();
+    let mut second = Scenario::from_toml(Path::new("platform-recovery.toml"), &recovery).unwrap();
+    let second_terrain = prepare(&mut second).unwrap();
+    let file = std::env::temp_dir().join(format!(
+        "dynasim-test-restart-platform-{}.rrd",
+        std::process::id()
+    ));
+    let mut w = WorldRun::new(&first, terrain);
+    let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &[], 30.0).unwrap();
+    for _ in 0..100 {
+        w.step().unwrap();
+        st.observe(&w).unwrap();
+    }
+    let before = st.frames;
+    let mut again = WorldRun::new(&second, second_terrain);
+    assert!(again.platform.is_some());
+    st.restart(&again, &second.spec.obstacles).unwrap();
+    for _ in 0..200 {
+        again.step().unwrap();
+        st.observe(&again).unwrap();
+    }
+    let after = st.frames - before;
+    st.finish().unwrap();
+    let store = read_back(&file);
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    let platform_rows: usize = store
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/world/platform" && !c.is_static())
+        .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
+        .sum();
+    assert!(after > 0);
+    assert_eq!(
+        platform_rows as u64, after,
+        "a platform pose a frame after the restart"
+    );
+    assert_eq!(
+        pose_rows(&store) as u64,
+        before + after,
+        "a vehicle pose a frame"
+    );
+}
+
+/// A recording whose writes fail part way (the reader of the pipe it is written to goes
+/// away after the first bytes, as a full disk or a dead peer would) is an error, from a
+/// frame or from `finish`, never a run that ends as if its file were whole. (`finish` used to
+/// drop the last flush's error.)
+#[test]
+fn a_recording_whose_writes_fail_part_way_is_an_error() {
+    let fifo = std::env::temp_dir().join(format!("dynasim-test-fifo-{}.rrd", std::process::id()));
+    let _ = std::fs::remove_file(&fifo);
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    // The reader takes the first bytes, then goes.
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            use std::io::Read;
+            let mut f = std::fs::File::open(&fifo).unwrap();
+            let mut first = [0_u8; 64];
+            f.read_exact(&mut first).unwrap();
+        })
+    };
+    let mut s = pool_box();
+    let terrain = prepare(&mut s).unwrap();
+    let mut w = WorldRun::new(&s, terrain);
+    let mut st = RerunStream::new(&Sink::Save(fifo.clone()), &w, &[], 30.0).unwrap();
+    reader.join().unwrap();
+    let mut failed = None;
+    for _ in 0..300 {
+        w.step().unwrap();
+        if let Err(e) = st.observe(&w) {
+            failed = Some(e.to_string());
+            break;
+        }
+    }
+    let failed = match failed {
+        Some(e) => e,
+        None => st
+            .finish()
+            .err()
+            .expect("finish reports the failed writes")
+            .to_string(),
+    };
+    let _ = std::fs::remove_file(&fifo);
+    assert!(
+        failed.contains("Broken pipe") || failed.contains("incomplete"),
+        "{failed}"
+    );
+}

@@ -10,7 +10,7 @@ mod common;
 
 use dynasim_sim::manoeuvres::fit_circle;
 use dynasim_sim::recorder::CsvRecorder;
-use dynasim_sim::vehicle::tuning::CoefficientTable;
+use dynasim_sim::tuning::CoefficientTable;
 use dynasim_sim::{Scenario, VehicleModel};
 use dynasim_ui::script::{Operation, Press, Setting, Toggle};
 use dynasim_ui::{Action, App, HostAction, Session};
@@ -373,4 +373,47 @@ fn a_terrain_switch_saves_the_recording_and_goes_on_recording_on_the_new_terrain
     let (a, b) = (rpms(&first), rpms(&second));
     assert!(!a.is_empty() && a.iter().all(|&v| v == 600.0), "{a:?}");
     assert!(!b.is_empty() && b.iter().all(|&v| v == 900.0), "{b:?}");
+}
+
+/// A ghost that cannot be built is said on the status line, not left out in silence: here the
+/// session's terrain grid was removed after the session started, so the base vehicle's run
+/// (which prepares the session's world anew) cannot load it. The tuned vehicle flies on.
+#[test]
+fn a_ghost_that_cannot_be_built_says_why() {
+    let grid = tmp("ghost-grid.asc");
+    let mut text = String::from("ncols 20\nnrows 20\nxllcorner 0\nyllcorner 0\ncellsize 10\n");
+    for _ in 0..20 {
+        text.push_str(&"-30 ".repeat(20));
+        text.push('\n');
+    }
+    std::fs::write(&grid, text).unwrap();
+    let scenario = format!(
+        "vehicle = \"nps-auv-iii\"\nterrain = \"{}\"\nduration_s = 600.0\n\
+         [initial]\nx_m = 100.0\ny_m = 100.0\nz_m = 10.0\n",
+        grid.display()
+    );
+    let s = Scenario::from_toml(Path::new("grid.toml"), &scenario).unwrap();
+    let mut app = App::new(Session::prepare(s).unwrap());
+    app.advance(0.5);
+    std::fs::remove_file(&grid).unwrap();
+    app.act(Action::Host(HostAction::Coefficient {
+        key: "hydro.N.\"u*r\"".into(),
+        value: -0.02,
+    }));
+    assert!(app.ghost.is_none());
+    let notice = app.notice.as_ref().expect("a notice");
+    assert!(notice.error, "{notice:?}");
+    assert!(
+        notice.text.starts_with("no ghost of the base vehicle: "),
+        "{}",
+        notice.text
+    );
+    assert!(
+        notice.text.contains("ghost-grid.asc"),
+        "names the file: {}",
+        notice.text
+    );
+    let before = app.world.run.sim.time_s();
+    app.advance(0.5);
+    assert!(app.world.run.sim.time_s() > before, "the session goes on");
 }

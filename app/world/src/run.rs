@@ -1,7 +1,8 @@
 //! A scenario run in its world: [`WorldRun`] wraps the simulation's [`ScenarioRun`] and, each
 //! tick after the hydrodynamic step, resolves the hull's contacts with the terrain and the
 //! obstacles, takes the sensor readings and lets the obstacle avoider look at them (the data
-//! flow of DESIGN.md: … → hydrodynamic step → collision → sensors → recorder).
+//! flow of ARCHITECTURE.md's "One tick": … → hydrodynamic step → collision → sensors →
+//! recorder).
 
 use crate::collision::{CollisionWorld, Contact, Hull, Surface};
 use crate::esri::GridError;
@@ -10,6 +11,7 @@ use dynasim_sim::avoider::{Avoider, AvoiderEvent};
 use dynasim_sim::guard::{Phase, StepError};
 use dynasim_sim::recovery::approach::ApproachEvent;
 use dynasim_sim::recovery::platform::{Cage, Platform, PlatformPose};
+use dynasim_sim::scenario_run::CommandRefused;
 use dynasim_sim::sensors::{Echo, RayCaster, Sensors};
 use dynasim_sim::{InputError, Scenario, ScenarioRun, VehicleState};
 use glam::DVec3;
@@ -57,6 +59,9 @@ pub enum WorldEvent {
         /// What happened.
         event: ApproachEvent,
     },
+    /// A scenario command could not be carried out when it came due (the run went on
+    /// without it).
+    CommandRefused(CommandRefused),
 }
 
 impl std::fmt::Display for WorldEvent {
@@ -64,6 +69,7 @@ impl std::fmt::Display for WorldEvent {
         match self {
             WorldEvent::Contact(c) => c.fmt(f),
             WorldEvent::Recovery { event, .. } => event.fmt(f),
+            WorldEvent::CommandRefused(c) => c.fmt(f),
             WorldEvent::Avoider { t_s, event } => match event {
                 AvoiderEvent::Started { echo_ned_m: e, side } => write!(
                     f,
@@ -392,6 +398,8 @@ impl WorldRun {
                     .map(|event| WorldEvent::Recovery { t_s, event }),
             );
         }
+        self.events
+            .extend(self.run.refused.drain(..).map(WorldEvent::CommandRefused));
         // Sonar switches the step's commands made act on this step's readings, as a switch
         // made live before the step does.
         for (i, on) in self.run.take_sonar_switches() {
@@ -433,7 +441,9 @@ impl WorldRun {
     pub fn contacts(&self) -> impl Iterator<Item = &ContactEvent> {
         self.events.iter().filter_map(|e| match e {
             WorldEvent::Contact(c) => Some(c),
-            WorldEvent::Avoider { .. } | WorldEvent::Recovery { .. } => None,
+            WorldEvent::Avoider { .. }
+            | WorldEvent::Recovery { .. }
+            | WorldEvent::CommandRefused(_) => None,
         })
     }
 

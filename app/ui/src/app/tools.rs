@@ -12,7 +12,7 @@ use dynasim_sim::manoeuvres::FigureRequest;
 use dynasim_sim::mission::MissionSpec;
 use dynasim_sim::recording::{recording_text, RecordingWriter};
 use dynasim_sim::scenario::CommandSpec;
-use dynasim_sim::vehicle::tuning::Tuning;
+use dynasim_sim::tuning::Tuning;
 use dynasim_sim::{Scenario, VehicleModel};
 use dynasim_world::WorldRun;
 use std::collections::BTreeMap;
@@ -235,7 +235,7 @@ impl App {
             edits.retain(|k, v| before.get(k) != Some(v));
         }
         if self.ghost.is_none() {
-            self.ghost = self.make_ghost();
+            self.show_ghost();
         }
         // For a recording (the ghost keeps the base coefficients).
         if !edits.is_empty() && self.read_base().is_none() {
@@ -255,8 +255,20 @@ impl App {
         (t.tuning.path() != own).then(|| t.tuning.path())
     }
 
+    /// Builds the ghost; one that cannot be built is said on the status line (the tuned
+    /// vehicle flies on without it).
+    fn show_ghost(&mut self) {
+        match self.make_ghost() {
+            Ok(g) => self.ghost = Some(g),
+            Err(e) => {
+                self.ghost = None;
+                self.say(format!("no ghost of the base vehicle: {e}"), true);
+            }
+        }
+    }
+
     /// The base vehicle at the session's start, brought to now by the same changes.
-    fn make_ghost(&mut self) -> Option<Ghost> {
+    fn make_ghost(&mut self) -> Result<Ghost, String> {
         let t = self.time_s();
         // The same commands without the coefficient edits.
         let changes: Vec<CommandSpec> = self
@@ -265,23 +277,31 @@ impl App {
             .filter(|c| c.coefficients.is_empty())
             .cloned()
             .collect();
-        let text = recording_text(&self.start.scenario, &changes, t).ok()?;
-        let scenario = Scenario::from_toml(&self.start.scenario.path, &text).ok()?;
-        let s = Session::prepare(scenario).ok()?;
+        let text = recording_text(&self.start.scenario, &changes, t).map_err(|e| e.to_string())?;
+        let scenario =
+            Scenario::from_toml(&self.start.scenario.path, &text).map_err(|e| e.to_string())?;
+        let s = Session::prepare(scenario)?;
         let mut world = WorldRun::new(&s.scenario, s.terrain);
         if self.read_base().is_some() {
             // The base is the file Read File took.
-            let base = self.tuned.as_ref()?.tuning.base_model().ok()?;
-            world.run.sim.set_model(base).ok()?;
+            let tuned = self.tuned.as_ref().ok_or("no tuning")?;
+            let base = tuned.tuning.base_model().map_err(|e| e.to_string())?;
+            world
+                .run
+                .sim
+                .set_model(base)
+                .map_err(|e| format!("the base vehicle cannot be flown: {e}"))?;
         }
         world.run.run_endlessly();
         let mut tracker = Tracker::new(0.2);
         tracker.observe(&world);
         while world.run.sim.step_index() < self.world.run.sim.step_index() {
-            world.step().ok()?;
+            world
+                .step()
+                .map_err(|e| format!("the base vehicle's run stopped: {e}"))?;
             tracker.observe(&world);
         }
-        Some(Ghost { world, tracker })
+        Ok(Ghost { world, tracker })
     }
 
     /// The ghost anew at the session's start, if the vehicle is tuned (after a reset).
@@ -294,7 +314,7 @@ impl App {
             .map(|t| t.tuning.model().clone());
         if let Some(model) = tuned {
             if self.world.run.sim.set_model(model).is_ok() {
-                self.ghost = self.make_ghost();
+                self.show_ghost();
                 // The session starts again tuned: so does a recording of it.
                 if self.read_base().is_none() {
                     let edits = self
