@@ -70,8 +70,9 @@ pub enum Command {
         /// Scenario file; the embedded session (the NPS AUV III at rest in the NPS pool) when
         /// omitted.
         scenario: Option<PathBuf>,
-        /// A script of timed operator actions in simulated time (see `dynasim_ui::script`):
-        /// `[[action]] at_s = 1.0 press = "Box"`.
+        /// A script: a TOML file of operator actions at simulated times, each pressing,
+        /// setting, checking or tuning a control by its label, as a click would (`[[action]]
+        /// at_s = 1.0 press = "Box"`; the README's "The window" gives the format).
         #[arg(long)]
         script: Option<PathBuf>,
         /// End the session after this much simulated time (30, 30s, 2m).
@@ -89,7 +90,7 @@ pub enum Command {
         bench_frames: Option<u32>,
         /// Samples per pixel of the 3-D view (1 or 4); by default 4, or 1 on a software
         /// rasterizer.
-        #[arg(long)]
+        #[arg(long, value_parser = parse_msaa)]
         msaa: Option<u32>,
         /// The time warp to start at (0.25 to 200).
         #[arg(long, default_value_t = 1.0)]
@@ -280,6 +281,15 @@ fn rerun_sink(
             bail!("--rerun `{other}`: expected save FILE.rrd, serve, connect [ADDR] or spawn")
         }
     }))
+}
+
+/// `--msaa`'s samples per pixel: 1 (no multisampling) or 4; anything else is refused as the
+/// command line is parsed, before a window opens (clap's error names the flag and the value).
+fn parse_msaa(s: &str) -> std::result::Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(n @ (1 | 4)) => Ok(n),
+        _ => Err("expected 1 or 4 samples per pixel".to_string()),
+    }
 }
 
 /// The longest a process may linger after its run (s): a week.

@@ -1,6 +1,7 @@
 //! The `dynasim` application: the interactive window ([`window`], [`session`]) and the
 //! command-line entry points over the simulation core (headless runs, offscreen pictures, file
-//! checks, vehicle listing, path reports, figures, recovery sweeps).
+//! checks, vehicle listing, path reports, figures, recovery sweeps). [`sweep`]: `dynasim sweep`,
+//! a recovery study's matrix flown on every core into CSV, Parquet and plots, sharded and merged.
 
 /// `println!` for the command line: when the reader has gone (`dynasim vehicles | head -1`),
 /// the program ends quietly (status 141, as a SIGPIPE would end it) instead of panicking.

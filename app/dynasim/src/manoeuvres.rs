@@ -5,7 +5,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use dynasim_sim::catalog;
 use dynasim_sim::environment::Water;
 use dynasim_sim::manoeuvres::{standard_figures, StandardFigures};
-use dynasim_sim::vehicle::tuning::Tuning;
+use dynasim_sim::tuning::Tuning;
 use std::path::Path;
 
 /// The vehicle `vehicle` (a name or a file) as a tuning base.

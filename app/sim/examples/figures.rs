@@ -4,7 +4,7 @@
 use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::environment::Water;
 use dynasim_sim::manoeuvres::*;
-use dynasim_sim::vehicle::tuning::{CoefficientTable, Tuning};
+use dynasim_sim::tuning::{CoefficientTable, Tuning};
 use dynasim_sim::VehicleModel;
 use std::path::Path;
 

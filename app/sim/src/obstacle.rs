@@ -66,7 +66,7 @@ impl ObstacleSpec {
     /// [`MAX_SIZE_M`]); errors name `obstacles[index].<field>` of `path`.
     pub fn validate(&self, path: &Path, index: usize) -> Result<(), InputError> {
         let f = Fields::new(path).table(format!("obstacles[{index}]"));
-        let far = crate::scenario::MAX_START_M;
+        let far = crate::limits::MAX_START_M;
         for (i, c) in self.centre_ned_m().iter().enumerate() {
             f.in_range(&format!("centre_ned_m[{i}]"), *c, -far, far, "m")?;
         }

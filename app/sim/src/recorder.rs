@@ -7,7 +7,8 @@
 //! ([`RECOVERY_COLUMNS`]). Each row is written with one `write` call and flushed, so a run that
 //! crashes leaves a file that ends at its last complete row.
 
-use crate::simulation::{ScenarioRun, Simulation};
+use crate::scenario_run::ScenarioRun;
+use crate::simulation::Simulation;
 use crate::vehicle::ActuatorKind;
 use std::fmt::Write as _;
 use std::io::Write;

@@ -33,7 +33,7 @@
 //!
 //! A change made live between steps, before the step that starts at `t = k · dt`, is written
 //! with `at_s = k · dt` (the run's [`crate::Simulation::time_s`]), and the replay carries it out
-//! at the start of step `k` ([`crate::scenario::is_due`]) through the same function
+//! at the start of step `k` ([`crate::steps::is_due`]) through the same function
 //! ([`crate::ScenarioRun::apply`] calls the live controls). The session's own scheduled
 //! `[[commands]]` are interleaved where they acted: each written at the time of the step that
 //! took it, after the operator's changes made before that step (the live app applies those
@@ -49,8 +49,9 @@
 //! a CSV row, so it runs on the session's thread; a thread would add a channel and a join for
 //! nothing, and would lose what it had not written when the session crashes.
 
-use crate::scenario::{due_step, CasualtySpec, CommandSpec, Scenario, ScenarioSpec};
+use crate::scenario::{CasualtySpec, CommandSpec, Scenario, ScenarioSpec};
 use crate::sensors::SensorsSpec;
+use crate::steps::due_step;
 use crate::vehicle::{ActuatorKind, VehicleModel};
 use serde::Serialize;
 use std::fs::File;

@@ -11,7 +11,8 @@ use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::holds::{HoldChange, HoldChanges};
 use dynasim_sim::mission::{MissionKind, MissionSpec};
 use dynasim_sim::recording::{header_spec, recording_text};
-use dynasim_sim::scenario::{due_step, CommandSpec};
+use dynasim_sim::scenario::CommandSpec;
+use dynasim_sim::steps::due_step;
 use dynasim_sim::{Mode, Scenario, ScenarioRun};
 use std::path::{Path, PathBuf};
 

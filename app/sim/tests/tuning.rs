@@ -8,7 +8,7 @@ use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::environment::Water;
 use dynasim_sim::manoeuvres::{standard_figures, FigureRequest, FiguresJob};
 use dynasim_sim::simulation::ModelSwapError;
-use dynasim_sim::vehicle::tuning::Tuning;
+use dynasim_sim::tuning::Tuning;
 use dynasim_sim::{Simulation, VehicleModel};
 use std::path::Path;
 

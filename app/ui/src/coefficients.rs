@@ -12,7 +12,7 @@
 
 use crate::action::{Action, HostAction};
 use dynasim_sim::manoeuvres::{FigureRequest, FiguresJob, StandardFigures};
-use dynasim_sim::vehicle::tuning::{Coefficient, CoefficientTable, Tuning};
+use dynasim_sim::tuning::{Coefficient, CoefficientTable, Tuning};
 use dynasim_sim::VehicleModel;
 use egui::{Color32, Ui};
 
@@ -143,7 +143,11 @@ impl CoefficientsPanel {
                     } else {
                         t.label().to_string()
                     };
-                    ui.selectable_value(&mut self.table, t, label);
+                    ui.selectable_value(&mut self.table, t, label)
+                        .on_hover_text(format!(
+                            "Show {}; each row gives its unit, and * marks a table with a changed value.",
+                            table_hover(t)
+                        ));
                 }
             }
         });
@@ -253,6 +257,22 @@ impl CoefficientsPanel {
                     });
             });
         out
+    }
+}
+
+/// What a table selector's table holds, for its hover text.
+fn table_hover(t: CoefficientTable) -> &'static str {
+    match t {
+        CoefficientTable::AddedMass => "the added-mass derivatives, [added_mass.derivatives] (Xudot, Yvdot, …)",
+        CoefficientTable::Surge => "the surge force terms, [hydro.X]: one coefficient per polynomial term of the velocities and fin angles (\"v*v\", \"w*q\", …)",
+        CoefficientTable::Sway => "the sway force terms, [hydro.Y]: one coefficient per polynomial term of the velocities and fin angles (\"u*v\", \"u*r\", …)",
+        CoefficientTable::Heave => "the heave force terms, [hydro.Z]: one coefficient per polynomial term of the velocities and fin angles (\"u*w\", \"u*q\", …)",
+        CoefficientTable::Roll => "the roll moment terms, [hydro.K]: one coefficient per polynomial term of the velocities and fin angles (\"u*v\", \"|u|*p\", …)",
+        CoefficientTable::Pitch => "the pitch moment terms, [hydro.M]: one coefficient per polynomial term of the velocities and fin angles (\"u*w\", \"u*q\", …)",
+        CoefficientTable::Yaw => "the yaw moment terms, [hydro.N]: one coefficient per polynomial term of the velocities and fin angles (\"u*v\", \"u*r\", …)",
+        CoefficientTable::Crossflow => "the strip-theory cross-flow drag coefficients, [crossflow] (cd_y, cd_z)",
+        CoefficientTable::Mass => "the mass properties, [mass]: mass (kg), weight and buoyancy (N), the centres of gravity and buoyancy (m), the moments of inertia (kg·m²)",
+        CoefficientTable::Actuators => "the fins' lift constants, the propellers' thrust constants and the slipstream ([[fins]], [[propellers]], [slipstream])",
     }
 }
 

@@ -455,21 +455,27 @@ impl PlannerPanel {
                 for (law, label) in LAWS {
                     ui.selectable_value(&mut self.law, law, label);
                 }
-            });
+            })
+            .response
+            .on_hover_text("The guidance law that flies the plan: LOS and its integral and course-control forms, Kanayama's spatial tracking or cross-track guidance.");
         egui::ComboBox::from_label("Path")
             .selected_text(label_of(&METHODS, self.method))
             .show_ui(ui, |ui| {
                 for (m, label) in METHODS {
                     ui.selectable_value(&mut self.method, m, label);
                 }
-            });
+            })
+            .response
+            .on_hover_text("How the path joins the waypoints: straight legs, Dubins (arcs and lines), clothoids, CHSI or monotone CHSI, a natural cubic spline or a B-spline.");
         match self.law {
             LawName::SpatialTracking => {
-                ui.add(egui::Slider::new(&mut self.s0_m, 0.5..=50.0).text("s0 (m)"));
+                ui.add(egui::Slider::new(&mut self.s0_m, 0.5..=50.0).text("s0 (m)"))
+                    .on_hover_text("Spatial tracking's forerunner distance s0 (m): the forerunner the vehicle steers for runs this far along the path ahead of its image point (the nearest point); shorter turns onto the path harder.");
             }
             LawName::CrossTrack => {}
             _ => {
-                ui.add(egui::Slider::new(&mut self.lookahead_m, 0.5..=100.0).text("Lookahead (m)"));
+                ui.add(egui::Slider::new(&mut self.lookahead_m, 0.5..=100.0).text("Lookahead (m)"))
+                    .on_hover_text("The LOS lookahead distance (m) along the path: shorter turns onto the path harder, longer more gently.");
             }
         }
         ui.separator();
@@ -490,11 +496,13 @@ impl PlannerPanel {
                         .speed(0.05)
                         .range(0.0..=5000.0),
                 )
-                .labelled_by(row.id);
+                .labelled_by(row.id)
+                .on_hover_text("This waypoint's depth (m, below the surface): drag or type.");
                 let mut v = w.speed_mps.unwrap_or(0.5);
                 if ui
                     .add(egui::DragValue::new(&mut v).speed(0.01).range(0.05..=10.0))
                     .labelled_by(row.id)
+                    .on_hover_text("Speed on the leg to this waypoint (m/s): drag or type.")
                     .changed()
                 {
                     w.speed_mps = Some(v);
@@ -527,7 +535,11 @@ impl PlannerPanel {
             {
                 out.push(Action::Plan(Box::new(self.mission())));
             }
-            if ui.button("Clear").clicked() {
+            if ui
+                .button("Clear")
+                .on_hover_text("Delete every waypoint and start the plan again.")
+                .clicked()
+            {
                 self.waypoints.clear();
             }
         });

@@ -1,6 +1,7 @@
-//! DYNASIM's Sonar panel (Magrino 1991, App. C §H): the five sonar boxes, speed and heading, the
-//! floor and depth bars, and the bottom contour (the floor in blue, the vehicle's depth in red)
-//! drawn while the panel is open and cleared when it closes.
+//! DYNASIM's Sonar panel (Magrino 1991, App. C §H): the five sonar boxes, each sonar's range,
+//! speed and heading, the floor's and the vehicle's depth as readouts, and the bottom contour
+//! (the floor in blue, the vehicle's depth in red) drawn while the panel is open and cleared
+//! when it closes.
 
 use crate::chart::Strip;
 use crate::Action;
@@ -66,7 +67,15 @@ impl SonarPanel {
         ui.horizontal(|ui| {
             for (index, s) in sensors.spec.sonar.iter().enumerate() {
                 let mut on = s.enabled;
-                if ui.checkbox(&mut on, s.name.as_str()).changed() {
+                let hover = format!(
+                    "Sonar {} on or off: it looks {}° from the nose (positive to starboard), {}° up, out to {} m, {} pings a second; off, it reads no range and the avoider does not hear it.",
+                    s.name, s.bearing_deg, s.elevation_deg, s.max_range_m, s.rate_hz
+                );
+                if ui
+                    .checkbox(&mut on, s.name.as_str())
+                    .on_hover_text(hover)
+                    .changed()
+                {
                     out.push(Action::Sonar { index, on });
                 }
             }

@@ -15,7 +15,7 @@ mod mutate;
 use dynasim_sim::catalog::builtin_text;
 use dynasim_sim::environment::Water;
 use dynasim_sim::scenario::CommandSpec;
-use dynasim_sim::vehicle::tuning::Tuning;
+use dynasim_sim::tuning::Tuning;
 use dynasim_sim::{Scenario, Simulation, VehicleModel};
 use dynasim_world::{prepare, ElevationGrid, Terrain, WorldRun};
 use mutate::{apply, dictionary, edit, fuzz, words, Edit};

@@ -654,7 +654,7 @@ fn run(name: &str, text: &str) -> Result<Outcome, String> {
     let mut s = Scenario::from_toml(Path::new(name), text).map_err(|e| e.to_string())?;
     let terrain = prepare(&mut s).map_err(|e| e.to_string())?;
     let mut w = WorldRun::new(&s, terrain);
-    let every = ((0.1 / s.spec.dt_s).round() as u64).max(1);
+    let every = dynasim_sim::steps::period_steps(0.1, s.spec.dt_s);
     let mut csv = CsvRecorder::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap();
     let mut fault = None;
     loop {

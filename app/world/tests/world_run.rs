@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use dynasim_sim::avoider::AvoiderEvent;
+use dynasim_sim::mission::MissionKind;
 use dynasim_sim::recorder::CsvRecorder;
 use dynasim_sim::Scenario;
 use dynasim_world::collision::Surface;
@@ -242,4 +243,80 @@ fn world_runs_are_deterministic() {
         )
     };
     assert_eq!(run(), run());
+}
+
+/// A `[[commands]] mission_start` is checked from the start when the scenario loads; one that
+/// cannot be built from where the vehicle is when it comes due (here: its generated path from
+/// the vehicle, 20 m further away, would take more samples than allowed) is refused with an
+/// event naming the command and the reason, and the run goes on without a mission.
+#[test]
+fn a_mission_start_that_cannot_be_built_when_due_is_an_event_not_silence() {
+    let text = "vehicle = \"nps-auv-iii\"\nduration_s = 30.0\n\
+                [initial]\nz_m = 2.0\nyaw_deg = 180.0\nu_mps = 1.0\nrpm = 1000.0\n\
+                [[commands]]\nat_s = 20.0\n\
+                mission_start = { kind = \"waypoints\", law = \"los\", speed_mps = 1.0, lookahead_m = 5.0, \
+                path = { method = \"dubins\", radius_m = 5.0, spacing_m = 1.2e-4 }, \
+                waypoints = [{ x_m = 100.0, y_m = 0.0, z_m = 2.0 }, { x_m = 110.0, y_m = 0.0, z_m = 2.0 }] }\n";
+    let (s, t) = load(text);
+    let mut w = WorldRun::new(&s, t);
+    while !w.finished() {
+        w.step().unwrap();
+    }
+    let refused: Vec<String> = w
+        .events
+        .iter()
+        .filter(|e| matches!(e, WorldEvent::CommandRefused(_)))
+        .map(|e| e.to_string())
+        .collect();
+    assert_eq!(refused.len(), 1, "{:?}", w.events);
+    let e = &refused[0];
+    assert!(
+        e.starts_with("t = 20.00 s: [[commands]] mission_start refused"),
+        "{e}"
+    );
+    assert!(e.contains("samples"), "the reason is named: {e}");
+    assert!(w.run.mission.is_none(), "no mission flies");
+    assert!(w.run.sim.state.position_ned_m.x < -25.0, "the run went on");
+}
+
+/// DYNASIM's Box and Snake pressed in the window's session (the NPS pool's default start:
+/// mid-pool, mid-depth, heading along the length) join the pattern where it is nearest, at a
+/// depth clear of the shallow end's floor, and fly it for 400 s (a lap and more) without
+/// touching a wall or the floor: pressed at rest (0.3 m/s) and after 20 s at 600 rpm. Joined
+/// at a fixed first corner the box asked for a 160° turn 4 m from a wall and struck it; at
+/// the start's depth (1.145 m) it grazed the floor of the shallow end. (The figure-8 from the
+/// pool's centre, where its two circles meet, is not yet flown clear: which circle to join
+/// there depends on the heading.)
+#[test]
+fn box_and_snake_pressed_in_the_pool_session_keep_off_the_walls_and_floor() {
+    let session = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/session.toml"),
+    )
+    .unwrap()
+    .replace("duration_s = 600.0", "duration_s = 420.0");
+    let (s, t) = load(&session);
+    for kind in [MissionKind::Box, MissionKind::Snake] {
+        for wait_s in [0.0, 20.0] {
+            let mut w = WorldRun::new(&s, t.clone());
+            if wait_s > 0.0 {
+                w.run.sim.command_group("main", 600.0);
+                while w.run.sim.time_s() < wait_s {
+                    w.step().unwrap();
+                }
+            }
+            let spec = dynasim_world::patterns::pattern_here(&w, kind);
+            let depth = spec.depth_m.unwrap();
+            assert!(depth < 0.8 && depth > 0.6, "{kind:?}: depth {depth}");
+            w.run.start_mission(&spec, Path::new("panel")).unwrap();
+            while !w.finished() {
+                w.step().unwrap();
+            }
+            assert!(w.run.mission.is_some(), "{kind:?} still flying");
+            let contacts: Vec<String> = w.contacts().map(|c| c.to_string()).collect();
+            assert!(
+                contacts.is_empty(),
+                "{kind:?} pressed after {wait_s} s: {contacts:?}"
+            );
+        }
+    }
 }

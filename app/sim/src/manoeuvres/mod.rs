@@ -6,7 +6,7 @@
 //! surge speed with everything else at rest, as MSS's reference runs of Healey & Lienard's NPS
 //! AUV do (`tests/data/mss_npsauv`); [`standard_figures`] starts from the vehicle's trim and
 //! gives the figures a tuner compares, cheap enough to recompute in the background
-//! ([`FiguresJob`]) after each edit of a [`crate::vehicle::tuning::Tuning`].
+//! ([`FiguresJob`]) after each edit of a [`crate::tuning::Tuning`].
 
 pub mod ittc;
 mod standard;
@@ -256,7 +256,7 @@ fn fly_zigzag(
     };
     command(sim, logic.rudder_sign());
     let steps = (plan.seconds / sim.dt_s).round() as u64;
-    let per_second = (1.0 / sim.dt_s).round().max(1.0) as u64;
+    let per_second = crate::steps::period_steps(1.0, sim.dt_s);
     for k in 1..=steps {
         sim.step().map_err(|e| e.to_string())?;
         tracker.push(track_point(sim));

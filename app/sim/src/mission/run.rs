@@ -41,14 +41,13 @@ impl MissionRun {
             .ok_or_else(|| inv("the vehicle has no turning radius for guidance"))?
             .curvature_per_m_at_full_rudder;
         let mission = spec.build(path, start, curvature)?;
-        let gains = mission
-            .gains
-            .or(model.spec.autopilot)
-            .ok_or_else(|| inv("no autopilot gains: give [mission.gains] or the vehicle's"))?;
+        let gains = mission.gains.or(model.spec.autopilot).ok_or_else(|| {
+            inv("no autopilot gains: give [mission.autopilot] or the vehicle's [autopilot]")
+        })?;
         let mut autopilot = Autopilot::for_vehicle(model, gains)
             .ok_or_else(|| inv("the vehicle lacks the rudder, planes or screws to steer"))?;
         autopilot.sliding_mode = spec.sliding_mode_for(path, model)?;
-        let every_steps = ((mission.period_s / dt_s).round() as u64).max(1);
+        let every_steps = crate::steps::period_steps(mission.period_s, dt_s);
         Ok(MissionRun {
             mission,
             autopilot,

@@ -232,7 +232,7 @@ impl Approach {
     /// navigation's noise.
     pub fn new(spec: ApproachSpec, platform: Platform, dt_s: f64, seed: u64) -> Approach {
         Approach {
-            control_every: ((spec.control.period_s / dt_s).round() as u64).max(1),
+            control_every: crate::steps::period_steps(spec.control.period_s, dt_s),
             seed,
             due_s: spec.at_s,
             spec,
@@ -286,7 +286,7 @@ impl Approach {
     pub fn control(&mut self, sim: &mut Simulation) -> bool {
         let (t, dt, step) = (sim.time_s(), sim.dt_s, sim.step_index());
         let mut started = false;
-        if matches!(self.stage, Stage::Waiting) && crate::scenario::is_due(self.due_s, t, dt) {
+        if matches!(self.stage, Stage::Waiting) && crate::steps::is_due(self.due_s, t, dt) {
             started = self.start(sim);
         }
         if let Stage::Held { rpm } = self.stage {
@@ -377,7 +377,7 @@ impl Approach {
         self.stage = Stage::Flying(Box::new(Flying {
             nav,
             before: (s.world_from_body, s.nu),
-            fix_every: ((self.spec.refresh_s / sim.dt_s).round() as u64).max(1),
+            fix_every: crate::steps::period_steps(self.spec.refresh_s, sim.dt_s),
             pilot: Pilot::new(drive, plan, self.spec.control, rpm0),
             start_step: sim.step_index(),
             prev,

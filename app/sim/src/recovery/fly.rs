@@ -416,8 +416,8 @@ impl Flight {
             // The same errors from the true state, for the judge and the log (never the
             // controller).
             true_tracker: Tracker::default(),
-            control_every: ((period / setup.dt_s).round() as u64).max(1),
-            fix_every: ((setup.refresh_s / setup.dt_s).round() as u64).max(1),
+            control_every: crate::steps::period_steps(period, setup.dt_s),
+            fix_every: crate::steps::period_steps(setup.refresh_s, setup.dt_s),
             max_steps: (setup.max_time_s / setup.dt_s).ceil() as u64,
             zones: setup.cage.zones(),
             prev_bow: setup.start_m,

@@ -337,7 +337,7 @@ impl PlatformSpec {
         }
         f.in_range("depth_m", self.depth_m, 1.0, 6000.0, "m")?;
         f.in_range("heading_deg", self.heading_deg, -360.0, 360.0, "deg")?;
-        let max = crate::scenario::MAX_START_M;
+        let max = crate::limits::MAX_START_M;
         f.in_range("north_m", self.north_m, -max, max, "m")?;
         f.in_range("east_m", self.east_m, -max, max, "m")?;
         for (name, v) in [

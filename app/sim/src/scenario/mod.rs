@@ -18,7 +18,7 @@
 //!
 //! A `[[commands]]` entry ([`CommandSpec`]) sets actuators, switches holds, and does what the
 //! console does: `mission_start`, `mission_stop`, `neutral`, `mode`, `sonars`. It acts at the
-//! first step `k` with `at_s <= k · dt + dt / 2` ([`is_due`]), before that step's guidance and
+//! first step `k` with `at_s <= k · dt + dt / 2` ([`crate::steps::is_due`]), before that step's guidance and
 //! hydrodynamics, where the live app applies an operator's change; so `at_s = k · dt` acts at
 //! step `k`. A recording of a live session ([`crate::recording`]) is a file of this format.
 
@@ -26,10 +26,11 @@ mod operator;
 mod schedule;
 mod spec;
 
-pub use schedule::{due_step, is_due, MissionChange, TimedCasualty, TimedCommand, GROUP_KEYS};
+use crate::limits::MAX_START_M;
+pub use crate::simulation::Mode;
+pub use schedule::{MissionChange, TimedCasualty, TimedCommand, GROUP_KEYS};
 pub use spec::{
-    CasualtyKind, CasualtySpec, CommandSpec, CurrentSpec, InitialSpec, Mode, ScenarioSpec,
-    WaterSpec,
+    CasualtyKind, CasualtySpec, CommandSpec, CurrentSpec, InitialSpec, ScenarioSpec, WaterSpec,
 };
 
 use crate::catalog;
@@ -38,7 +39,7 @@ use crate::environment::{Current, GaussMarkov, Water};
 use crate::error::{parse_toml, Fields, InputError};
 use crate::math::quat_from_euler_zyx;
 use crate::mission::MissionSpec;
-use crate::vehicle::tuning::Tuning;
+use crate::tuning::Tuning;
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
 use schedule::{resolve_casualty, resolve_command, resolve_holds};
@@ -359,10 +360,6 @@ fn initial_state(
         ],
     })
 }
-
-/// How far from the origin a start may be (m): 1000 km, a local frame (a terrain's own
-/// extent is checked where the terrain is known).
-pub const MAX_START_M: f64 = 1.0e6;
 
 /// The strongest current a scenario may give (m/s, steady part and each sigma): some 19 kn,
 /// beyond the strongest tidal races.

@@ -43,28 +43,6 @@ pub enum MissionChange {
     Stop,
 }
 
-/// Whether something timed `at_s` is due at the step that starts at `time_s` (steps of
-/// `dt_s`): at or before it, within half a step. The schedule, the sensors and the console's
-/// script all use this rule, so a time that is a step's [`crate::Simulation::time_s`] falls on
-/// that step.
-pub fn is_due(at_s: f64, time_s: f64, dt_s: f64) -> bool {
-    at_s <= time_s + 0.5 * dt_s
-}
-
-/// The index of the first step (starting at `k · dt_s`) at which something timed `at_s` is
-/// due ([`is_due`]); 0 for times before the first step.
-pub fn due_step(at_s: f64, dt_s: f64) -> u64 {
-    // A guess from the division, then moved by the rule itself so rounding cannot misplace it.
-    let mut k = (at_s / dt_s - 0.5).ceil().max(0.0) as u64;
-    while k > 0 && is_due(at_s, (k - 1) as f64 * dt_s, dt_s) {
-        k -= 1;
-    }
-    while !is_due(at_s, k as f64 * dt_s, dt_s) {
-        k += 1;
-    }
-    k
-}
-
 /// A resolved casualty.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimedCasualty {

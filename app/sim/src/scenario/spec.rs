@@ -5,19 +5,9 @@ use crate::environment::Water;
 use crate::mission::MissionSpec;
 use crate::obstacle::ObstacleSpec;
 use crate::sensors::SensorsSpec;
+use crate::simulation::Mode;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-
-/// Dynamic (the 6-DOF model) or kinematic (commands move the vehicle directly).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Mode {
-    /// Full hydrodynamics.
-    #[default]
-    Dynamic,
-    /// Commanded motion, no dynamics (DYNASIM's "Dynamics" toggle off).
-    Kinematic,
-}
 
 /// The scenario file as written.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -172,7 +162,7 @@ pub struct CurrentSpec {
 /// session ([`crate::recording`]) is a scenario whose operator changes are such entries.
 ///
 /// **When it acts.** The run takes it at the first physics step `k` whose start time
-/// `t = k · dt` satisfies `at_s <= t + dt / 2` ([`crate::scenario::is_due`]), before that step's
+/// `t = k · dt` satisfies `at_s <= t + dt / 2` ([`crate::steps::is_due`]), before that step's
 /// casualties, guidance, autopilots and hydrodynamics, and before the sensor readings that end
 /// the step: exactly where the live app applies an operator's change, between two steps. So
 /// `at_s = k · dt` (the [`crate::Simulation::time_s`] of the step) acts at step `k`, as the

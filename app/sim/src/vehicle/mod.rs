@@ -1,13 +1,12 @@
 //! Vehicles as data: the file format ([`spec`]), its validation and compilation (the
 //! `compile` and `actuator_tables` modules, one function per table), the compiled
 //! [`VehicleModel`] the hydrodynamic step evaluates, and live tuning of a file's coefficients
-//! ([`tuning`]).
+//! ([`crate::tuning`]).
 
 mod actuator_tables;
-mod compile;
+pub(crate) mod compile;
 pub mod spec;
 pub mod terms;
-pub mod tuning;
 
 use crate::environment::Water;
 use crate::error::{parse_toml, InputError};

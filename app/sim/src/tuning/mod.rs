@@ -29,10 +29,10 @@ mod document;
 
 pub use coefficients::{Coefficient, CoefficientTable, PRIME};
 
-use super::compile::{added_mass_name, parse_added_mass_name};
-use super::VehicleModel;
 use crate::environment::Water;
 use crate::error::{line_column, Fields, InputError};
+use crate::vehicle::compile::{added_mass_name, parse_added_mass_name};
+use crate::vehicle::VehicleModel;
 use coefficients::Entry;
 use document::Change;
 use std::path::{Path, PathBuf};
