@@ -665,3 +665,75 @@ fn a_closed_pipe_ends_the_program_quietly() {
     assert!(!e.contains("panicked"), "{e}");
     assert_eq!(out.status.code(), Some(141), "{e}");
 }
+
+/// Hostile inputs of the "not a regular file" and "huge" classes, as the command line meets
+/// them: a device that reads zeros for ever, a FIFO nobody writes to (opening it would block),
+/// a directory, a link to a device, a 3 GB sparse file. Each is refused at once with one line
+/// naming the file and what it is (or its size and the limit), never read. Each run is bounded
+/// by `timeout 20` so a regression that blocks fails instead of hanging the suite.
+#[test]
+fn inputs_that_are_not_regular_files_or_are_huge_are_refused_at_once_naming_them() {
+    let dir = tmp("hostile-files");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("scenario.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let link = dir.join("zero.toml");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+    let sparse = dir.join("sparse.toml");
+    std::fs::File::create(&sparse)
+        .unwrap()
+        .set_len(3 << 30)
+        .unwrap();
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, String, &str)> = vec![
+        (
+            vec!["run".into(), "/dev/zero".into()],
+            "/dev/zero".into(),
+            "a character device",
+        ),
+        (vec!["check".into(), s(&fifo)], s(&fifo), "a FIFO"),
+        (vec!["run".into(), s(&dir)], s(&dir), "a directory"),
+        (
+            vec!["render".into(), s(&link)],
+            s(&link),
+            "a character device",
+        ),
+        (
+            vec!["check".into(), s(&sparse)],
+            s(&sparse),
+            "3221225472 bytes (3 GiB) is more than the 33554432 bytes (32 MiB)",
+        ),
+        (
+            vec!["sweep".into(), "/dev/zero".into()],
+            "/dev/zero".into(),
+            "a character device",
+        ),
+        (vec!["path-report".into(), s(&fifo)], s(&fifo), "a FIFO"),
+    ];
+    for (args, file, what) in cases {
+        let out = Command::new("timeout")
+            .arg("20")
+            .arg(env!("CARGO_BIN_EXE_dynasim"))
+            .args(&args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .expect("runs");
+        let e = text(&out.stderr);
+        assert_ne!(out.status.code(), Some(124), "{args:?} hung");
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert_eq!(e.lines().count(), 1, "{args:?}: one line: {e}");
+        assert!(
+            e.contains(&format!("{file}: cannot read: ")) && e.contains(what),
+            "{args:?}: {e}"
+        );
+    }
+    let _ = std::fs::remove_file(&sparse);
+    let _ = std::fs::remove_file(&fifo);
+}

@@ -24,42 +24,7 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
-/// Streaming to rerun, for `run` and `window`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct RerunArgs {
-    /// Stream to rerun: `save FILE.rrd`, `serve` (rerun's web viewer, from this process),
-    /// `connect [ADDR]` (a running viewer; default rerun+http://127.0.0.1:9876/proxy) or
-    /// `spawn` (start the native viewer).
-    #[arg(long, num_args = 1..=2, value_names = ["MODE", "TARGET"])]
-    pub rerun: Vec<String>,
-    /// Frames per simulated second sent to rerun.
-    #[arg(long, default_value_t = 30.0)]
-    pub rerun_hz: f64,
-    /// Address `--rerun serve` binds to.
-    #[arg(long, default_value = "127.0.0.1")]
-    pub rerun_bind: String,
-    /// HTTP port of `--rerun serve`'s web viewer.
-    #[arg(long, default_value_t = 9090)]
-    pub rerun_web_port: u16,
-    /// gRPC port of `--rerun serve`'s data.
-    #[arg(long, default_value_t = 9876)]
-    pub rerun_grpc_port: u16,
-}
-
-impl RerunArgs {
-    /// The sink asked for, if any, and the rate checked.
-    pub fn sink(&self) -> Result<Option<dynasim_stream::Sink>> {
-        if !(self.rerun_hz.is_finite() && self.rerun_hz > 0.0) {
-            bail!("--rerun-hz: expected a rate > 0, got {}", self.rerun_hz);
-        }
-        rerun_sink(
-            &self.rerun,
-            &self.rerun_bind,
-            self.rerun_web_port,
-            self.rerun_grpc_port,
-        )
-    }
-}
+pub use crate::rerun_args::RerunArgs;
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
@@ -252,35 +217,6 @@ pub enum SweepCommand {
         #[arg(long, default_value = "sweep")]
         out: PathBuf,
     },
-}
-
-/// The rerun sink `--rerun MODE [TARGET]` asks for.
-fn rerun_sink(
-    args: &[String],
-    bind: &str,
-    web_port: u16,
-    grpc_port: u16,
-) -> Result<Option<dynasim_stream::Sink>> {
-    use dynasim_stream::Sink;
-    let target = args.get(1).cloned();
-    Ok(Some(match args.first().map(String::as_str) {
-        None => return Ok(None),
-        Some("save") => Sink::Save(
-            target
-                .context("--rerun save: give the file, e.g. --rerun save run.rrd")?
-                .into(),
-        ),
-        Some("serve") => Sink::Serve {
-            bind: bind.to_string(),
-            web_port,
-            grpc_port,
-        },
-        Some("connect") => Sink::Connect(target),
-        Some("spawn") => Sink::Spawn,
-        Some(other) => {
-            bail!("--rerun `{other}`: expected save FILE.rrd, serve, connect [ADDR] or spawn")
-        }
-    }))
 }
 
 /// `--msaa`'s samples per pixel: 1 (no multisampling) or 4; anything else is refused as the
@@ -590,8 +526,8 @@ pub fn execute(cli: Cli) -> Result<()> {
 
 /// Checks one file: a scenario (it names a `vehicle`) or a vehicle file (it has `[mass]`).
 pub fn check_file(path: &Path) -> Result<()> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let text = dynasim_sim::files::read_toml_text(path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
     let table: toml::Table = dynasim_sim::error::parse_toml(path, &text)?;
     if table.contains_key("runs_per_cell") {
         let study = dynasim_sim::recovery::Study::from_toml(path, &text)?;

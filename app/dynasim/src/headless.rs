@@ -2,7 +2,7 @@
 //! to CSV, summarised.
 
 use anyhow::{bail, Context, Result};
-use dynasim_sim::recorder::CsvRecorder;
+use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::Scenario;
 use dynasim_world::{Terrain, WorldRun};
 use std::fmt::Write as _;
@@ -137,7 +137,7 @@ pub fn run_with(
     let mut recorder = match &opts.csv {
         Some(p) => {
             let columns =
-                dynasim_sim::recorder::columns(&world.run).len() + world.csv_columns().len();
+                dynasim_sim::csv_log::columns(&world.run).len() + world.csv_columns().len();
             let (rows, bytes) = csv_estimate(world.run.total_steps, every, columns);
             if bytes > CSV_LIMIT_BYTES {
                 bail!(
@@ -154,7 +154,7 @@ pub fn run_with(
             let f = std::fs::File::create(p)
                 .with_context(|| format!("{}: cannot create", p.display()))?;
             Some(
-                CsvRecorder::with_columns(f, &world.run, &world.csv_columns())
+                CsvLog::with_columns(f, &world.run, &world.csv_columns())
                     .with_context(|| format!("{}: cannot write", p.display()))?,
             )
         }
@@ -219,7 +219,7 @@ pub fn run_with(
         steps: run.sim.step_index(),
         sim_time_s: run.sim.time_s(),
         wall_s: start.elapsed().as_secs_f64(),
-        rows: recorder.as_ref().map_or(0, CsvRecorder::rows),
+        rows: recorder.as_ref().map_or(0, CsvLog::rows),
         distance_m,
         max_depth_m,
         final_position_m: s.position_ned_m.to_array(),

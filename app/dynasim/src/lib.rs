@@ -43,6 +43,7 @@ pub mod path_report;
 pub mod plot;
 pub mod recovery_view;
 pub mod render_cmd;
+pub mod rerun_args;
 pub mod session;
 pub mod sweep;
 pub mod window;

@@ -20,7 +20,7 @@ const ALL: [PathMethodName; 7] = [
 /// Prints the report for the scenario's mission path (or for every method); for a recovery
 /// study file, the plan of its first run.
 pub fn print(path: &Path, all: bool) -> Result<()> {
-    let text = std::fs::read_to_string(path)
+    let text = dynasim_sim::files::read_toml_text(path)
         .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
     let table: toml::Table = dynasim_sim::error::parse_toml(path, &text)?;
     if table.contains_key("runs_per_cell") {

@@ -1,9 +1,9 @@
 //! `dynasim window` and `dynasim` with no arguments: an interactive session in the window, or,
 //! where there is no display, the embedded default run headless with a picture of its end.
 
-use crate::cli::RerunArgs;
 use crate::headless::{run, RunOptions};
 use crate::render_cmd::{render_at, save, Shot};
+use crate::rerun_args::RerunArgs;
 use crate::window::{self, WindowOptions};
 use anyhow::{anyhow, Result};
 use dynasim_scene::CameraKind;
@@ -12,7 +12,7 @@ use dynasim_sim::obstacle::ObstacleSpec;
 use dynasim_sim::scenario::CommandSpec;
 use dynasim_sim::Scenario;
 use dynasim_stream::RerunStream;
-use dynasim_ui::{App, Observer, Script, Session};
+use dynasim_ui::{App, Observer, Script, Start};
 use dynasim_world::WorldRun;
 use std::path::{Path, PathBuf};
 
@@ -46,13 +46,7 @@ pub fn default() -> Result<()> {
             script: None,
             exit_after_s: None,
             warp: 1.0,
-            rerun: RerunArgs {
-                rerun: Vec::new(),
-                rerun_hz: 30.0,
-                rerun_bind: "127.0.0.1".into(),
-                rerun_web_port: 9090,
-                rerun_grpc_port: 9876,
-            },
+            rerun: RerunArgs::default(),
             window: WindowOptions {
                 size: (1280, 720),
                 ..WindowOptions::default()
@@ -118,7 +112,7 @@ pub fn open(opts: SessionOptions) -> Result<()> {
         Some(p) => Scenario::load(p)?,
         None => Scenario::from_toml(Path::new("<embedded session>"), SESSION_SCENARIO)?,
     };
-    let session = Session::prepare(scenario).map_err(|e| anyhow!(e))?;
+    let session = Start::prepare(scenario).map_err(|e| anyhow!(e))?;
     let mut app = App::new(session);
     if let Some(p) = &opts.script {
         app.script = Some(Script::load(p).map_err(|e| anyhow!(e))?);

@@ -364,9 +364,12 @@ fn write_parquet(path: &Path, rows: &[RunRow]) -> Result<()> {
     Ok(())
 }
 
+/// The most bytes a shard's runs.csv may have: 1 GiB, five times the 10^6-run cap's table.
+const MAX_RUNS_CSV_BYTES: u64 = 1 << 30;
+
 fn read_runs(path: &Path) -> Result<Vec<RunRow>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let text = dynasim_sim::files::read_text(path, MAX_RUNS_CSV_BYTES, "a sweep's runs.csv")
+        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
     let mut lines = text.lines();
     let header = lines.next().unwrap_or("");
     if header != RUN_COLUMNS.join(",") {
@@ -387,12 +390,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     let Some(first) = dirs.first() else {
         bail!("sweep merge: give the shard directories to merge");
     };
-    let text = std::fs::read_to_string(first.join("study.toml"))
-        .with_context(|| format!("{}: cannot read", first.join("study.toml").display()))?;
+    let read_study = |p: &Path| {
+        dynasim_sim::files::read_toml_text(p)
+            .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", p.display()))
+    };
+    let text = read_study(&first.join("study.toml"))?;
     let mut rows = Vec::new();
     for d in dirs {
-        let t = std::fs::read_to_string(d.join("study.toml"))
-            .with_context(|| format!("{}: cannot read", d.join("study.toml").display()))?;
+        let t = read_study(&d.join("study.toml"))?;
         if t != text {
             bail!(
                 "{}: a different study from {}'s",

@@ -45,12 +45,12 @@ impl std::error::Error for TooBig {}
 
 /// The index of the text column among the CSV's columns.
 fn surface_index(w: &WorldRun) -> usize {
-    dynasim_sim::recorder::columns(&w.run).len()
+    dynasim_sim::csv_log::columns(&w.run).len()
 }
 
 /// Every column's name, as the CSV's header has them.
 fn column_names(w: &WorldRun) -> Vec<String> {
-    let mut names = dynasim_sim::recorder::columns(&w.run);
+    let mut names = dynasim_sim::csv_log::columns(&w.run);
     names.extend(w.csv_columns());
     names
 }
@@ -59,7 +59,7 @@ fn column_names(w: &WorldRun) -> Vec<String> {
 /// and the contact's surface. Takes the contact latched since the last row, as the CSV does.
 fn row(w: &mut WorldRun, out: &mut Vec<Option<f64>>) -> Option<String> {
     out.clear();
-    dynasim_sim::recorder::values(&w.run, out);
+    dynasim_sim::csv_log::values(&w.run, out);
     let contact = w.take_row_contact();
     out.push(contact.map(|c| c.contact.normal_speed_mps));
     w.world_values(out);

@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 /// An error in a vehicle or scenario file, or in reading one.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    /// The file could not be read.
+    /// The file could not be read (or is not a file, or is too large: [`crate::files`]).
     #[error("{}: cannot read: {source}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        source: crate::files::FileError,
     },
     /// The TOML is malformed or does not fit the format (unknown field, wrong type, ...).
     #[error("{}:{line}:{column}: {message}", path.display())]
@@ -170,23 +170,14 @@ impl<'a> Fields<'a> {
         Ok(value)
     }
 
-    /// `value`, if a finite number > 0; unlike [`Fields::positive`], one message for every
-    /// other value, NaN and infinity included ("expected a number > 0, got NaN").
-    pub fn above_zero(&self, field: &str, value: f64) -> Result<f64, InputError> {
-        if !value.is_finite() || value <= 0.0 {
-            return Err(self.invalid(field, format!("expected a number > 0, got {value}")));
-        }
-        Ok(value)
-    }
-
-    /// `value` or, when absent, `default`, if a finite number > 0 (as [`Fields::above_zero`]).
-    pub fn above_zero_or(
+    /// `value` or, when absent, `default`, checked by [`Fields::positive`].
+    pub fn positive_or(
         &self,
         field: &str,
         value: Option<f64>,
         default: f64,
     ) -> Result<f64, InputError> {
-        self.above_zero(field, value.unwrap_or(default))
+        self.positive(field, value.unwrap_or(default))
     }
 
     /// `value`, if given, checked by [`Fields::positive`].
@@ -305,8 +296,12 @@ mod tests {
             "x.toml: dt_s: expected a number > 0, got 0"
         );
         assert_eq!(
-            msg(top.above_zero("dt_s", f64::NAN)),
-            "x.toml: dt_s: expected a number > 0, got NaN"
+            msg(top.positive_or("dt_s", Some(f64::NAN), 1.0)),
+            "x.toml: dt_s: expected a finite number, got NaN"
+        );
+        assert_eq!(
+            msg(top.positive_or("dt_s", None, -1.0)),
+            "x.toml: dt_s: expected a number > 0, got -1"
         );
         assert_eq!(
             msg(top.non_negative("dt_s", -1.5)),

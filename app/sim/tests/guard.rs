@@ -5,8 +5,8 @@
 
 mod common;
 use common::vehicle;
+use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::guard::Phase;
-use dynasim_sim::recorder::CsvRecorder;
 use dynasim_sim::{Scenario, ScenarioRun, Simulation};
 use std::path::Path;
 
@@ -72,7 +72,7 @@ fn a_model_tuned_to_diverge_stops_at_the_speed_bound_with_a_whole_finite_log() {
                 [[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n";
     let s = Scenario::from_toml(Path::new("diverge.toml"), text).unwrap();
     let mut run = ScenarioRun::new(&s);
-    let mut csv = CsvRecorder::new(Vec::new(), &run).unwrap();
+    let mut csv = CsvLog::new(Vec::new(), &run).unwrap();
     let e = loop {
         csv.record(&run).unwrap();
         if let Err(e) = run.step() {

@@ -1,7 +1,7 @@
 //! Scenarios end to end in the simulation crate: casualties, the current, determinism.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use dynasim_sim::recorder::CsvRecorder;
+use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::{Scenario, ScenarioRun};
 use std::path::Path;
 
@@ -19,7 +19,7 @@ fn run_to_end(s: &Scenario) -> ScenarioRun {
 
 fn csv(s: &Scenario, every: u64) -> Vec<u8> {
     let mut r = ScenarioRun::new(s);
-    let mut rec = CsvRecorder::new(Vec::new(), &r).unwrap();
+    let mut rec = CsvLog::new(Vec::new(), &r).unwrap();
     loop {
         if r.sim.step_index() % every == 0 {
             rec.record(&r).unwrap();
@@ -236,7 +236,7 @@ fn every_recorded_row_is_on_disk_before_the_next_step() {
     let s = load(STRAIGHT);
     let path = std::env::temp_dir().join(format!("dynasim-rec-{}.csv", std::process::id()));
     let mut r = ScenarioRun::new(&s);
-    let mut rec = CsvRecorder::new(std::fs::File::create(&path).unwrap(), &r).unwrap();
+    let mut rec = CsvLog::new(std::fs::File::create(&path).unwrap(), &r).unwrap();
     for k in 1..=25u64 {
         rec.record(&r).unwrap();
         for _ in 0..10 {
@@ -332,7 +332,7 @@ fn a_mission_started_by_a_command_keeps_every_row_as_wide_as_the_header() {
                 [[commands]]\nat_s = 3.0\nmission_stop = true\n";
     let s = dynasim_sim::Scenario::from_toml(std::path::Path::new("started.toml"), text).unwrap();
     let mut run = dynasim_sim::ScenarioRun::new(&s);
-    let mut csv = dynasim_sim::recorder::CsvRecorder::new(Vec::new(), &run).unwrap();
+    let mut csv = dynasim_sim::csv_log::CsvLog::new(Vec::new(), &run).unwrap();
     let mut flown = 0;
     while !run.finished() {
         csv.record(&run).unwrap();

@@ -10,6 +10,73 @@ use crate::{chart, help};
 use dynasim_sim::Mode;
 use dynasim_world::WorldRun;
 
+/// The panels the main menu opens (Magrino 1991, App. C), in the menu's order. Each one's
+/// label (the menu box, the window title and a script's name for it) and hover help come from
+/// here, and [`Open::flag`] has a box for each, so a new panel is a variant, its two texts, its
+/// field in [`Open`] and its window in [`Console::show`] (or the App's, for the Recorder and
+/// the Coefficients): the compiler points at each place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Panel {
+    /// The six velocities and accelerations as strip charts.
+    Velocities,
+    /// Frame times.
+    Frames,
+    /// The sonars and the bottom contour.
+    Sonar,
+    /// Fins, screws, missions and holds.
+    Control,
+    /// Recording and playback.
+    Recorder,
+    /// Live tuning of the vehicle's coefficients.
+    Coefficients,
+    /// The Mission Planner.
+    Planner,
+    /// The keys and the mouse.
+    Help,
+}
+
+impl Panel {
+    /// Every panel, in the main menu's order.
+    pub const ALL: [Panel; 8] = [
+        Panel::Velocities,
+        Panel::Frames,
+        Panel::Sonar,
+        Panel::Control,
+        Panel::Recorder,
+        Panel::Coefficients,
+        Panel::Planner,
+        Panel::Help,
+    ];
+
+    /// The menu box's label, the window's title and the name scripts use.
+    pub fn label(self) -> &'static str {
+        match self {
+            Panel::Velocities => "Velocities",
+            Panel::Frames => "Frames",
+            Panel::Sonar => "Sonar",
+            Panel::Control => "Control Panel",
+            Panel::Recorder => "Recorder",
+            Panel::Coefficients => "Coefficients",
+            Panel::Planner => "Mission Planner",
+            Panel::Help => "Help",
+        }
+    }
+
+    /// The menu box's hover help.
+    pub fn help(self) -> &'static str {
+        match self {
+            Panel::Velocities => "The six body velocities and their accelerations as strip charts (upper left).",
+            Panel::Frames => "Time between drawn frames and the frame rate, as strip charts.",
+            Panel::Sonar => "The five sonars, their ranges, speed and heading, floor and depth, and the bottom contour (upper right).",
+            Panel::Control => "Rudders, planes, the six RPM bars, the preprogrammed missions and the Auto boxes.",
+            Panel::Recorder => "Record the session as a scenario file that replays it bit for bit, or play one back (bottom left).",
+            Panel::Coefficients => "Tune the vehicle's added mass, hydrodynamic derivatives, mass properties and actuator constants live, with the base vehicle as a ghost and the manoeuvre figures of both (bottom left).",
+            Panel::Planner => "Plan a waypoint mission on a top view of the terrain: click adds a waypoint, drag moves it, right-click deletes it.",
+            Panel::Help => "The keys and the mouse in the 3-D view.",
+        }
+    }
+}
+
 /// Which panels are open.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Open {
@@ -29,6 +96,27 @@ pub struct Open {
     pub recorder: bool,
     /// The Coefficients panel.
     pub coefficients: bool,
+}
+
+impl Open {
+    /// The box that says whether `panel` is open.
+    pub fn flag(&mut self, panel: Panel) -> &mut bool {
+        match panel {
+            Panel::Velocities => &mut self.velocities,
+            Panel::Frames => &mut self.frames,
+            Panel::Sonar => &mut self.sonar,
+            Panel::Control => &mut self.control,
+            Panel::Recorder => &mut self.recorder,
+            Panel::Coefficients => &mut self.coefficients,
+            Panel::Planner => &mut self.planner,
+            Panel::Help => &mut self.help,
+        }
+    }
+
+    /// Whether `panel` is open.
+    pub fn is(mut self, panel: Panel) -> bool {
+        *self.flag(panel)
+    }
 }
 
 /// Height of the status line at the bottom of the window (points), which no panel covers.
@@ -181,36 +269,36 @@ impl Console {
         let menu_left = menu.map_or(bottom_right.x - 340.0, |m| m.response.rect.left());
         let mut open = self.open;
         // The Control Panel beside the main menu, on its left.
-        egui::Window::new("Control Panel")
+        egui::Window::new(Panel::Control.label())
             .constrain_to(area)
             .open(&mut open.control)
             .pivot(egui::Align2::RIGHT_BOTTOM)
             .default_pos(egui::pos2(menu_left - gap, bottom_right.y))
             .show(ctx, |ui| out.extend(self.control.ui(ui)));
-        egui::Window::new("Velocities")
+        egui::Window::new(Panel::Velocities.label())
             .constrain_to(area)
             .open(&mut open.velocities)
             .default_pos(screen.left_top() + egui::vec2(gap, gap))
             .show(ctx, |ui| self.velocities.ui(ui));
-        egui::Window::new("Sonar")
+        egui::Window::new(Panel::Sonar.label())
             .constrain_to(area)
             .open(&mut open.sonar)
             .pivot(egui::Align2::RIGHT_TOP)
             .default_pos(screen.right_top() + egui::vec2(-gap, gap))
             .show(ctx, |ui| out.extend(self.sonar.ui(ui, &w.sensors)));
-        egui::Window::new("Frames")
+        egui::Window::new(Panel::Frames.label())
             .constrain_to(area)
             .open(&mut open.frames)
             .pivot(egui::Align2::LEFT_BOTTOM)
             .default_pos(screen.left_bottom() + egui::vec2(gap, -34.0))
             .show(ctx, |ui| self.frames.ui(ui));
-        egui::Window::new("Help")
+        egui::Window::new(Panel::Help.label())
             .constrain_to(area)
             .open(&mut open.help)
             .default_pos(screen.center() - egui::vec2(200.0, 150.0))
             .show(ctx, help_ui);
         let cx = planner_context(w);
-        egui::Window::new("Mission Planner")
+        egui::Window::new(Panel::Planner.label())
             .constrain_to(area)
             .open(&mut open.planner)
             .default_pos(screen.center() - egui::vec2(400.0, 250.0))
@@ -227,17 +315,9 @@ impl Console {
         let mut out = Vec::new();
         ui.label(format!("t = {:.1} s", self.time_s));
         let was_sonar = self.open.sonar;
-        for (on, label) in [
-            (&mut self.open.velocities, "Velocities"),
-            (&mut self.open.frames, "Frames"),
-            (&mut self.open.sonar, "Sonar"),
-            (&mut self.open.control, "Control Panel"),
-            (&mut self.open.recorder, "Recorder"),
-            (&mut self.open.coefficients, "Coefficients"),
-            (&mut self.open.planner, "Mission Planner"),
-            (&mut self.open.help, "Help"),
-        ] {
-            ui.checkbox(on, label).on_hover_text(help::menu(label));
+        for panel in Panel::ALL {
+            ui.checkbox(self.open.flag(panel), panel.label())
+                .on_hover_text(panel.help());
         }
         if was_sonar && !self.open.sonar {
             self.sonar.clear();
@@ -335,5 +415,30 @@ fn planner_context(w: &WorldRun) -> Context<'_> {
             .kinematic
             .map(|k| k.curvature_per_m_at_full_rudder),
         length_m: sim.model.spec.length_m,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_panel_has_its_own_label_help_and_box() {
+        let mut open = Open::default();
+        for (k, p) in Panel::ALL.into_iter().enumerate() {
+            assert!(!p.label().is_empty() && p.help().len() > 20, "{p:?}");
+            let others = &Panel::ALL[k + 1..];
+            assert!(
+                others.iter().all(|q| q.label() != p.label()),
+                "{p:?}'s label is unique"
+            );
+            *open.flag(p) = true;
+            assert!(open.is(p));
+            assert_eq!(
+                Panel::ALL.iter().filter(|&&q| open.is(q)).count(),
+                k + 1,
+                "{p:?} has a box of its own"
+            );
+        }
     }
 }

@@ -31,6 +31,29 @@ pub enum FinBar {
 }
 
 impl FinBar {
+    /// The bar's hover help.
+    pub fn help(self) -> &'static str {
+        match self {
+            FinBar::BowRudder => {
+                "Bow rudders (deg). Click anywhere on the bar to snap there, or drag. Unless Sep \
+                 Ruds is ticked the stern rudders move with it, so both turn the vehicle the same \
+                 way. Positive turns to port."
+            }
+            FinBar::SternRudder => {
+                "Stern rudders (deg); on a vehicle with one set of rudders, all of them. Unless Sep \
+                 Ruds is ticked the bow rudders move with it. Positive turns to port."
+            }
+            FinBar::BowPlane => {
+                "Bow planes (deg). Unless Sep Planes is ticked the stern planes move with it. \
+                 Positive pushes the bow up."
+            }
+            FinBar::SternPlane => {
+                "Stern planes (deg). Unless Sep Planes is ticked the bow planes move with it. \
+                 Positive pitches the nose down."
+            }
+        }
+    }
+
     /// All four, in panel order.
     pub const ALL: [FinBar; 4] = [
         FinBar::BowRudder,
@@ -225,7 +248,7 @@ impl ControlPanel {
                             .suffix("°")
                             .text(bar.label()),
                     )
-                    .on_hover_text(help::fin_bar(bar))
+                    .on_hover_text(bar.help())
                     .on_disabled_hover_text(help::BAR_WHILE_FLYING);
                 ui.end_row();
                 if r.changed() {
@@ -274,7 +297,7 @@ impl ControlPanel {
             for (on, hold) in holds {
                 if ui
                     .checkbox(on, hold.label())
-                    .on_hover_text(help::hold(hold))
+                    .on_hover_text(hold.help())
                     .changed()
                 {
                     out.push(Action::Hold { hold, on: *on });
@@ -358,6 +381,15 @@ pub enum Hold {
 }
 
 impl Hold {
+    /// The box's hover help.
+    pub fn help(self) -> &'static str {
+        match self {
+            Hold::Depth => "Hold the depth the vehicle is at now with the planes; the plane bars then have no effect.",
+            Hold::Course => "Hold the present heading with the rudders; the rudder bars then have no effect.",
+            Hold::Speed => "Hold the present speed with the main screws; the RPM bars then have no effect on speed.",
+        }
+    }
+
     /// The box's label.
     pub fn label(self) -> &'static str {
         match self {

@@ -2,7 +2,6 @@
 //! manual's right-mouse help, Magrino 1991, App. C §I, in our own words), and the keys, shown
 //! in the Help panel (F1).
 
-use crate::control::{FinBar, Hold};
 use dynasim_sim::mission::MissionKind;
 
 /// The keys of the window, as `(key, what it does)`.
@@ -28,29 +27,6 @@ pub const KEYS: [(&str, &str); 14] = [
         "left-drag orbits, right- or middle-drag pans, wheel zooms, double-click re-centres",
     ),
 ];
-
-/// Help for a fin bar.
-pub fn fin_bar(bar: FinBar) -> &'static str {
-    match bar {
-        FinBar::BowRudder => {
-            "Bow rudders (deg). Click anywhere on the bar to snap there, or drag. Unless Sep \
-             Ruds is ticked the stern rudders move with it, so both turn the vehicle the same \
-             way. Positive turns to port."
-        }
-        FinBar::SternRudder => {
-            "Stern rudders (deg); on a vehicle with one set of rudders, all of them. Unless Sep \
-             Ruds is ticked the bow rudders move with it. Positive turns to port."
-        }
-        FinBar::BowPlane => {
-            "Bow planes (deg). Unless Sep Planes is ticked the stern planes move with it. \
-             Positive pushes the bow up."
-        }
-        FinBar::SternPlane => {
-            "Stern planes (deg). Unless Sep Planes is ticked the bow planes move with it. \
-             Positive pitches the nose down."
-        }
-    }
-}
 
 /// Help for RPM bar `k` (the order of [`crate::control::RPM_BARS`]).
 pub fn rpm_bar(k: usize) -> &'static str {
@@ -105,32 +81,15 @@ pub const SEP_PLANES: &str = "Move the bow and stern planes separately.";
 pub const SEP_RPM: &str =
     "Move each of the six RPM bars alone; otherwise they move in pairs (main, lateral, vertical).";
 
-/// Help for an Auto box.
-pub fn hold(h: Hold) -> &'static str {
-    match h {
-        Hold::Depth => "Hold the depth the vehicle is at now with the planes; the plane bars then have no effect.",
-        Hold::Course => "Hold the present heading with the rudders; the rudder bars then have no effect.",
-        Hold::Speed => "Hold the present speed with the main screws; the RPM bars then have no effect on speed.",
-    }
-}
-
 /// The main menu's boxes and buttons, by label.
 pub fn menu(label: &str) -> &'static str {
     match label {
-        "Velocities" => "The six body velocities and their accelerations as strip charts (upper left).",
-        "Frames" => "Time between drawn frames and the frame rate, as strip charts.",
-        "Sonar" => "The five sonars, their ranges, speed and heading, floor and depth, and the bottom contour (upper right).",
-        "Control Panel" => "Rudders, planes, the six RPM bars, the preprogrammed missions and the Auto boxes.",
         "Dynamics" => "Ticked: the full 6-DOF hydrodynamic model. Unticked: kinematic mode, the commands move the vehicle directly (DYNASIM's Dynamics toggle).",
         "Pool" => "The NPS swimming pool (35.84 m × 18.40 m, 1.07 to 2.29 m deep). Rebuilds the world at its start pose.",
         "Harbor" => "Monterey Harbor's boat basin (synthetic). Rebuilds the world at its start pose.",
         "Bay" => "Monterey Bay (synthetic, 200 m grid). Rebuilds the world at its start pose.",
         "Reset" => "Back to the start: vehicle, speeds and panels; the view dials stay.",
         "Exit" => "End the session (a stream being written is finished first).",
-        "Help" => "The keys and the mouse in the 3-D view.",
-        "Recorder" => "Record the session as a scenario file that replays it bit for bit, or play one back (bottom left).",
-        "Coefficients" => "Tune the vehicle's added mass, hydrodynamic derivatives, mass properties and actuator constants live, with the base vehicle as a ghost and the manoeuvre figures of both (bottom left).",
-        "Mission Planner" => "Plan a waypoint mission on a top view of the terrain: click adds a waypoint, drag moves it, right-click deletes it.",
         "Execute Mission" => "Fly the Mission Planner's plan from where the vehicle is now.",
         _ => "",
     }

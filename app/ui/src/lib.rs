@@ -26,7 +26,7 @@ pub mod velocities;
 pub mod view;
 
 pub use action::{apply, Action, Applied, HostAction};
-pub use app::{App, Observer, Session};
+pub use app::{App, Observer, Start};
 pub use clock::Clock;
-pub use console::{Console, FramesPanel, Open, TERRAINS};
+pub use console::{Console, FramesPanel, Open, Panel, TERRAINS};
 pub use script::Script;

@@ -26,6 +26,7 @@
 //! An action is carried out at the first physics step at or after its time, so a script gives
 //! the same run whatever the frame rate.
 
+use crate::console::Panel;
 use crate::control::{FinBar, Hold, RPM_BARS};
 use dynasim_sim::mission::MissionKind;
 use serde::Deserialize;
@@ -55,8 +56,8 @@ pub enum Press {
 /// A box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Toggle {
-    /// A panel of the main menu, by label.
-    Panel(&'static str),
+    /// A panel of the main menu (a script names it by its label).
+    Panel(Panel),
     /// The Dynamics box.
     Dynamics,
     /// Cockpit View.
@@ -184,19 +185,8 @@ fn press(name: &str) -> Option<Press> {
 }
 
 fn check(name: &str) -> Option<Toggle> {
-    for panel in [
-        "Velocities",
-        "Frames",
-        "Sonar",
-        "Control Panel",
-        "Help",
-        "Recorder",
-        "Coefficients",
-        "Mission Planner",
-    ] {
-        if same(name, panel) {
-            return Some(Toggle::Panel(panel));
-        }
+    if let Some(panel) = Panel::ALL.into_iter().find(|p| same(name, p.label())) {
+        return Some(Toggle::Panel(panel));
     }
     let found = [
         ("Dynamics", Toggle::Dynamics),
@@ -247,7 +237,7 @@ fn setting(name: &str) -> Option<Setting> {
 impl Script {
     /// Reads a script file.
     pub fn load(path: &Path) -> Result<Script, String> {
-        let text = std::fs::read_to_string(path)
+        let text = dynasim_sim::files::read_toml_text(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
         Script::from_toml(path, &text)
     }
@@ -388,10 +378,7 @@ mod tests {
                 (2.0, Operation::Check(Toggle::Sonar(2), false)),
                 (3.0, Operation::Set(Setting::Fin(FinBar::SternRudder), 20.0)),
                 (4.0, Operation::Tune("yaw.N_r".into(), -0.02)),
-                (
-                    5.0,
-                    Operation::Check(Toggle::Panel("Mission Planner"), true)
-                ),
+                (5.0, Operation::Check(Toggle::Panel(Panel::Planner), true)),
             ]
         );
     }

@@ -6,7 +6,7 @@
 
 use dynasim_scene::Camera;
 use dynasim_sim::Scenario;
-use dynasim_ui::{App, Script, Session};
+use dynasim_ui::{App, Script, Start};
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
@@ -14,9 +14,9 @@ use glam::DVec3;
 use std::path::Path;
 
 /// The embedded window session: the NPS AUV III at rest at the pool's default start.
-fn session() -> Session {
+fn session() -> Start {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/session.toml");
-    Session::prepare(Scenario::load(&path).unwrap()).unwrap()
+    Start::prepare(Scenario::load(&path).unwrap()).unwrap()
 }
 
 fn harness(app: App) -> Harness<'static, App> {
@@ -324,7 +324,7 @@ fn the_step_guard_stops_the_live_run_and_the_status_line_says_why() {
     let text = "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 30.0\n[initial]\nz_m = 1.0\n\
                 u_mps = 1.0\n[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n";
     let s = Scenario::from_toml(Path::new("diverging.toml"), text).unwrap();
-    let mut h = harness(App::new(Session::prepare(s).unwrap()));
+    let mut h = harness(App::new(Start::prepare(s).unwrap()));
     h.state_mut().clock.set_warp(10.0);
     for _ in 0..100 {
         h.state_mut().advance(0.05);
@@ -382,7 +382,7 @@ fn the_recover_button_starts_the_scenarios_approach_now() {
         .unwrap()
         .replace("at_s = 0.0 ", "at_s = 400.0 ");
     let s = Scenario::from_toml(&path, &text).unwrap();
-    let mut h = harness(App::new(Session::prepare(s).unwrap()));
+    let mut h = harness(App::new(Start::prepare(s).unwrap()));
     h.get_by_role_and_label(Role::CheckBox, "Control Panel")
         .click();
     h.run();

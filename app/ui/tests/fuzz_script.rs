@@ -12,7 +12,7 @@ mod mutate;
 
 use dynasim_sim::Scenario;
 use dynasim_ui::script::Script;
-use dynasim_ui::{App, Session};
+use dynasim_ui::{App, Start};
 use mutate::{apply, dictionary, edit, fuzz, threads, words};
 use std::path::Path;
 
@@ -55,7 +55,7 @@ fn fuzzed_operator_scripts_end_in_a_session_or_a_one_line_error() {
         ],
     );
     let session =
-        Session::prepare(Scenario::load(&root.join("assets/scenarios/session.toml")).unwrap())
+        Start::prepare(Scenario::load(&root.join("assets/scenarios/session.toml")).unwrap())
             .unwrap();
     let path = |thread: usize| {
         std::env::temp_dir().join(format!(

@@ -6,7 +6,7 @@
 use dynasim_sim::mission::{LawName, MissionKind};
 use dynasim_sim::Scenario;
 use dynasim_ui::planner::TopView;
-use dynasim_ui::{App, Session};
+use dynasim_ui::{App, Start};
 use dynasim_world::{prepare, WorldRun};
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
@@ -15,7 +15,7 @@ use std::path::Path;
 
 fn app() -> App {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/session.toml");
-    App::new(Session::prepare(Scenario::load(&path).unwrap()).unwrap())
+    App::new(Start::prepare(Scenario::load(&path).unwrap()).unwrap())
 }
 
 fn harness() -> Harness<'static, App> {

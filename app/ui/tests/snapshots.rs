@@ -7,7 +7,7 @@
 mod common;
 
 use dynasim_sim::Scenario;
-use dynasim_ui::{App, Session};
+use dynasim_ui::{App, Start};
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
@@ -19,7 +19,7 @@ fn harness(app: App) -> Harness<'static, App> {
 
 fn pool() -> App {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/session.toml");
-    App::new(Session::prepare(Scenario::load(&path).unwrap()).unwrap())
+    App::new(Start::prepare(Scenario::load(&path).unwrap()).unwrap())
 }
 
 /// Renders and compares, or says why not.
@@ -36,7 +36,7 @@ fn snapshot(h: &mut Harness<'_, App>, name: &str) {
 fn coefficients_panel_snapshot() {
     let text = "vehicle = \"nps-auv-iii\"\nduration_s = 600.0\n[initial]\nz_m = 5.0\n";
     let app = App::new(
-        Session::prepare(Scenario::from_toml(Path::new("open.toml"), text).unwrap()).unwrap(),
+        Start::prepare(Scenario::from_toml(Path::new("open.toml"), text).unwrap()).unwrap(),
     );
     let mut h = harness(app);
     common::double_yaw_damping(&mut h);

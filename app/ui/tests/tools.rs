@@ -8,12 +8,12 @@
 
 mod common;
 
+use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::manoeuvres::fit_circle;
-use dynasim_sim::recorder::CsvRecorder;
 use dynasim_sim::tuning::CoefficientTable;
 use dynasim_sim::{Scenario, VehicleModel};
 use dynasim_ui::script::{Operation, Press, Setting, Toggle};
-use dynasim_ui::{Action, App, HostAction, Session};
+use dynasim_ui::{Action, App, HostAction, Start};
 use dynasim_world::{prepare, WorldRun};
 use egui_kittest::Harness;
 use std::path::{Path, PathBuf};
@@ -24,23 +24,23 @@ fn tmp(name: &str) -> PathBuf {
 
 fn pool() -> App {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/session.toml");
-    App::new(Session::prepare(Scenario::load(&path).unwrap()).unwrap())
+    App::new(Start::prepare(Scenario::load(&path).unwrap()).unwrap())
 }
 
 /// The NPS AUV III in open water, 5 m down, at rest.
 fn open_water() -> App {
     let text = "vehicle = \"nps-auv-iii\"\nduration_s = 600.0\n[initial]\nz_m = 5.0\n";
-    App::new(Session::prepare(Scenario::from_toml(Path::new("open.toml"), text).unwrap()).unwrap())
+    App::new(Start::prepare(Scenario::from_toml(Path::new("open.toml"), text).unwrap()).unwrap())
 }
 
 /// A CSV row of `w` (as `dynasim run --csv --log-hz 100` writes them).
-fn row(csv: &mut CsvRecorder<Vec<u8>>, w: &mut WorldRun) {
+fn row(csv: &mut CsvLog<Vec<u8>>, w: &mut WorldRun) {
     let cells = w.csv_cells();
     csv.record_with(&w.run, &cells).unwrap();
 }
 
-fn csv_for(w: &WorldRun) -> CsvRecorder<Vec<u8>> {
-    CsvRecorder::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap()
+fn csv_for(w: &WorldRun) -> CsvLog<Vec<u8>> {
+    CsvLog::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap()
 }
 
 #[test]
@@ -393,7 +393,7 @@ fn a_ghost_that_cannot_be_built_says_why() {
         grid.display()
     );
     let s = Scenario::from_toml(Path::new("grid.toml"), &scenario).unwrap();
-    let mut app = App::new(Session::prepare(s).unwrap());
+    let mut app = App::new(Start::prepare(s).unwrap());
     app.advance(0.5);
     std::fs::remove_file(&grid).unwrap();
     app.act(Action::Host(HostAction::Coefficient {

@@ -36,29 +36,14 @@ fn err(path: &Path, line: usize, message: impl Into<String>) -> GridError {
     }
 }
 
-/// Reads a grid file (at most [`MAX_FILE_BYTES`]).
-pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
-    check_file_size(path)?;
-    let text =
-        std::fs::read_to_string(path).map_err(|e| err(path, 0, format!("cannot read: {e}")))?;
-    parse(path, &text)
-}
+/// What the file-size error calls a grid file.
+pub(crate) const GRID_FILE: &str = "an elevation grid file";
 
-/// Refuses a file larger than [`MAX_FILE_BYTES`] before reading it.
-pub(crate) fn check_file_size(path: &Path) -> Result<(), GridError> {
-    let bytes = std::fs::metadata(path)
-        .map_err(|e| err(path, 0, format!("cannot read: {e}")))?
-        .len();
-    if bytes > MAX_FILE_BYTES {
-        return Err(err(
-            path,
-            0,
-            format!(
-                "the file is {bytes} bytes, more than the {MAX_FILE_BYTES} (1 GiB) a grid file may be"
-            ),
-        ));
-    }
-    Ok(())
+/// Reads a grid file: a regular file of at most [`MAX_FILE_BYTES`] ([`dynasim_sim::files`]).
+pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
+    let text = dynasim_sim::files::read_text(path, MAX_FILE_BYTES, GRID_FILE)
+        .map_err(|e| err(path, 0, format!("cannot read: {e}")))?;
+    parse(path, &text)
 }
 
 /// Parses grid text; `path` names it in errors.

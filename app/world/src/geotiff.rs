@@ -27,8 +27,9 @@ fn err(path: &Path, message: impl Into<String>) -> GridError {
 /// Reads a GeoTIFF elevation grid: at most [`crate::esri::MAX_FILE_BYTES`] of file and
 /// [`crate::esri::MAX_CELLS`] pixels, both checked before any pixel is decoded.
 pub fn read(path: &Path) -> Result<ElevationGrid, GridError> {
-    crate::esri::check_file_size(path)?;
-    let file = std::fs::File::open(path).map_err(|e| err(path, format!("cannot read: {e}")))?;
+    let file =
+        dynasim_sim::files::open_regular(path, crate::esri::MAX_FILE_BYTES, crate::esri::GRID_FILE)
+            .map_err(|e| err(path, format!("cannot read: {e}")))?;
     let tiff = |e: tiff::TiffError| err(path, format!("not a readable TIFF: {e}"));
     let mut d = Decoder::new(std::io::BufReader::new(file)).map_err(tiff)?;
     let (w, h) = d.dimensions().map_err(tiff)?;

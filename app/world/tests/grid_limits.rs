@@ -132,7 +132,8 @@ fn grids_above_the_limits_are_refused_from_their_headers_without_allocating_them
     let (e, largest) = refused(|| Terrain::load(path.to_str().unwrap()));
     assert!(
         e.ends_with(&format!(
-            ":0: the file is {} bytes, more than the 1073741824 (1 GiB) a grid file may be",
+            ":0: cannot read: {} bytes (1 GiB) is more than the 1073741824 bytes (1 GiB) an \
+             elevation grid file may have",
             MAX_FILE_BYTES + 1
         )),
         "{e}"
@@ -152,4 +153,41 @@ fn grids_above_the_limits_are_refused_from_their_headers_without_allocating_them
     );
     assert!(largest < MEGABYTE, "allocated {largest} bytes");
     let _ = std::fs::remove_file(&path);
+}
+
+/// Grid files that are not regular files: `/dev/zero` (its size reads as 0, and it would be
+/// read until memory ran out), a FIFO nobody writes to (opening it would block), a directory,
+/// a `.tif` link to a device. Each refused at once, naming what it is, allocating nothing large.
+#[test]
+fn grid_paths_that_are_not_regular_files_are_refused_without_reading() {
+    let fifo = temp("grid.asc");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let tif = temp("zero.tif");
+    let _ = std::fs::remove_file(&tif);
+    std::os::unix::fs::symlink("/dev/zero", &tif).unwrap();
+    let dir = temp("dir.asc");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (path, what) in [
+        (PathBuf::from("/dev/zero"), "a character device"),
+        (fifo.clone(), "a FIFO"),
+        (dir.clone(), "a directory"),
+    ] {
+        let (e, largest) = refused(|| esri::read(&path));
+        assert!(
+            e.contains(":0: cannot read: it is ") && e.contains(what),
+            "{e}"
+        );
+        assert!(largest < MEGABYTE, "allocated {largest} bytes");
+    }
+    let (e, largest) = refused(|| geotiff::read(&tif));
+    assert!(e.contains("cannot read: it is a character device"), "{e}");
+    assert!(largest < MEGABYTE, "allocated {largest} bytes");
+    let _ = std::fs::remove_file(&fifo);
+    let _ = std::fs::remove_file(&tif);
+    let _ = std::fs::remove_dir(&dir);
 }

@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::holds::{HoldChange, HoldChanges};
 use dynasim_sim::mission::{MissionKind, MissionSpec};
-use dynasim_sim::recorder::CsvRecorder;
 use dynasim_sim::recording::RecordingWriter;
 use dynasim_sim::scenario::CommandSpec;
 use dynasim_sim::steps::is_due;
@@ -194,8 +194,8 @@ fn perform(w: &mut WorldRun, op: Op, t: f64) -> CommandSpec {
 }
 
 /// A CSV log of every step, as `dynasim run` writes it.
-fn csv_for(w: &WorldRun) -> CsvRecorder<Vec<u8>> {
-    CsvRecorder::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap()
+fn csv_for(w: &WorldRun) -> CsvLog<Vec<u8>> {
+    CsvLog::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap()
 }
 
 /// What a live session left: its CSV log, its events, the recording, and a copy of the

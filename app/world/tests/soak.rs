@@ -13,7 +13,7 @@
 //! another case index).
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use dynasim_sim::recorder::CsvRecorder;
+use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::Scenario;
 use dynasim_world::{prepare, Terrain, WorldRun};
 use rand::{Rng, SeedableRng};
@@ -655,7 +655,7 @@ fn run(name: &str, text: &str) -> Result<Outcome, String> {
     let terrain = prepare(&mut s).map_err(|e| e.to_string())?;
     let mut w = WorldRun::new(&s, terrain);
     let every = dynasim_sim::steps::period_steps(0.1, s.spec.dt_s);
-    let mut csv = CsvRecorder::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap();
+    let mut csv = CsvLog::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap();
     let mut fault = None;
     loop {
         if w.run.sim.step_index() % every == 0 {

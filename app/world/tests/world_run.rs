@@ -4,8 +4,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use dynasim_sim::avoider::AvoiderEvent;
+use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::mission::MissionKind;
-use dynasim_sim::recorder::CsvRecorder;
 use dynasim_sim::Scenario;
 use dynasim_world::collision::Surface;
 use dynasim_world::run::WorldEvent;
@@ -119,7 +119,7 @@ fn without_the_avoider_the_box_runs_into_the_pillar() {
 fn a_collision_is_in_the_csv_row_after_it() {
     let (s, t) = load(&obstacle_scenario(false));
     let mut w = WorldRun::new(&s, t);
-    let mut rec = CsvRecorder::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap();
+    let mut rec = CsvLog::with_columns(Vec::new(), &w.run, &w.csv_columns()).unwrap();
     while w.run.sim.time_s() < 40.0 {
         if w.run.sim.step_index() % 10 == 0 {
             let cells = w.csv_cells();

@@ -161,7 +161,7 @@ impl MissionSpec {
                     .s0_m
                     .unwrap_or(PATTERN_SWITCH_RADIUS_M * self.pattern_scale.unwrap_or(1.0));
                 Ok(Switching::TurnBefore {
-                    radius_m: f.above_zero_or("switch_radius_m", self.switch_radius_m, default)?,
+                    radius_m: f.positive_or("switch_radius_m", self.switch_radius_m, default)?,
                 })
             }
             SwitchingName::TurnAfter => {
@@ -245,7 +245,7 @@ impl MissionSpec {
         if let Some(r) = self.loiter_radius_m {
             segments.push(Segment::Circle {
                 center: last.0,
-                radius_m: f.above_zero("loiter_radius_m", r)?,
+                radius_m: f.positive("loiter_radius_m", r)?,
                 clockwise: self.loiter_clockwise(),
             });
             speeds.push(last.1);

@@ -246,12 +246,12 @@ impl MissionSpec {
         })?;
         let s0 = distance(f, "s0_m", Some(s0))?;
         let limiter = if self.limiters.unwrap_or(true) {
-            let max = f.above_zero_or(
+            let max = f.positive_or(
                 "curvature_limit_per_m",
                 self.curvature_limit_per_m,
                 full_rudder_curvature_per_m,
             )?;
-            let rate = f.above_zero_or(
+            let rate = f.positive_or(
                 "curvature_rate_limit_per_m_s",
                 self.curvature_rate_limit_per_m_s,
                 2.0 * max,
@@ -301,11 +301,11 @@ impl MissionSpec {
                 sideslip_compensation: self.sideslip_compensation.unwrap_or(true),
             },
             LawName::Ilos => HorizontalLaw::Integral {
-                ki: f.above_zero_or("ilos_ki", self.ilos_ki, 0.02)?,
-                limit: f.above_zero_or("ilos_limit", self.ilos_limit, 0.6)?,
+                ki: f.positive_or("ilos_ki", self.ilos_ki, 0.02)?,
+                limit: f.positive_or("ilos_limit", self.ilos_limit, 0.6)?,
             },
             LawName::IlosBorhaug => HorizontalLaw::Borhaug {
-                kappa: f.above_zero_or("borhaug_kappa", self.borhaug_kappa, 0.3)?,
+                kappa: f.positive_or("borhaug_kappa", self.borhaug_kappa, 0.3)?,
             },
             LawName::CourseLos => HorizontalLaw::Course,
         })
@@ -317,7 +317,7 @@ impl MissionSpec {
             VerticalName::Depth => Vertical::Depth,
             VerticalName::Los => Vertical::Los {
                 lookahead_m: f
-                    .above_zero_or("vertical_lookahead_m", self.vertical_lookahead_m, 0.0)
+                    .positive_or("vertical_lookahead_m", self.vertical_lookahead_m, 0.0)
                     .map_err(|_| {
                         f.invalid(
                             "vertical_lookahead_m",

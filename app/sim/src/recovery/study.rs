@@ -310,7 +310,7 @@ fn mix(mut z: u64) -> u64 {
 impl Study {
     /// Reads and checks a study file.
     pub fn read(path: &Path) -> Result<Study, InputError> {
-        let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        let text = crate::files::read_toml_text(path).map_err(|source| InputError::Read {
             path: path.to_path_buf(),
             source,
         })?;

@@ -133,7 +133,7 @@ impl Scenario {
 
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, InputError> {
-        let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        let text = crate::files::read_toml_text(path).map_err(|source| InputError::Read {
             path: path.to_path_buf(),
             source,
         })?;

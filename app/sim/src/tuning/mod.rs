@@ -52,7 +52,7 @@ pub struct Tuning {
 impl Tuning {
     /// Reads the vehicle file at `path` as the base, compiled for `water`.
     pub fn read(path: &Path, water: Water) -> Result<Tuning, InputError> {
-        let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        let text = crate::files::read_toml_text(path).map_err(|source| InputError::Read {
             path: path.to_path_buf(),
             source,
         })?;

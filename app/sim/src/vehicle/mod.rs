@@ -167,7 +167,7 @@ pub struct VehicleModel {
 impl VehicleModel {
     /// Reads, validates and compiles a vehicle file.
     pub fn load(path: &Path, water: Water) -> Result<VehicleModel, InputError> {
-        let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        let text = crate::files::read_toml_text(path).map_err(|source| InputError::Read {
             path: path.to_path_buf(),
             source,
         })?;

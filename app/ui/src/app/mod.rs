@@ -16,7 +16,7 @@ pub use tools::Ghost;
 use crate::action::{apply, Action, Applied, HostAction};
 use crate::clock::Clock;
 use crate::coefficients::{CoefficientsPanel, Tuned};
-use crate::console::{Console, TERRAINS};
+use crate::console::{Console, Panel, TERRAINS};
 use crate::control::Hold;
 use crate::recorder::RecorderPanel;
 use crate::script::{Dial, Operation, Press, Script, Setting, Toggle};
@@ -42,20 +42,21 @@ pub trait Observer {
     fn finish(&mut self) -> Result<(), String>;
 }
 
-/// Where a session starts: a scenario prepared in its terrain.
+/// Where a session starts: a scenario prepared in its terrain (the window, a reset, a played
+/// recording, a terrain switch and the ghost each start from one).
 #[derive(Debug, Clone)]
-pub struct Session {
+pub struct Start {
     /// The scenario, prepared ([`dynasim_world::prepare`]): the start pose is resolved.
     pub scenario: Scenario,
     /// Its terrain.
     pub terrain: Option<Terrain>,
 }
 
-impl Session {
+impl Start {
     /// Prepares `scenario` in its terrain.
-    pub fn prepare(mut scenario: Scenario) -> Result<Session, String> {
+    pub fn prepare(mut scenario: Scenario) -> Result<Start, String> {
         let terrain = prepare(&mut scenario).map_err(|e| e.to_string())?;
-        Ok(Session { scenario, terrain })
+        Ok(Start { scenario, terrain })
     }
 }
 
@@ -83,7 +84,7 @@ pub(crate) const ORBIT_DEG_PER_POINT: f64 = 0.3;
 pub struct App {
     /// What Reset returns to: the scenario and terrain the session (or the last terrain
     /// switch) started from.
-    pub start: Session,
+    pub start: Start,
     /// The run.
     pub world: WorldRun,
     /// The console's panels.
@@ -162,7 +163,7 @@ fn terrain_name(s: &Scenario) -> &'static str {
 
 impl App {
     /// A session starting from `start`.
-    pub fn new(start: Session) -> App {
+    pub fn new(start: Start) -> App {
         let world = App::world(&start);
         let mut scenery = Scenery::new(
             start.terrain.as_ref(),
@@ -209,7 +210,7 @@ impl App {
     }
 
     /// The run of `start`, without end.
-    fn world(start: &Session) -> WorldRun {
+    fn world(start: &Start) -> WorldRun {
         let mut w = WorldRun::new(&start.scenario, start.terrain.clone());
         w.run.run_endlessly();
         w
@@ -405,23 +406,11 @@ impl App {
     fn check(&mut self, t: Toggle, on: bool) {
         let c = &mut self.console;
         let action = match t {
-            Toggle::Panel(name) => {
-                let open = &mut c.open;
-                match name {
-                    "Velocities" => open.velocities = on,
-                    "Frames" => open.frames = on,
-                    "Sonar" => {
-                        if open.sonar && !on {
-                            c.sonar.clear();
-                        }
-                        open.sonar = on;
-                    }
-                    "Control Panel" => open.control = on,
-                    "Recorder" => open.recorder = on,
-                    "Coefficients" => open.coefficients = on,
-                    "Mission Planner" => open.planner = on,
-                    _ => open.help = on,
+            Toggle::Panel(panel) => {
+                if panel == Panel::Sonar && c.open.sonar && !on {
+                    c.sonar.clear();
                 }
+                *c.open.flag(panel) = on;
                 None
             }
             Toggle::Dynamics => {
@@ -513,7 +502,7 @@ impl App {
         spec.avoider = None;
         let session = Scenario::from_spec(&self.start.scenario.path, spec)
             .map_err(|e| e.to_string())
-            .and_then(Session::prepare);
+            .and_then(Start::prepare);
         let session = match session {
             Ok(s) => s,
             Err(e) => {
@@ -551,7 +540,7 @@ impl App {
 
     /// The session anew from `session` (another terrain, a playback): its scenery, the dials
     /// at the terrain's distance, the run at its start.
-    pub(crate) fn start_session(&mut self, session: Session) {
+    pub(crate) fn start_session(&mut self, session: Start) {
         let same_terrain = self.start.scenario.spec.terrain == session.scenario.spec.terrain;
         self.start = session;
         if !same_terrain {
@@ -623,7 +612,7 @@ impl App {
         let area = crate::console::work_area(ctx);
         let mut open = self.console.open;
         let status = self.recorder_status();
-        egui::Window::new("Recorder")
+        egui::Window::new(Panel::Recorder.label())
             .constrain_to(area)
             .open(&mut open.recorder)
             .pivot(egui::Align2::LEFT_BOTTOM)
@@ -639,7 +628,7 @@ impl App {
         let error = self.tuning_error.clone();
         if let Some(tuned) = self.tuned.as_ref() {
             let panel = &mut self.coefficients_panel;
-            egui::Window::new("Coefficients")
+            egui::Window::new(Panel::Coefficients.label())
                 .constrain_to(area)
                 .open(&mut open.coefficients)
                 .pivot(egui::Align2::LEFT_BOTTOM)

@@ -3,7 +3,7 @@
 //! coefficients live (with the ghost of the base vehicle and the manoeuvre figures), and writing
 //! a planned mission.
 
-use super::{App, Session};
+use super::{App, Start};
 use crate::action::{apply, Action, HostAction};
 use crate::coefficients::Tuned;
 use crate::recorder::RecorderMode;
@@ -156,7 +156,7 @@ impl App {
         }
         let session = Scenario::load(path)
             .map_err(|e| e.to_string())
-            .and_then(Session::prepare);
+            .and_then(Start::prepare);
         match session {
             Ok(s) => {
                 self.start_session(s);
@@ -280,7 +280,7 @@ impl App {
         let text = recording_text(&self.start.scenario, &changes, t).map_err(|e| e.to_string())?;
         let scenario =
             Scenario::from_toml(&self.start.scenario.path, &text).map_err(|e| e.to_string())?;
-        let s = Session::prepare(scenario)?;
+        let s = Start::prepare(scenario)?;
         let mut world = WorldRun::new(&s.scenario, s.terrain);
         if self.read_base().is_some() {
             // The base is the file Read File took.

@@ -61,7 +61,7 @@ pub const RECOVERY_COLUMNS: [&str; 6] = [
 ];
 
 /// Writes rows of a simulation to any writer.
-pub struct CsvRecorder<W: Write> {
+pub struct CsvLog<W: Write> {
     out: W,
     line: String,
     values: Vec<Option<f64>>,
@@ -101,26 +101,26 @@ fn sim_columns(sim: &Simulation) -> Vec<String> {
     cols
 }
 
-impl<W: Write> CsvRecorder<W> {
+impl<W: Write> CsvLog<W> {
     /// Writes the header for `run`'s vehicle and mission.
-    pub fn new(out: W, run: &ScenarioRun) -> std::io::Result<CsvRecorder<W>> {
+    pub fn new(out: W, run: &ScenarioRun) -> std::io::Result<CsvLog<W>> {
         Self::with_columns(out, run, &[])
     }
 
     /// Writes the header for `run` followed by `extra` columns (the world's), whose cells
-    /// [`CsvRecorder::record_with`] takes.
+    /// [`CsvLog::record_with`] takes.
     pub fn with_columns(
         mut out: W,
         run: &ScenarioRun,
         extra: &[String],
-    ) -> std::io::Result<CsvRecorder<W>> {
+    ) -> std::io::Result<CsvLog<W>> {
         let mut cols = columns(run);
         cols.extend(extra.iter().cloned());
         let mut header = cols.join(",");
         header.push('\n');
         out.write_all(header.as_bytes())?;
         out.flush()?;
-        Ok(CsvRecorder {
+        Ok(CsvLog {
             out,
             line: String::with_capacity(512),
             values: Vec::with_capacity(64),
