@@ -6,6 +6,7 @@ use dynasim_sim::catalog;
 use dynasim_sim::environment::Water;
 use dynasim_sim::manoeuvres::{standard_figures, StandardFigures};
 use dynasim_sim::tuning::Tuning;
+use dynasim_sim::vehicle::groups;
 use std::path::Path;
 
 /// The vehicle `vehicle` (a name or a file) as a tuning base.
@@ -94,7 +95,7 @@ pub fn figures(
         Some(r) if r.is_finite() && r > 0.0 => r,
         Some(r) => bail!("--rpm: expected a speed above 0, got {r}"),
         None => model
-            .group("main")
+            .group(groups::MAIN)
             .and_then(|g| g.first())
             .map(|&i| model.actuators[i].limit.min(DEFAULT_RPM))
             .ok_or_else(|| anyhow!("vehicle `{}` has no main screws", model.spec.name))?,

@@ -10,6 +10,7 @@ use crate::holds::{rpm_for_thrust, HoldChanges, Holds, Hover};
 use crate::mission::{MissionRun, MissionSpec};
 use crate::scenario::{Scenario, TimedCasualty, TimedCommand};
 use crate::simulation::Simulation;
+use crate::vehicle::groups;
 use glam::DVec3;
 use std::path::Path;
 
@@ -74,7 +75,7 @@ impl ScenarioRun {
             spec.mode,
             spec.dt_s,
         );
-        sim.start_group_at("main", scenario.initial_rpm);
+        sim.start_group_at(groups::MAIN, scenario.initial_rpm);
         let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
         // A scenario builds its mission from where it starts: checked when it was loaded and
         // again when it was moved ([`Scenario::start_at`]). Should it not build all the same
@@ -150,7 +151,7 @@ impl ScenarioRun {
     /// Starts flying `spec` from where the vehicle is now (DYNASIM's mission buttons): holds
     /// and any mission before it end. `path` names where the spec came from, for errors.
     pub fn start_mission(&mut self, spec: &MissionSpec, path: &Path) -> Result<(), InputError> {
-        let rpm = self.group_command("main");
+        let rpm = self.group_command(groups::MAIN);
         let run = MissionRun::new(
             spec,
             path,
@@ -334,9 +335,9 @@ impl ScenarioRun {
         let dt = self.sim.dt_s;
         if let Some(h) = self.holds.hover {
             let f = h.update(nav.position_ned_m, nav.euler_rad.2, &self.sim.state.nu);
-            self.thrust_group("main", f.main_n);
-            self.thrust_group("vertical", f.vertical_n);
-            if let Some(&[fwd, aft]) = self.sim.model.group("lateral") {
+            self.thrust_group(groups::MAIN, f.main_n);
+            self.thrust_group(groups::VERTICAL, f.vertical_n);
+            if let Some(&[fwd, aft]) = self.sim.model.group(groups::LATERAL) {
                 self.thrust_one(fwd, f.lateral_fwd_n);
                 self.thrust_one(aft, f.lateral_aft_n);
             }
@@ -345,9 +346,9 @@ impl ScenarioRun {
             return;
         }
         let manual = AutopilotOutput {
-            rudder_rad: self.group_command("rudder"),
-            stern_plane_rad: self.group_command("stern_plane"),
-            rpm: self.group_command("main"),
+            rudder_rad: self.group_command(groups::RUDDER),
+            stern_plane_rad: self.group_command(groups::STERN_PLANE),
+            rpm: self.group_command(groups::MAIN),
             pitch_cmd_rad: None,
         };
         let m = self.measured(&nav);
@@ -356,13 +357,14 @@ impl ScenarioRun {
         };
         let out = self.holds.autopilot(ap, &m, &manual, dt);
         if self.holds.heading_rad.is_some() {
-            self.sim.command_group("rudder", out.rudder_rad);
+            self.sim.command_group(groups::RUDDER, out.rudder_rad);
         }
         if self.holds.depth_m.is_some() {
-            self.sim.command_group("stern_plane", out.stern_plane_rad);
+            self.sim
+                .command_group(groups::STERN_PLANE, out.stern_plane_rad);
         }
         if self.holds.speed_mps.is_some() {
-            self.sim.command_group("main", out.rpm);
+            self.sim.command_group(groups::MAIN, out.rpm);
         }
     }
 
@@ -378,8 +380,9 @@ impl ScenarioRun {
         else {
             return;
         };
-        self.sim.command_group("rudder", out.rudder_rad);
-        self.sim.command_group("stern_plane", out.stern_plane_rad);
-        self.sim.command_group("main", out.rpm);
+        self.sim.command_group(groups::RUDDER, out.rudder_rad);
+        self.sim
+            .command_group(groups::STERN_PLANE, out.stern_plane_rad);
+        self.sim.command_group(groups::MAIN, out.rpm);
     }
 }

@@ -6,6 +6,7 @@ use crate::dynamics::{kinematic_step, ActuatorValues, VehicleState};
 use crate::environment::Current;
 use crate::guard::{self, Phase, StepError};
 use crate::math::{euler_zyx_from_quat, Vec6};
+use crate::vehicle::groups;
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -291,12 +292,12 @@ impl Simulation {
                 }
             }
         };
-        let (rpm, _) = mean("main");
-        let (rudder, rudder_limit) = mean("rudder");
-        let (stern, stern_limit) = mean("stern_plane");
-        let (bow, bow_limit) = mean("bow_plane");
-        let (lat, _) = mean("lateral");
-        let (vert, _) = mean("vertical");
+        let (rpm, _) = mean(groups::MAIN);
+        let (rudder, rudder_limit) = mean(groups::RUDDER);
+        let (stern, stern_limit) = mean(groups::STERN_PLANE);
+        let (bow, bow_limit) = mean(groups::BOW_PLANE);
+        let (lat, _) = mean(groups::LATERAL);
+        let (vert, _) = mean(groups::VERTICAL);
         let u = k.speed_mps_per_rpm * rpm;
         // Fossen's signs: positive rudder turns to port, positive stern plane pitches nose down,
         // positive bow plane nose up.

@@ -8,6 +8,7 @@
 
 use crate::dynamics::{ActuatorValues, VehicleState};
 use crate::math::quat_from_euler_zyx;
+use crate::vehicle::groups;
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
 
@@ -66,9 +67,9 @@ pub fn actuator_values(
             }
         }
     };
-    set("main", rpm);
-    set("rudder", rudder_rad);
-    set("stern_plane", stern_plane_rad);
+    set(groups::MAIN, rpm);
+    set(groups::RUDDER, rudder_rad);
+    set(groups::STERN_PLANE, stern_plane_rad);
     v
 }
 
@@ -91,8 +92,8 @@ fn residual(model: &VehicleModel, rpm: f64, x: &[f64; 7]) -> [f64; 7] {
 /// Trims `model` at `rpm` starting from surge `u_guess_mps`; `None` if Newton's method does not
 /// converge or the fins would have to exceed their limits.
 pub fn trim(model: &VehicleModel, rpm: f64, u_guess_mps: f64) -> Option<Trim> {
-    let has_rudder = model.group("rudder").is_some();
-    let has_planes = model.group("stern_plane").is_some();
+    let has_rudder = model.group(groups::RUDDER).is_some();
+    let has_planes = model.group(groups::STERN_PLANE).is_some();
     let mut x = [u_guess_mps, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     for _ in 0..50 {
         let r = residual(model, rpm, &x);
@@ -152,7 +153,7 @@ fn finish(model: &VehicleModel, x: [f64; 7], residual: f64) -> Option<Trim> {
             .group(g)
             .map_or(f64::INFINITY, |m| model.actuators[m[0]].limit)
     };
-    if x[5].abs() > limit("rudder") || x[6].abs() > limit("stern_plane") {
+    if x[5].abs() > limit(groups::RUDDER) || x[6].abs() > limit(groups::STERN_PLANE) {
         return None;
     }
     Some(Trim {

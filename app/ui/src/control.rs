@@ -13,6 +13,7 @@
 
 use crate::{help, Action};
 use dynasim_sim::mission::MissionKind;
+use dynasim_sim::vehicle::groups;
 use dynasim_sim::ScenarioRun;
 use dynasim_sim::VehicleModel;
 use egui::{Slider, Ui};
@@ -78,9 +79,9 @@ impl FinBar {
             |names: &[&'static str]| names.iter().copied().find(|g| model.group(g).is_some());
         match self {
             FinBar::BowRudder => first(&["bow_rudder"]),
-            FinBar::SternRudder => first(&["stern_rudder", "rudder"]),
-            FinBar::BowPlane => first(&["bow_plane"]),
-            FinBar::SternPlane => first(&["stern_plane"]),
+            FinBar::SternRudder => first(&["stern_rudder", groups::RUDDER]),
+            FinBar::BowPlane => first(&[groups::BOW_PLANE]),
+            FinBar::SternPlane => first(&[groups::STERN_PLANE]),
         }
     }
 
@@ -97,12 +98,12 @@ impl FinBar {
 
 /// The six RPM bars: label, the vehicle group and which member of it.
 pub const RPM_BARS: [(&str, &str, usize); 6] = [
-    ("L. M. RPM", "main", 0),
-    ("R. M. RPM", "main", 1),
-    ("F. H. RPM", "lateral", 0),
-    ("R. H. RPM", "lateral", 1),
-    ("F. V. RPM", "vertical", 0),
-    ("R. V. RPM", "vertical", 1),
+    ("L. M. RPM", groups::MAIN, 0),
+    ("R. M. RPM", groups::MAIN, 1),
+    ("F. H. RPM", groups::LATERAL, 0),
+    ("R. H. RPM", groups::LATERAL, 1),
+    ("F. V. RPM", groups::VERTICAL, 0),
+    ("R. V. RPM", groups::VERTICAL, 1),
 ];
 
 /// The actuator an RPM bar drives on `model`, if it has one.

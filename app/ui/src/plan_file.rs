@@ -3,6 +3,7 @@
 //! starting where it is now and the planned mission in `[mission]`.
 
 use dynasim_sim::mission::MissionSpec;
+use dynasim_sim::vehicle::groups;
 use dynasim_sim::Scenario;
 use dynasim_world::WorldRun;
 use std::path::Path;
@@ -35,7 +36,7 @@ pub fn scenario_text(
         .run
         .sim
         .model
-        .group("main")
+        .group(groups::MAIN)
         .and_then(|g| g.first())
         .map_or(0.0, |&i| sim.actuators.actuators[i].actual);
     spec.commands.clear();

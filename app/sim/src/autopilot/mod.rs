@@ -7,6 +7,7 @@
 pub mod sliding_mode;
 
 use crate::math::wrap_pi;
+use crate::vehicle::groups;
 use crate::vehicle::spec::AutopilotGains;
 use crate::vehicle::VehicleModel;
 use sliding_mode::SlidingModeDepth;
@@ -168,10 +169,10 @@ impl Autopilot {
         let k = model.kinematic?;
         Some(Autopilot::new(
             gains,
-            limit("rudder")?,
-            limit("stern_plane")?,
+            limit(groups::RUDDER)?,
+            limit(groups::STERN_PLANE)?,
             1.0 / k.speed_mps_per_rpm,
-            limit("main")?,
+            limit(groups::MAIN)?,
             k.curvature_per_m_at_full_rudder,
         ))
     }

@@ -22,6 +22,7 @@ use crate::environment::Current;
 use crate::math::euler_zyx_from_quat;
 use crate::scenario::Mode;
 use crate::simulation::Simulation;
+use crate::vehicle::groups;
 use crate::vehicle::VehicleModel;
 use ittc::{TrackPoint, TurnTracker, ZigZagLogic};
 
@@ -32,7 +33,7 @@ fn simulation(model: &VehicleModel, u0_mps: f64, rpm: f64) -> Result<Simulation,
     let mut state = VehicleState::at_rest();
     state.nu[0] = u0_mps;
     let mut sim = Simulation::new(model.clone(), state, Current::none(), Mode::Dynamic, DT_S);
-    if !sim.start_group_at("main", rpm) {
+    if !sim.start_group_at(groups::MAIN, rpm) {
         return Err(format!(
             "vehicle `{}` has no `main` propeller group",
             model.spec.name
@@ -131,7 +132,7 @@ pub fn turning_circle(
     fit_window_s: f64,
 ) -> Result<TurningCircle, String> {
     let mut sim = simulation(model, u0_mps, rpm)?;
-    command_group(&mut sim, "rudder", rudder_rad)?;
+    command_group(&mut sim, groups::RUDDER, rudder_rad)?;
     let mut tracker = TurnTracker::new(track_point(&sim));
     let mut track: Vec<(f64, f64, f64)> = Vec::new();
     let fit_from = seconds - fit_window_s;
@@ -213,7 +214,10 @@ pub fn zigzag(
     seconds: f64,
 ) -> Result<ZigZag, String> {
     let mut sim = simulation(model, u0_mps, rpm)?;
-    let rudder = model.group("rudder").ok_or("no `rudder` group")?.to_vec();
+    let rudder = model
+        .group(groups::RUDDER)
+        .ok_or("no `rudder` group")?
+        .to_vec();
     let plan = ZigZagPlan {
         rudder: &rudder,
         centre_rad: 0.0,

@@ -14,6 +14,7 @@ use crate::environment::Current;
 use crate::scenario::Mode;
 use crate::simulation::Simulation;
 use crate::trim::{trim, Trim};
+use crate::vehicle::groups;
 use crate::vehicle::VehicleModel;
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -149,7 +150,7 @@ fn compute(
 ) -> Result<StandardFigures, String> {
     let stop = || cancel.load(Ordering::Relaxed);
     let (start, tr) = trimmed_start(model, req.rpm)?;
-    let rudder = group(model, "rudder")?;
+    let rudder = group(model, groups::RUDDER)?;
     let turn = fly_turn(&start, &tr, req.rudder_deg.to_radians(), &stop)?;
     let switch_rad = ZIGZAG_SWITCH_DEG.to_radians();
     // The zig-zag's first leg is the turning circle's start: if the turn would not reach the
@@ -209,7 +210,7 @@ fn group(model: &VehicleModel, name: &str) -> Result<Vec<usize>, String> {
 
 /// The simulation at `model`'s trim at `rpm`, at the origin heading north, fins at the trim.
 fn trimmed_start(model: &VehicleModel, rpm: f64) -> Result<(Simulation, Trim), String> {
-    group(model, "main")?;
+    group(model, groups::MAIN)?;
     let guesses = [
         model.kinematic.map(|k| k.speed_mps_per_rpm * rpm),
         Some(1.0),
@@ -233,9 +234,9 @@ fn trimmed_start(model: &VehicleModel, rpm: f64) -> Result<(Simulation, Trim), S
         Mode::Dynamic,
         DT_S,
     );
-    sim.start_group_at("main", rpm);
-    sim.start_group_at("rudder", tr.rudder_rad);
-    sim.start_group_at("stern_plane", tr.stern_plane_rad);
+    sim.start_group_at(groups::MAIN, rpm);
+    sim.start_group_at(groups::RUDDER, tr.rudder_rad);
+    sim.start_group_at(groups::STERN_PLANE, tr.stern_plane_rad);
     Ok((sim, tr))
 }
 
@@ -257,7 +258,7 @@ fn fly_turn(
     stop: &dyn Fn() -> bool,
 ) -> Result<Turn, String> {
     let mut sim = start.clone();
-    command_group(&mut sim, "rudder", tr.rudder_rad + rudder_rad)?;
+    command_group(&mut sim, groups::RUDDER, tr.rudder_rad + rudder_rad)?;
     let mut tracker = TurnTracker::new(track_point(&sim));
     let mut steadiness = Steadiness::new(STEADY_WINDOW_S, STEADY_TOLERANCE);
     let mut track: VecDeque<(f64, f64, f64)> = VecDeque::new();
@@ -324,7 +325,11 @@ fn fly_dive(
     stop: &dyn Fn() -> bool,
 ) -> Result<(f64, f64), String> {
     let mut sim = start.clone();
-    command_group(&mut sim, "stern_plane", tr.stern_plane_rad + plane_rad)?;
+    command_group(
+        &mut sim,
+        groups::STERN_PLANE,
+        tr.stern_plane_rad + plane_rad,
+    )?;
     let z0 = sim.state.position_ned_m.z;
     let per_second = (1.0 / DT_S).round() as u64;
     let steps = (DIVE_TIME_S / DT_S).round() as u64;

@@ -6,6 +6,7 @@ use super::{
 };
 use crate::autopilot::sliding_mode::{SlidingModeDepth, SlidingModeParams};
 use crate::error::{Fields, InputError};
+use crate::vehicle::groups;
 use crate::vehicle::spec::AutopilotGains;
 use crate::vehicle::VehicleModel;
 use serde::{Deserialize, Serialize};
@@ -266,7 +267,7 @@ impl MissionSpec {
             ))
         })?;
         let limit = model
-            .group("stern_plane")
+            .group(groups::STERN_PLANE)
             .map(|g| model.actuators[g[0]].limit)
             .ok_or_else(|| inv(format!("vehicle `{}` has no stern planes", model.spec.name)))?;
         let rpm = self.speed_mps / k.speed_mps_per_rpm;

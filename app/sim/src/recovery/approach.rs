@@ -17,6 +17,7 @@ use super::platform::Platform;
 use super::study::{check_control, check_plan, plan_params, probe_plan, PlanSpec};
 use crate::error::{Fields, InputError};
 use crate::math::{euler_zyx_from_quat, wrap_pi};
+use crate::vehicle::groups;
 use crate::{Simulation, VehicleModel};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -290,9 +291,9 @@ impl Approach {
             started = self.start(sim);
         }
         if let Stage::Held { rpm } = self.stage {
-            sim.command_group("rudder", 0.0);
-            sim.command_group("stern_plane", 0.0);
-            sim.command_group("main", rpm);
+            sim.command_group(groups::RUDDER, 0.0);
+            sim.command_group(groups::STERN_PLANE, 0.0);
+            sim.command_group(groups::MAIN, rpm);
             return started;
         }
         let Stage::Flying(f) = &mut self.stage else {
@@ -353,7 +354,7 @@ impl Approach {
             }
         };
         let rpm0 = model
-            .group("main")
+            .group(groups::MAIN)
             .and_then(|g| g.first())
             .map_or(0.0, |&i| sim.actuators.actuators[i].actual);
         self.events.push(ApproachEvent::Started {
@@ -440,8 +441,8 @@ impl Approach {
     fn finish(&mut self, sim: &mut Simulation) {
         self.stage = Stage::Done;
         self.last = None;
-        sim.command_group("rudder", 0.0);
-        sim.command_group("stern_plane", 0.0);
-        sim.command_group("main", 0.0);
+        sim.command_group(groups::RUDDER, 0.0);
+        sim.command_group(groups::STERN_PLANE, 0.0);
+        sim.command_group(groups::MAIN, 0.0);
     }
 }

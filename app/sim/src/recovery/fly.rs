@@ -8,6 +8,7 @@ use super::platform::{Cage, Platform, PlatformPose};
 use crate::dynamics::{ActuatorValues, VehicleState};
 use crate::environment::Current;
 use crate::math::{euler_zyx_from_quat, quat_from_euler_zyx, wrap_pi};
+use crate::vehicle::groups;
 use crate::{Mode, Simulation, VehicleModel};
 use glam::DVec3;
 use rand::SeedableRng;
@@ -260,13 +261,13 @@ impl Drive {
             );
         };
         let (Some(rudder_sign), Some(plane_sign)) = (
-            command_sign(model, "rudder", 5),
-            command_sign(model, "stern_plane", 4),
+            command_sign(model, groups::RUDDER, 5),
+            command_sign(model, groups::STERN_PLANE, 4),
         ) else {
             return Err("the vehicle needs rudder and stern_plane groups that turn and pitch it");
         };
         let max_rpm = model
-            .group("main")
+            .group(groups::MAIN)
             .unwrap_or_default()
             .iter()
             .map(|&i| model.actuators[i].limit)
@@ -341,15 +342,15 @@ impl Pilot {
         let d = &self.drive;
         match fins {
             None => {
-                sim.command_group("rudder", d.rudder_sign * c.rudder_rad);
-                sim.command_group("stern_plane", d.plane_sign * c.plane_rad);
+                sim.command_group(groups::RUDDER, d.rudder_sign * c.rudder_rad);
+                sim.command_group(groups::STERN_PLANE, d.plane_sign * c.plane_rad);
             }
             Some(f) => {
-                sim.command_group("rudder", f.rudder_rad);
-                sim.command_group("stern_plane", f.stern_plane_rad);
+                sim.command_group(groups::RUDDER, f.rudder_rad);
+                sim.command_group(groups::STERN_PLANE, f.stern_plane_rad);
             }
         }
-        sim.command_group("main", c.rpm);
+        sim.command_group(groups::MAIN, c.rpm);
         (e, bow_m, c)
     }
 }
@@ -400,7 +401,7 @@ impl Flight {
             setup.dt_s,
         );
         let rpm0 = (u0 / drive.speed_per_rpm).min(drive.max_rpm);
-        sim.start_group_at("main", rpm0);
+        sim.start_group_at(groups::MAIN, rpm0);
         let g = model.water.gravity_mps2;
         let nav = Navigator::new(
             setup.nav,

@@ -28,6 +28,7 @@ use super::platform::{Cage, Platform, KNOT_MPS};
 use crate::catalog;
 use crate::environment::Water;
 use crate::error::{parse_toml, Fields, InputError};
+use crate::vehicle::groups;
 use crate::VehicleModel;
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
@@ -625,7 +626,7 @@ pub fn plan_params(
 /// Top speed through the water (m/s), from the screws' limit and the speed per rpm.
 pub fn top_speed_mps(m: &VehicleModel) -> f64 {
     let max_rpm = m
-        .group("main")
+        .group(groups::MAIN)
         .map(|g| {
             g.iter()
                 .map(|&i| m.actuators[i].limit)

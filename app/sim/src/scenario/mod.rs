@@ -40,6 +40,7 @@ use crate::error::{parse_toml, Fields, InputError};
 use crate::math::quat_from_euler_zyx;
 use crate::mission::MissionSpec;
 use crate::tuning::Tuning;
+use crate::vehicle::groups;
 use crate::vehicle::VehicleModel;
 use glam::DVec3;
 use schedule::{resolve_casualty, resolve_command, resolve_holds};
@@ -334,7 +335,7 @@ fn initial_state(
             ));
         }
     }
-    if i.rpm != 0.0 && model.group("main").is_none() {
+    if i.rpm != 0.0 && model.group(groups::MAIN).is_none() {
         return Err(f.invalid(
             "rpm",
             format!(
@@ -511,7 +512,7 @@ fn check_mission(
             format!("vehicle `{name}` has no [autopilot] gains; give them in [mission.autopilot]"),
         ));
     }
-    for g in ["rudder", "stern_plane", "main"] {
+    for g in [groups::RUDDER, groups::STERN_PLANE, groups::MAIN] {
         if model.group(g).is_none() {
             return Err(f.invalid(
                 "mission",

@@ -7,6 +7,7 @@ use crate::actuators::Casualty;
 use crate::error::{Fields, InputError};
 use crate::holds::{HoldChange, HoldChanges};
 use crate::mission::MissionSpec;
+use crate::vehicle::groups;
 use crate::vehicle::{ActuatorKind, VehicleModel};
 
 /// A resolved command: what changes at `at_s`, in the order [`crate::ScenarioRun::apply`]
@@ -56,12 +57,12 @@ pub struct TimedCasualty {
 
 /// Command keys and the vehicle group each drives.
 pub const GROUP_KEYS: [(&str, &str); 6] = [
-    ("rudder_deg", "rudder"),
-    ("stern_plane_deg", "stern_plane"),
-    ("bow_plane_deg", "bow_plane"),
-    ("rpm", "main"),
-    ("lateral_rpm", "lateral"),
-    ("vertical_rpm", "vertical"),
+    ("rudder_deg", groups::RUDDER),
+    ("stern_plane_deg", groups::STERN_PLANE),
+    ("bow_plane_deg", groups::BOW_PLANE),
+    ("rpm", groups::MAIN),
+    ("lateral_rpm", groups::LATERAL),
+    ("vertical_rpm", groups::VERTICAL),
 ];
 
 /// The actuator settings of one command; `f` is its `[[commands]]` entry.
@@ -178,9 +179,9 @@ fn check_holds_possible(
     }
     if h.hover == Some(true) {
         let ok = model.spec.autopilot.is_some_and(|a| a.hover.is_some())
-            && model.group("lateral").is_some_and(|g| g.len() == 2)
-            && model.group("vertical").is_some()
-            && model.group("main").is_some();
+            && model.group(groups::LATERAL).is_some_and(|g| g.len() == 2)
+            && model.group(groups::VERTICAL).is_some()
+            && model.group(groups::MAIN).is_some();
         if !ok {
             return Err(f.invalid(
                 "hover",

@@ -5,6 +5,23 @@
 
 mod actuator_tables;
 pub(crate) mod compile;
+/// The actuator groups a vehicle file may define and the console, the scenario's commands,
+/// the autopilots, trim, the manoeuvres and the recovery flight drive by name (the scenario's
+/// command keys for them are [`crate::scenario::GROUP_KEYS`]).
+pub mod groups {
+    /// All rudders.
+    pub const RUDDER: &str = "rudder";
+    /// Stern planes.
+    pub const STERN_PLANE: &str = "stern_plane";
+    /// Bow planes.
+    pub const BOW_PLANE: &str = "bow_plane";
+    /// Main screws.
+    pub const MAIN: &str = "main";
+    /// Lateral tunnel thrusters.
+    pub const LATERAL: &str = "lateral";
+    /// Vertical tunnel thrusters.
+    pub const VERTICAL: &str = "vertical";
+}
 pub mod spec;
 pub mod terms;
 

@@ -13,6 +13,7 @@ use dynasim_sim::mission::MissionSpec;
 use dynasim_sim::recording::{recording_text, RecordingWriter};
 use dynasim_sim::scenario::CommandSpec;
 use dynasim_sim::tuning::Tuning;
+use dynasim_sim::vehicle::groups;
 use dynasim_sim::{Scenario, VehicleModel};
 use dynasim_world::WorldRun;
 use std::collections::BTreeMap;
@@ -419,10 +420,10 @@ fn values(t: &Tuning) -> BTreeMap<String, f64> {
 /// stand.
 fn figure_request(model: &VehicleModel, w: &WorldRun) -> FigureRequest {
     let group = |name: &str| model.group(name).and_then(|g| g.first()).copied();
-    let rudder = group("rudder")
+    let rudder = group(groups::RUDDER)
         .or_else(|| group("stern_rudder"))
         .map_or(20.0, |i| model.actuators[i].limit.to_degrees().min(20.0));
-    let rpm = group("main").map_or(1000.0, |i| {
+    let rpm = group(groups::MAIN).map_or(1000.0, |i| {
         let now = w.run.sim.actuators.actuators[i].command;
         if now.abs() > 1.0 {
             now

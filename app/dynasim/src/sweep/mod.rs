@@ -1,0 +1,234 @@
+//! `dynasim sweep STUDY.toml --out DIR`: a recovery study's matrix flown on every core, with
+//! one row per run (CSV and Parquet), a summary per cell and plots in the style of the study's Figs. 6–9; and
+//! `dynasim sweep merge SHARD_DIR... --out DIR`, which combines shards into exactly what one
+//! unsharded sweep writes.
+//!
+//! Every run's seed comes from the study's seed, its cell and its index, so the rows are the
+//! same for any thread count, order or sharding; rows are written in run order and numbers in
+//! Rust's shortest round-trip form, so a merge reads back the very values a shard wrote.
+
+use crate::plot::{draw, Plot, Series};
+use anyhow::{anyhow, bail, Context, Result};
+use dynasim_sim::recovery::fly::{fly, TraceRow};
+use dynasim_sim::recovery::study::{RunId, Study};
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+mod parquet_file;
+mod plots;
+mod rows;
+mod summary;
+
+use parquet_file::*;
+use plots::*;
+use rows::*;
+pub use rows::{RunRow, RUN_COLUMNS};
+use summary::*;
+
+/// `--shard K/N`: 1-based K of N.
+pub fn parse_shard(text: &str) -> Result<(u64, u64)> {
+    let (k, n) = text
+        .split_once('/')
+        .ok_or_else(|| anyhow!("--shard `{text}`: expected K/N, e.g. 2/8"))?;
+    let (k, n): (u64, u64) = (
+        k.trim()
+            .parse()
+            .map_err(|_| anyhow!("--shard `{text}`: K `{k}` is not a count"))?,
+        n.trim()
+            .parse()
+            .map_err(|_| anyhow!("--shard `{text}`: N `{n}` is not a count"))?,
+    );
+    if n == 0 || k == 0 || k > n {
+        bail!("--shard `{text}`: expected 1 ≤ K ≤ N");
+    }
+    Ok((k, n))
+}
+
+/// Runs a study (or shard `K/N` of it) on `threads` threads (all cores when `None`) and writes
+/// its results into `out`.
+pub fn sweep(
+    study_path: &Path,
+    out: &Path,
+    shard: Option<(u64, u64)>,
+    threads: Option<usize>,
+) -> Result<()> {
+    let study = Study::read(study_path)?;
+    let all = study.runs();
+    let runs: Vec<RunId> = match shard {
+        Some((k, n)) => all
+            .iter()
+            .copied()
+            .filter(|r| r.index % n == k - 1)
+            .collect(),
+        None => all.clone(),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("starting the worker threads")?;
+    let n_threads = pool.current_num_threads();
+    let bar = indicatif::ProgressBar::new(runs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:40}] {pos}/{len} runs, {per_sec}, ETA {eta}",
+        )
+        .map_err(|e| anyhow!("progress bar: {e}"))?
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("sweep {}", study.spec.name));
+    let started = Instant::now();
+    let rows: Vec<RunRow> = pool.install(|| {
+        runs.par_iter()
+            .map(|id| {
+                let row = fly_row(&study, id);
+                bar.inc(1);
+                row
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    std::fs::write(out.join("study.toml"), &study.text)
+        .with_context(|| format!("{}: cannot write", out.join("study.toml").display()))?;
+    write_runs(&out.join("runs.csv"), &rows)?;
+    let steps: u64 = rows.iter().map(|r| r.steps).sum();
+    println!(
+        "sweep     {} runs in {wall_s:.1} s on {n_threads} threads: {:.1} runs/s, {:.1} ms per run, \
+         {:.2} µs per step",
+        rows.len(),
+        rows.len() as f64 / wall_s,
+        1e3 * wall_s * n_threads as f64 / rows.len().max(1) as f64,
+        1e6 * wall_s * n_threads as f64 / steps.max(1) as f64
+    );
+    match shard {
+        Some((k, n)) => {
+            std::fs::write(
+                out.join("shard.txt"),
+                format!("{k}/{n} {} of {} runs\n", rows.len(), all.len()),
+            )?;
+            println!("shard     {k}/{n} in {}", out.display());
+        }
+        None => finish(&study, &rows, out)?,
+    }
+    Ok(())
+}
+
+/// Combines shard directories into `out`: the runs in order (each exactly once, all of the
+/// study's), then the summary and plots as an unsharded sweep writes them.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
+    let Some(first) = dirs.first() else {
+        bail!("sweep merge: give the shard directories to merge");
+    };
+    let read_study = |p: &Path| {
+        dynasim_sim::files::read_toml_text(p)
+            .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", p.display()))
+    };
+    let text = read_study(&first.join("study.toml"))?;
+    let mut rows = Vec::new();
+    for d in dirs {
+        let t = read_study(&d.join("study.toml"))?;
+        if t != text {
+            bail!(
+                "{}: a different study from {}'s",
+                d.join("study.toml").display(),
+                first.display()
+            );
+        }
+        rows.extend(read_runs(&d.join("runs.csv"))?);
+    }
+    let study = Study::from_toml(&first.join("study.toml"), &text)?;
+    let expected = study.runs().len() as u64;
+    rows.sort_by_key(|r| r.index);
+    for (i, r) in rows.iter().enumerate() {
+        if r.index != i as u64 {
+            let what = if r.index < i as u64 {
+                "twice"
+            } else {
+                "missing"
+            };
+            bail!(
+                "sweep merge: run {} is {what} (the shards do not cover the study once)",
+                if r.index < i as u64 {
+                    r.index
+                } else {
+                    i as u64
+                }
+            );
+        }
+    }
+    if rows.len() as u64 != expected {
+        bail!(
+            "sweep merge: {} runs, the study has {expected} (runs {}.. are missing)",
+            rows.len(),
+            rows.len()
+        );
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    std::fs::write(out.join("study.toml"), &text)?;
+    write_runs(&out.join("runs.csv"), &rows)?;
+    println!("merge     {} runs from {} shards", rows.len(), dirs.len());
+    finish(&study, &rows, out)
+}
+
+/// Saves the study's first run as a rerun recording at `rrd`.
+pub fn save_first_run(study_path: &Path, rrd: &Path) -> Result<()> {
+    use dynasim_stream::recovery::{save_recovery, RecoveryFrame, ZoneBox};
+    let study = Study::read(study_path)?;
+    let Some(id) = study.runs().first().copied() else {
+        bail!("{}: the study has no runs", study_path.display());
+    };
+    let setup = study.setup(&id);
+    let mut trace: Vec<TraceRow> = Vec::new();
+    fly(&setup, id.seed, Some(&mut trace));
+    let plan = dynasim_sim::recovery::plan::plan(setup.start_m, setup.start_yaw_rad, &setup.plan)
+        .map(|p| p.points.iter().map(|q| q.position_m).collect::<Vec<_>>())
+        .unwrap_or_default();
+    let zones: Vec<ZoneBox> = setup
+        .cage
+        .zones()
+        .iter()
+        .map(|z| ZoneBox {
+            name: z.name,
+            min_m: z.min_m,
+            max_m: z.max_m,
+        })
+        .collect();
+    let frames: Vec<RecoveryFrame> = trace
+        .iter()
+        .map(|r| {
+            let pose = setup.platform.pose(r.t_s);
+            let (yaw, pitch, roll) = r.attitude_rad;
+            let bow = glam::DVec3::new(0.5 * setup.model.spec.length_m, 0.0, 0.0);
+            let q = dynasim_sim::math::quat_from_euler_zyx(roll, pitch, yaw + pose.heading_rad);
+            RecoveryFrame {
+                t_s: r.t_s,
+                vehicle_ned_m: r.position_ned_m,
+                world_from_body: q,
+                estimate_ned_m: pose.to_world(r.bow_estimate_m) - q * bow,
+                platform_ned_m: pose.origin_ned_m,
+                platform_heading_rad: pose.heading_rad,
+                position_error_m: [r.true_errors_m.0, r.true_errors_m.1],
+                bearing_error_deg: [
+                    r.true_bearing_errors_rad.0.to_degrees(),
+                    r.true_bearing_errors_rad.1.to_degrees(),
+                ],
+            }
+        })
+        .collect();
+    save_recovery(rrd, &setup.model.spec, &plan, &zones, &frames)
+        .with_context(|| format!("{}: cannot save the recording", rrd.display()))?;
+    println!(
+        "rerun     run 0 ({} frames, {:.0} s) saved to {}",
+        frames.len(),
+        trace.last().map_or(0.0, |r| r.t_s),
+        rrd.display()
+    );
+    Ok(())
+}
+
+/// A factor the study varies: file-name part, axis label, its value for a run, how many
+/// values it takes.
+type Factor<'a> = (&'a str, &'a str, &'a dyn Fn(&RunRow) -> f64, usize);
