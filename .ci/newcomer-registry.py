@@ -9,7 +9,7 @@ newcomer. `hide STASH` moves every registry crate (its .crate file and unpacked 
 no default member needs into STASH; `restore STASH` moves them back. Renames only: no build
 is invalidated, since the crates left in place keep their paths.
 
-Usage: newcomer-registry.py hide STASH | restore STASH
+Usage: newcomer-registry.py hide STASH | restore STASH | list (what hide would move)
 """
 import json
 import os
@@ -23,10 +23,18 @@ def cargo_home() -> Path:
     return Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo"))
 
 
+def host_triple() -> str:
+    out = subprocess.run(["rustc", "-vV"], capture_output=True, text=True, check=True).stdout
+    return next(l.split(": ", 1)[1] for l in out.splitlines() if l.startswith("host: "))
+
+
 def needed_and_all():
     """(names-versions the default members need, names-versions of the whole workspace)."""
     out = subprocess.run(
-        ["cargo", "metadata", "--format-version", "1", "--locked", "--offline"],
+        # This machine's platform only: the resolve lists every platform's crates (Android,
+        # Windows, macOS), which no build here downloads.
+        ["cargo", "metadata", "--format-version", "1", "--locked", "--offline",
+         "--filter-platform", host_triple()],
         capture_output=True,
         text=True,
     )
@@ -59,13 +67,16 @@ def needed_and_all():
     return {key(p) for p in registry if p in seen}, {key(p) for p in registry}
 
 
-def hide(stash: Path):
+def hide(stash: Path, dry_run: bool = False):
     sets = needed_and_all()
     if sets is None:
         print("newcomer: the registry lacks some of the workspace's crates (cold): nothing to hide")
         return
     needed, everything = sets
     extra = sorted(everything - needed)
+    if dry_run:
+        print("\n".join(extra))
+        return
     stash.mkdir(parents=True, exist_ok=True)
     moved = 0
     for kind in ("cache", "src"):
@@ -97,6 +108,9 @@ def restore(stash: Path):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3 or sys.argv[1] not in ("hide", "restore"):
+    if sys.argv[1:] == ["list"]:
+        hide(Path(), dry_run=True)
+    elif len(sys.argv) == 3 and sys.argv[1] in ("hide", "restore"):
+        {"hide": hide, "restore": restore}[sys.argv[1]](Path(sys.argv[2]))
+    else:
         sys.exit(__doc__)
-    {"hide": hide, "restore": restore}[sys.argv[1]](Path(sys.argv[2]))
