@@ -737,3 +737,68 @@ fn inputs_that_are_not_regular_files_or_are_huge_are_refused_at_once_naming_them
     let _ = std::fs::remove_file(&sparse);
     let _ = std::fs::remove_file(&fifo);
 }
+
+/// Outputs never replace inputs: `--csv`, `--rerun save` and `render --out` naming the
+/// scenario file (by another spelling, through a link, too) are refused before anything is
+/// written, naming the flag and the file, and the scenario is left as it was.
+#[test]
+fn an_output_that_would_replace_the_scenario_is_refused_and_the_file_kept() {
+    let scenario = tmp("keep-me.toml");
+    let original = "vehicle = \"nps-auv-iii\"\nduration_s = 2.0\n";
+    std::fs::write(&scenario, original).unwrap();
+    let link = tmp("keep-me-link.toml");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&scenario, &link).unwrap();
+    let s = scenario.to_str().unwrap();
+    let dotted = format!(
+        "{}/./{}",
+        scenario.parent().unwrap().display(),
+        scenario.file_name().unwrap().to_str().unwrap()
+    );
+    for (args, flag) in [
+        (vec!["run", s, "--csv", &dotted], "--csv"),
+        (vec!["run", s, "--csv", link.to_str().unwrap()], "--csv"),
+        (vec!["run", s, "--rerun", "save", s], "--rerun save"),
+        (vec!["render", s, "--out", s], "--out"),
+    ] {
+        let out = dynasim(&args);
+        let e = text(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(
+            e.contains(flag) && e.contains("that is the scenario file this run reads"),
+            "{args:?}: {e}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&scenario).unwrap(),
+            original,
+            "{args:?}"
+        );
+    }
+    let _ = std::fs::remove_file(&link);
+}
+
+/// A stream with no receiver says so: `--rerun connect` to a port nothing listens on ends
+/// in an error naming the address (it used to exit 0 reporting the frames as sent).
+#[test]
+fn a_rerun_stream_to_nobody_is_an_error_not_a_success() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let out = Command::new("timeout")
+        .arg("120")
+        .arg(env!("CARGO_BIN_EXE_dynasim"))
+        .args(["run", "--rerun", "connect", &addr])
+        .env_remove("DYNASIM_VEHICLE_PATH")
+        .output()
+        .expect("runs");
+    let e = text(&out.stderr);
+    assert_ne!(out.status.code(), Some(124), "hung");
+    assert!(!out.status.success(), "{e}");
+    assert!(
+        e.contains("the recording is incomplete") && e.contains(&format!("127.0.0.1:{port}")),
+        "{e}"
+    );
+}

@@ -239,6 +239,24 @@ fn linger(flag: &str, s: f64) -> Result<f64> {
     Ok(s)
 }
 
+/// Refuses to write an output over one of the run's inputs (the scenario file, the vehicle file
+/// it names): `flag` names the output's option.
+fn refuse_overwriting_inputs(scenario: &Scenario, outputs: &[(&str, &Path)]) -> Result<()> {
+    let vehicle = catalog::source_path(&scenario.vehicle_source, &scenario.model.spec.name);
+    for (flag, out) in outputs {
+        for (what, input) in [("scenario", scenario.path.as_path()), ("vehicle", &vehicle)] {
+            if dynasim_sim::files::same_file(out, input) {
+                bail!(
+                    "{flag} {}: that is the {what} file this run reads; give another file \
+                     (an output never replaces an input)",
+                    out.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The scenario at `path`, or the embedded default.
 fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     Ok(match path {
@@ -299,6 +317,7 @@ pub fn execute(cli: Cli) -> Result<()> {
                 size: parse_size(&size)?,
             };
             let at_s = parse_time_s(&at)?;
+            refuse_overwriting_inputs(&scenario, &[("--out", &out)])?;
             let terrain = dynasim_world::prepare(&mut scenario)?;
             let picture = render_at(&scenario, terrain, at_s, &shot)?;
             save(&picture, &out)?;
@@ -332,6 +351,14 @@ pub fn execute(cli: Cli) -> Result<()> {
             let rerun_hz = rerun.rerun_hz;
             let hz = crate::headless::log_hz(log_hz, &scenario, "--log-hz")?;
             let terrain = dynasim_world::prepare(&mut scenario)?;
+            let mut outputs: Vec<(&str, &Path)> = Vec::new();
+            if let Some(c) = &csv {
+                outputs.push(("--csv", c));
+            }
+            if let Some(dynasim_stream::Sink::Save(file)) = &sink {
+                outputs.push(("--rerun save", file));
+            }
+            refuse_overwriting_inputs(&scenario, &outputs)?;
             if let Some(dynasim_stream::Sink::Save(file)) = &sink {
                 crate::headless::check_rrd_size(&scenario, rerun_hz, file)?;
             }

@@ -154,6 +154,16 @@ pub fn read_toml_text(path: &Path) -> Result<String, FileError> {
     )
 }
 
+/// Whether `a` and `b` name the same existing file (the same device and inode: through links,
+/// `..` and other spellings alike).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
