@@ -586,7 +586,10 @@ pub fn check_file(path: &Path) -> Result<()> {
     } else if table.contains_key("vehicle") {
         let mut s = Scenario::from_toml(path, &text)?;
         let terrain = dynasim_world::prepare(&mut s)?;
-        println!("{}", scenario_check_line(&s, terrain.as_ref()));
+        println!(
+            "{}",
+            crate::check::scenario_check_line(&s, terrain.as_ref())
+        );
     } else if table.contains_key("mass") {
         let v = VehicleModel::from_toml(path, &text, Water::default())?;
         println!(
@@ -604,28 +607,4 @@ pub fn check_file(path: &Path) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// `dynasim check`'s line for a scenario prepared in its world (`terrain`, if it names one).
-pub fn scenario_check_line(s: &Scenario, terrain: Option<&dynasim_world::Terrain>) -> String {
-    let world = match (&s.spec.terrain, terrain) {
-        (Some(name), Some(_)) => format!(", terrain {name}"),
-        _ => String::new(),
-    };
-    let mission = s.spec.mission.as_ref().map_or(String::new(), |m| {
-        format!(", mission {:?} flown by {:?}", m.kind, m.law)
-    });
-    let recovery = s.spec.recovery.as_ref().map_or(String::new(), |r| {
-        format!(", recovery into the platform's cage from t = {} s", r.at_s)
-    });
-    format!(
-        "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{recovery}{world}",
-        s.path.display(),
-        s.model.spec.name,
-        s.vehicle_source,
-        s.spec.duration_s,
-        s.spec.dt_s,
-        s.commands.len(),
-        s.casualties.len()
-    )
 }

@@ -36,17 +36,13 @@ pub fn write_stdout(args: std::fmt::Arguments) {
 }
 
 pub mod cli;
-pub mod figures;
-pub mod headless;
-pub mod manoeuvres;
-pub mod path_report;
-pub mod plot;
-pub mod recovery_view;
-pub mod render_cmd;
 pub mod rerun_args;
 pub mod session;
-pub mod sweep;
 pub mod window;
 
-/// The embedded default scenario, run by `dynasim run` without a file.
-pub const DEFAULT_SCENARIO: &str = include_str!("../../../assets/scenarios/default.toml");
+// The operations every front end shares live in `dynasim-ops` (app/ops); the CLI, the window
+// and the tests reach them under the names they had here.
+pub use dynasim_ops::{
+    check, figures, headless, manoeuvres, path_report, plot, recovery_view, render_cmd, sweep,
+    DEFAULT_SCENARIO,
+};
