@@ -3,7 +3,7 @@
 //! checks, vehicle listing, path reports, figures, recovery sweeps). [`sweep`]: `dynasim sweep`,
 //! a recovery study's matrix flown on every core into CSV, Parquet and plots, sharded and merged.
 
-/// `println!` for the command line: when the reader has gone (`dynasim vehicles | head -1`),
+/// `println!` for the command line (as `dynasim-ops` has it, over its [`write_stdout`]): when the reader has gone (`dynasim vehicles | head -1`),
 /// the program ends quietly (status 141, as a SIGPIPE would end it) instead of panicking.
 macro_rules! println {
     () => {
@@ -21,19 +21,7 @@ macro_rules! print {
     };
 }
 
-/// Writes to standard output; a closed pipe ends the program quietly, any other failure to
-/// write ends it with the reason on standard error.
-pub fn write_stdout(args: std::fmt::Arguments) {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    if let Err(e) = out.write_fmt(args).and_then(|()| out.flush()) {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(141);
-        }
-        eprintln!("error: writing to standard output: {e}");
-        std::process::exit(1);
-    }
-}
+pub use dynasim_ops::write_stdout;
 
 pub mod cli;
 pub mod rerun_args;
