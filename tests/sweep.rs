@@ -211,7 +211,11 @@ fn bad_sweep_input_is_one_clear_line() {
         (vec!["sweep", s, "--shard", "2"], "expected K/N"),
         (
             vec!["sweep", s, "--threads", "0"],
-            "--threads: expected at least 1",
+            "--threads 0: expected 1 to 256 worker threads",
+        ),
+        (
+            vec!["sweep", s, "--threads", "100000"],
+            "--threads 100000: expected 1 to 256 worker threads",
         ),
         (vec!["sweep"], "give a study file"),
         (vec!["sweep", "no-such.toml"], "no-such.toml: cannot read"),

@@ -477,9 +477,6 @@ pub fn execute(cli: Cli) -> Result<()> {
                     .as_deref()
                     .map(crate::sweep::parse_shard)
                     .transpose()?;
-                if threads == Some(0) {
-                    bail!("--threads: expected at least 1");
-                }
                 crate::sweep::sweep(&study, &out, shard, threads)?;
                 match rerun {
                     Some(rrd) => crate::sweep::save_first_run(&study, &rrd),

@@ -46,14 +46,23 @@ pub fn parse_shard(text: &str) -> Result<(u64, u64)> {
     Ok((k, n))
 }
 
-/// Runs a study (or shard `K/N` of it) on `threads` threads (all cores when `None`) and writes
-/// its results into `out`.
+/// The most worker threads a sweep may ask for: a few per core of the largest machines; past
+/// that threads only contend (and 10^5 of them took minutes to start before any run flew).
+pub const MAX_THREADS: usize = 256;
+
+/// Runs a study (or shard `K/N` of it) on `threads` threads (all cores when `None`; 1 to
+/// [`MAX_THREADS`]) and writes its results into `out`.
 pub fn sweep(
     study_path: &Path,
     out: &Path,
     shard: Option<(u64, u64)>,
     threads: Option<usize>,
 ) -> Result<()> {
+    if let Some(n) = threads {
+        if !(1..=MAX_THREADS).contains(&n) {
+            bail!("--threads {n}: expected 1 to {MAX_THREADS} worker threads");
+        }
+    }
     let study = Study::read(study_path)?;
     let all = study.runs();
     let runs: Vec<RunId> = match shard {
