@@ -576,3 +576,19 @@ fn a_run_of_more_steps_than_the_limit_is_refused_with_the_count() {
     )
     .unwrap();
 }
+
+/// Extreme but finite (issue: hostile inputs): a start with the screws faster than they can
+/// turn is refused with the limit, not accepted and logged at 1e308 rpm.
+#[test]
+fn an_initial_rpm_beyond_the_screws_limit_is_refused_naming_it() {
+    for rpm in ["1e308", "-1e6"] {
+        let e = scenario_error(&format!("{OK}[initial]\nrpm = {rpm}\n"));
+        assert!(
+            e.contains("initial.rpm: ") && e.contains("beyond the main screws' limit of ±"),
+            "{e}"
+        );
+    }
+    // Within the limit it starts.
+    let text = format!("{OK}[initial]\nrpm = 1000.0\n");
+    assert!(dynasim_sim::Scenario::from_toml(std::path::Path::new("ok.toml"), &text).is_ok());
+}

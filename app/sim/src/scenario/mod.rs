@@ -344,6 +344,23 @@ fn initial_state(
             ),
         ));
     }
+    // The screws are started at this speed: no faster than they can turn.
+    if let Some(main) = model.group(groups::MAIN) {
+        let limit = main
+            .iter()
+            .map(|&k| model.actuators[k].limit)
+            .fold(f64::INFINITY, f64::min);
+        if i.rpm.abs() > limit {
+            return Err(f.invalid(
+                "rpm",
+                format!(
+                    "{} rpm is beyond the main screws' limit of ±{limit} rpm (vehicle `{}`)",
+                    crate::error::number(i.rpm),
+                    model.spec.name
+                ),
+            ));
+        }
+    }
     Ok(VehicleState {
         position_ned_m: DVec3::new(x, y, z),
         world_from_body: quat_from_euler_zyx(
