@@ -19,22 +19,21 @@ const FLOOR_SAMPLE_M: f64 = 0.25;
 /// half-height and [`PATTERN_FLOOR_CLEARANCE_M`] (nor shallower than the pattern's minimum).
 pub fn pattern_here(w: &WorldRun, kind: MissionKind) -> MissionSpec {
     let nav = w.run.nav_state();
-    let depth_m = nav.position_ned_m.z;
-    let capped_m = match &w.terrain {
-        Some(t) => {
-            let spec = MissionSpec::pattern(kind, 1.0, depth_m);
-            let scale = spec.pattern_scale.unwrap_or(1.0);
-            let floor_m = pattern_segments(kind, depth_m, scale)
-                .iter()
-                .flat_map(|seg| {
-                    let n = (seg.length_m() / FLOOR_SAMPLE_M).ceil().max(1.0) as usize;
-                    (0..=n).map(move |k| seg.point_at(seg.length_m() * k as f64 / n as f64))
-                })
-                .map(|p| t.depth_at_ned(p.x, p.y))
-                .fold(f64::INFINITY, f64::min);
-            depth_m.min(floor_m - w.hull_half_m.z - PATTERN_FLOOR_CLEARANCE_M)
-        }
-        None => depth_m,
+    let speed_mps = nav.velocity_rel_body_mps.x;
+    let spec = MissionSpec::pattern_here(kind, speed_mps, nav.position_ned_m.z);
+    let Some(t) = &w.terrain else {
+        return spec;
     };
-    MissionSpec::pattern_here(kind, nav.velocity_rel_body_mps.x, capped_m)
+    // The floor under the pattern as this spec would fly it (its depth and scale).
+    let depth_m = spec.depth_m.unwrap_or(nav.position_ned_m.z);
+    let floor_m = pattern_segments(kind, depth_m, spec.pattern_scale.unwrap_or(1.0))
+        .iter()
+        .flat_map(|seg| {
+            let n = (seg.length_m() / FLOOR_SAMPLE_M).ceil().max(1.0) as usize;
+            (0..=n).map(move |k| seg.point_at(seg.length_m() * k as f64 / n as f64))
+        })
+        .map(|p| t.depth_at_ned(p.x, p.y))
+        .fold(f64::INFINITY, f64::min);
+    let capped_m = depth_m.min(floor_m - w.hull_half_m.z - PATTERN_FLOOR_CLEARANCE_M);
+    MissionSpec::pattern_here(kind, speed_mps, capped_m)
 }
