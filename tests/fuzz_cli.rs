@@ -195,7 +195,10 @@ fn fuzzed_option_values_end_in_a_value_or_a_one_line_error() {
     fuzz("option values", 6, 2000, strategy, |_, text, tally| {
         let checks: [Result<(), String>; 4] = [
             parse_size(&text)
-                .map(|(w, h)| assert!((16..=8192).contains(&w) && (16..=8192).contains(&h)))
+                .map(|s| {
+                    let (w, h) = s.pixels();
+                    assert!((16..=8192).contains(&w) && (16..=8192).contains(&h))
+                })
                 .map_err(|e| format!("{e:#}")),
             parse_time_s(&text)
                 .map(|t| assert!(t.is_finite() && t >= 0.0, "{text:?} → {t}"))

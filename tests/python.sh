@@ -21,5 +21,7 @@ fi
 target="${CARGO_TARGET_DIR:-$PWD/target}"
 export DYNASIM_BIN="${DYNASIM_BIN:-$target/debug/dynasim}"
 [ -x "$DYNASIM_BIN" ] || { echo "python.sh: no CLI at $DYNASIM_BIN: run cargo build first" >&2; exit 1; }
+# The module must reuse `cargo build`'s artifacts (its feature pins), not compile the tree again.
+python3 tests/python_shares_build.py
 (cd app/python && VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" "$venv/bin/maturin" develop --quiet)
 "$venv/bin/python" -m pytest -q -p no:cacheprovider app/python/tests "$@"

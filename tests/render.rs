@@ -25,7 +25,7 @@ use common::{
     check_golden, check_golden_region, compare, differs_beyond, differs_beyond_in, golden_dir,
     Picture, Region, Tolerance, SCENE,
 };
-use dynasim::render_cmd::{picture, Shot};
+use dynasim::render_cmd::{picture, Shot, Size};
 use dynasim_render::SceneRenderer;
 use dynasim_scene::camera::parse_view;
 use dynasim_scene::scene::Overlay;
@@ -151,7 +151,7 @@ fn shot(camera: CameraKind, view: Option<&str>) -> Shot {
     Shot {
         camera,
         view: view.map(str::to_string),
-        size: SIZE,
+        size: Size::new(SIZE.0, SIZE.1).unwrap(),
     }
 }
 

@@ -1,7 +1,9 @@
 //! `--rerun` and its options, shared by `dynasim run` and `dynasim window` (and the window's
-//! default session): which rerun sink, at what rate, bound where.
+//! default session): which rerun sink, at what rate, bound where; the command line's face of
+//! [`StreamOptions`].
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
+use dynasim_ops::streaming::{sink_from_args, StreamOptions};
 
 /// Streaming to rerun, for `run` and `window`.
 #[derive(Debug, Clone, clap::Args)]
@@ -12,7 +14,7 @@ pub struct RerunArgs {
     #[arg(long, num_args = 1..=2, value_names = ["MODE", "TARGET"])]
     pub rerun: Vec<String>,
     /// Frames per simulated second sent to rerun.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = StreamOptions::DEFAULT_RATE_HZ)]
     pub rerun_hz: f64,
     /// Address `--rerun serve` binds to.
     #[arg(long, default_value = "127.0.0.1")]
@@ -31,7 +33,7 @@ impl Default for RerunArgs {
     fn default() -> RerunArgs {
         RerunArgs {
             rerun: Vec::new(),
-            rerun_hz: 30.0,
+            rerun_hz: StreamOptions::DEFAULT_RATE_HZ,
             rerun_bind: "127.0.0.1".into(),
             rerun_web_port: 9090,
             rerun_grpc_port: 9876,
@@ -40,45 +42,14 @@ impl Default for RerunArgs {
 }
 
 impl RerunArgs {
-    /// The sink asked for, if any, and the rate checked.
-    pub fn sink(&self) -> Result<Option<dynasim_stream::Sink>> {
-        if !(self.rerun_hz.is_finite() && self.rerun_hz > 0.0) {
-            bail!("--rerun-hz: expected a rate > 0, got {}", self.rerun_hz);
-        }
-        rerun_sink(
+    /// The stream asked for (none without `--rerun`), its sink and rate checked.
+    pub fn options(&self) -> Result<StreamOptions> {
+        let sink = sink_from_args(
             &self.rerun,
             &self.rerun_bind,
             self.rerun_web_port,
             self.rerun_grpc_port,
-        )
+        )?;
+        StreamOptions::new(sink, self.rerun_hz)
     }
-}
-
-/// The rerun sink `--rerun MODE [TARGET]` asks for.
-fn rerun_sink(
-    args: &[String],
-    bind: &str,
-    web_port: u16,
-    grpc_port: u16,
-) -> Result<Option<dynasim_stream::Sink>> {
-    use dynasim_stream::Sink;
-    let target = args.get(1).cloned();
-    Ok(Some(match args.first().map(String::as_str) {
-        None => return Ok(None),
-        Some("save") => Sink::Save(
-            target
-                .context("--rerun save: give the file, e.g. --rerun save run.rrd")?
-                .into(),
-        ),
-        Some("serve") => Sink::Serve {
-            bind: bind.to_string(),
-            web_port,
-            grpc_port,
-        },
-        Some("connect") => Sink::Connect(target),
-        Some("spawn") => Sink::Spawn,
-        Some(other) => {
-            bail!("--rerun `{other}`: expected save FILE.rrd, serve, connect [ADDR] or spawn")
-        }
-    }))
 }

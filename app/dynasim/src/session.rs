@@ -3,9 +3,10 @@
 
 use crate::headless::{run, RunOptions};
 use crate::render_cmd::{render_at, save, Shot};
-use crate::rerun_args::RerunArgs;
 use crate::window::{self, WindowOptions};
 use anyhow::{anyhow, Result};
+use dynasim_ops::render_cmd::Size;
+use dynasim_ops::streaming::StreamOptions;
 use dynasim_scene::CameraKind;
 use dynasim_sim::mission::MissionKind;
 use dynasim_sim::obstacle::ObstacleSpec;
@@ -31,7 +32,7 @@ pub struct SessionOptions {
     /// Starting time warp.
     pub warp: f64,
     /// Streaming to rerun.
-    pub rerun: RerunArgs,
+    pub stream: StreamOptions,
     /// The window.
     pub window: WindowOptions,
 }
@@ -46,9 +47,9 @@ pub fn default() -> Result<()> {
             script: None,
             exit_after_s: None,
             warp: 1.0,
-            rerun: RerunArgs::default(),
+            stream: StreamOptions::default(),
             window: WindowOptions {
-                size: (1280, 720),
+                size: Size::HD,
                 ..WindowOptions::default()
             },
         });
@@ -68,7 +69,7 @@ pub fn default() -> Result<()> {
     let shot = Shot {
         camera: CameraKind::External,
         view: None,
-        size: (1280, 720),
+        size: Size::HD,
     };
     match render_at(&scenario, terrain, scenario.spec.duration_s, &shot)
         .and_then(|p| save(&p, &png))
@@ -127,12 +128,12 @@ pub fn open(opts: SessionOptions) -> Result<()> {
         anyhow::bail!("--warp: expected a warp above 0, got {}", opts.warp);
     }
     app.clock.set_warp(opts.warp);
-    if let Some(sink) = opts.rerun.sink()? {
+    if let Some(sink) = opts.stream.sink() {
         let stream = RerunStream::new(
-            &sink,
+            sink,
             &app.world,
             &app.start.scenario.spec.obstacles,
-            opts.rerun.rerun_hz,
+            opts.stream.rate_hz(),
         )?;
         if let Some(url) = &stream.url {
             println!("rerun     open {url}");

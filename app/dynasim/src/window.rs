@@ -19,7 +19,7 @@ use winit::window::{Window, WindowId};
 #[derive(Debug, Clone, Default)]
 pub struct WindowOptions {
     /// Inner size in physical pixels.
-    pub size: (u32, u32),
+    pub size: dynasim_ops::render_cmd::Size,
     /// Write the last presented frame (console included) here when the session ends.
     pub screenshot: Option<PathBuf>,
     /// Measure this many frames at 1× (after a short warm-up), print the figures and end.
@@ -154,7 +154,10 @@ impl Live {
         let s = &app.start.scenario;
         let attrs = Window::default_attributes()
             .with_title(format!("dynasim — {}", s.model.spec.name))
-            .with_inner_size(PhysicalSize::new(opts.size.0, opts.size.1));
+            .with_inner_size(PhysicalSize::new(
+                opts.size.width_px(),
+                opts.size.height_px(),
+            ));
         let window = Arc::new(
             el.create_window(attrs)
                 .map_err(|e| cannot_open(&e.to_string()))?,

@@ -4,7 +4,9 @@
 //! offscreen (sizes, cameras, times), [`sweep`] flies a recovery study's matrix and writes its
 //! tables and plots (shards and their merge), [`figures`] the sources' figures, [`manoeuvres`]
 //! the ITTC manoeuvres of a vehicle, [`path_report`] judges a mission's path, [`plot`] and
-//! [`recovery_view`] draw charts and recovery pictures.
+//! [`recovery_view`] draw charts and recovery pictures, [`streaming`] sends a run to rerun. Their
+//! options are types that cannot hold a bad value ([`render_cmd::Size`], [`sweep::Shard`],
+//! [`streaming::StreamOptions`]): the command line parses into them, Python builds them.
 
 /// `println!` for the command line: when the reader has gone (`dynasim vehicles | head -1`),
 /// the program ends quietly (status 141, as a SIGPIPE would end it) instead of panicking.
@@ -46,6 +48,7 @@ pub mod path_report;
 pub mod plot;
 pub mod recovery_view;
 pub mod render_cmd;
+pub mod streaming;
 pub mod sweep;
 
 /// The embedded default scenario, run by `dynasim run` without a file.

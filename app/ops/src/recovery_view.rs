@@ -2,6 +2,7 @@
 //! platform's frame carried into the world at that moment, the flown trail, and the cage and
 //! forbidden zones as boxes turned with the platform.
 
+use crate::render_cmd::Size;
 use anyhow::Result;
 use dynasim_render::SceneRenderer;
 use dynasim_scene::scene::{Overlay, VehicleView};
@@ -81,7 +82,7 @@ pub fn from_behind(
     trace: &[TraceRow],
     at: usize,
     near_m: f64,
-    (width, height): (u32, u32),
+    size: Size,
 ) -> Result<dynasim_render::Picture> {
     let row = &trace[at.min(trace.len() - 1)];
     r.set_scenery(dynasim_scene::Scenery::new(None, row.position_ned_m));
@@ -91,7 +92,7 @@ pub fn from_behind(
     view.inclination_deg = -12.0;
     view.azimuth_deg = setup.platform.pose(row.t_s).heading_rad.to_degrees() + 25.0;
     let camera = r.camera(CameraKind::Follow, view, &o);
-    Ok(r.render(&o, &camera, width, height)?)
+    Ok(r.render(&o, &camera, size.width_px(), size.height_px())?)
 }
 
 /// Draws run `setup`'s trace twice into `dir`: near the cage as the bow enters it
@@ -112,7 +113,7 @@ pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Re
     let arrival = trace.iter().position(|t| t.bow_m.x > -1.0).unwrap_or(last);
     let mut r = SceneRenderer::new(None, trace[arrival].position_ned_m)?;
     let p = dir.join(format!("{name}-arrival.png"));
-    from_behind(&mut r, setup, &plan, trace, arrival, 7.0, (1280, 720))?
+    from_behind(&mut r, setup, &plan, trace, arrival, 7.0, Size::HD)?
         .save(&p)
         .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
     written.push(p.display().to_string());
@@ -130,7 +131,7 @@ pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Re
     view.aim_body_x_m = -0.45 * span;
     let camera = r.camera(CameraKind::Follow, view, &o);
     let p = dir.join(format!("{name}-approach.png"));
-    r.render(&o, &camera, 1280, 720)?
+    r.render(&o, &camera, Size::HD.width_px(), Size::HD.height_px())?
         .save(&p)
         .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
     written.push(p.display().to_string());

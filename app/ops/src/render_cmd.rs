@@ -16,8 +16,8 @@ pub struct Shot {
     pub camera: CameraKind,
     /// `--view` dials over the defaults, if given.
     pub view: Option<String>,
-    /// Width and height (pixels).
-    pub size: (u32, u32),
+    /// Width and height.
+    pub size: Size,
 }
 
 /// Parses `30s`, `30`, `1.5s`, `2m`, `1h` into seconds.
@@ -46,21 +46,91 @@ pub fn parse_time_s(text: &str) -> Result<f64> {
     Ok(v * scale)
 }
 
-/// Parses `1280x720`.
-pub fn parse_size(text: &str) -> Result<(u32, u32)> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .with_context(|| format!("`{text}`: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
-    let px = |s: &str| -> Result<u32> {
-        s.trim()
-            .parse()
-            .with_context(|| format!("`{text}`: `{s}` is not a whole number of pixels"))
+/// A picture's size in pixels: 16 to 8192 on each side (the largest texture every GPU backend
+/// takes). Built by [`Size::new`] or parsed from `1280x720`; never out of range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size {
+    width_px: u32,
+    height_px: u32,
+}
+
+impl Size {
+    /// The fewest pixels on a side.
+    pub const MIN_PX: u32 = 16;
+    /// The most pixels on a side.
+    pub const MAX_PX: u32 = 8192;
+    /// 1280x720, the command line's default.
+    pub const HD: Size = Size {
+        width_px: 1280,
+        height_px: 720,
     };
-    let (w, h) = (px(w)?, px(h)?);
-    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
-        bail!("`{text}`: expected 16..=8192 pixels on each side");
+
+    /// `width_px` by `height_px`, each from [`Size::MIN_PX`] to [`Size::MAX_PX`].
+    pub fn new(width_px: u32, height_px: u32) -> Result<Size> {
+        let range = Size::MIN_PX..=Size::MAX_PX;
+        if !range.contains(&width_px) || !range.contains(&height_px) {
+            bail!(
+                "{width_px}x{height_px}: expected {}..={} pixels on each side",
+                Size::MIN_PX,
+                Size::MAX_PX
+            );
+        }
+        Ok(Size {
+            width_px,
+            height_px,
+        })
     }
-    Ok((w, h))
+
+    /// Width (pixels).
+    pub fn width_px(self) -> u32 {
+        self.width_px
+    }
+
+    /// Height (pixels).
+    pub fn height_px(self) -> u32 {
+        self.height_px
+    }
+
+    /// (width, height) in pixels.
+    pub fn pixels(self) -> (u32, u32) {
+        (self.width_px, self.height_px)
+    }
+}
+
+impl Default for Size {
+    /// [`Size::HD`].
+    fn default() -> Size {
+        Size::HD
+    }
+}
+
+impl std::fmt::Display for Size {
+    /// `1280x720`, as [`Size::from_str`](std::str::FromStr) reads it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{}", self.width_px, self.height_px)
+    }
+}
+
+impl std::str::FromStr for Size {
+    type Err = anyhow::Error;
+
+    /// Parses `1280x720` (or `1280X720`).
+    fn from_str(text: &str) -> Result<Size> {
+        let (w, h) = text
+            .split_once(['x', 'X'])
+            .with_context(|| format!("`{text}`: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+        let px = |s: &str| -> Result<u32> {
+            s.trim()
+                .parse()
+                .with_context(|| format!("`{text}`: `{s}` is not a whole number of pixels"))
+        };
+        Size::new(px(w)?, px(h)?).with_context(|| format!("`{text}`"))
+    }
+}
+
+/// Parses `1280x720` (the command line's `--size`).
+pub fn parse_size(text: &str) -> Result<Size> {
+    text.parse()
 }
 
 /// Parses `external`, `cockpit` or `follow`.
@@ -94,7 +164,7 @@ pub fn picture(
         view = parse_view(v, view).map_err(|e| anyhow::anyhow!("--view: {e}"))?;
     }
     let camera = r.camera(shot.camera, view, &o);
-    Ok(r.render(&o, &camera, shot.size.0, shot.size.1)?)
+    Ok(r.render(&o, &camera, shot.size.width_px(), shot.size.height_px())?)
 }
 
 /// Runs `scenario` to `at_s` (or its end) and returns the picture there.
@@ -135,12 +205,13 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("expected a time"));
-        assert_eq!(parse_size("1280x720").unwrap(), (1280, 720));
+        assert_eq!(parse_size("1280x720").unwrap().pixels(), (1280, 720));
+        assert_eq!(parse_size("1280x720").unwrap().to_string(), "1280x720");
         assert!(parse_size("1280").is_err());
-        assert!(parse_size("9x9")
-            .unwrap_err()
-            .to_string()
-            .contains("16..=8192"));
+        let small = parse_size("9x9").unwrap_err();
+        assert!(format!("{small:#}").contains("16..=8192"), "{small:#}");
+        assert!(Size::new(8193, 100).is_err());
+        assert_eq!(Size::new(16, 8192).unwrap().pixels(), (16, 8192));
         assert_eq!(parse_camera("cockpit").unwrap(), CameraKind::Cockpit);
         assert!(parse_camera("drone").is_err());
     }

@@ -69,3 +69,20 @@ pub fn f64_bytes<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, Py
         Ok(())
     })
 }
+
+/// A picture's size from Python's `width` and `height`, as the library checks it; the error
+/// names the argument out of range.
+pub fn picture_size(
+    py: Python<'_>,
+    width: u32,
+    height: u32,
+) -> PyResult<dynasim_ops::render_cmd::Size> {
+    dynasim_ops::render_cmd::Size::new(width, height).map_err(|e| {
+        use dynasim_ops::render_cmd::Size;
+        let field = match (Size::MIN_PX..=Size::MAX_PX).contains(&width) {
+            true => "height",
+            false => "width",
+        };
+        crate::errors::argument(py, field, e.to_string())
+    })
+}

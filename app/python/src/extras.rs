@@ -40,10 +40,10 @@ pub fn manoeuvres_json(
     set: Vec<String>,
 ) -> PyResult<(String, String)> {
     py.detach(|| -> anyhow::Result<(String, String)> {
-        let (name, f) = dynasim::manoeuvres::figures(&vehicle, rudder_deg, rpm, &set)?;
+        let (name, f) = dynasim_ops::manoeuvres::figures(&vehicle, rudder_deg, rpm, &set)?;
         Ok((
             serde_json::to_string_pretty(&f)?,
-            dynasim::manoeuvres::text(&name, &set, &f),
+            dynasim_ops::manoeuvres::text(&name, &set, &f),
         ))
     })
     .map_err(|e| match e.downcast_ref::<dynasim_sim::InputError>() {
@@ -62,9 +62,10 @@ pub fn sweep_to(
     shard: Option<(u64, u64)>,
     threads: Option<usize>,
 ) -> PyResult<()> {
-    if let Some((k, n)) = shard {
-        dynasim::sweep::parse_shard(&format!("{k}/{n}")).or_py(py)?;
-    }
+    let shard = shard
+        .map(|(k, n)| dynasim_ops::sweep::Shard::new(k, n))
+        .transpose()
+        .map_err(|e| crate::errors::argument(py, "shard", e.to_string()))?;
     if threads == Some(0) {
         return Err(crate::errors::argument(
             py,
@@ -72,6 +73,6 @@ pub fn sweep_to(
             "expected at least 1",
         ));
     }
-    py.detach(|| dynasim::sweep::sweep(&study, &out, shard, threads))
+    py.detach(|| dynasim_ops::sweep::sweep(&study, &out, shard, threads))
         .or_py(py)
 }

@@ -200,7 +200,7 @@ impl RecoveryFlight {
         height: u32,
         distance_m: f64,
     ) -> PyResult<(Vec<u8>, u32, u32)> {
-        let size = dynasim::render_cmd::parse_size(&format!("{width}x{height}")).or_py(py)?;
+        let size = crate::convert::picture_size(py, width, height)?;
         if !(distance_m.is_finite() && distance_m > 0.0) {
             return Err(errors::argument(
                 py,
@@ -230,7 +230,7 @@ impl RecoveryFlight {
                     Some(r) => r,
                     None => renderer.insert(SceneRenderer::new(None, last.position_ned_m)?),
                 };
-                dynasim::recovery_view::from_behind(
+                dynasim_ops::recovery_view::from_behind(
                     r,
                     setup,
                     flight.plan(),

@@ -97,7 +97,10 @@ impl PyScenario {
     /// and returns `dynasim check`'s line.
     fn check(&self, py: Python<'_>) -> PyResult<String> {
         let (s, terrain) = self.prepared(py)?;
-        Ok(dynasim::check::scenario_check_line(&s, terrain.as_ref()))
+        Ok(dynasim_ops::check::scenario_check_line(
+            &s,
+            terrain.as_ref(),
+        ))
     }
 
     /// The file (or name) it came from.

@@ -3,7 +3,8 @@
 use crate::convert::f64_bytes;
 use crate::errors::{self, OrPy};
 use crate::scenario::PyScenario;
-use dynasim::headless::{log_every_steps, log_hz, run_with, RunOptions, RunSummary};
+use dynasim_ops::headless::{log_every_steps, log_hz, run_with, RunOptions, RunSummary};
+use dynasim_ops::streaming::{StreamOptions, Streamer};
 use dynasim_render::SceneRenderer;
 use dynasim_scene::{CameraKind, Tracker};
 use dynasim_sim::mission::MissionSpec;
@@ -71,7 +72,7 @@ impl ColumnLog {
     /// [`COLUMNS_LIMIT_BYTES`] (8 bytes a cell), as the CLI refuses a CSV past its limit.
     fn new(w: &WorldRun, every: u64) -> Result<ColumnLog, TooBig> {
         let names = column_names(w);
-        let (rows, _) = dynasim::headless::csv_estimate(w.run.total_steps, every, names.len());
+        let (rows, _) = dynasim_ops::headless::csv_estimate(w.run.total_steps, every, names.len());
         let bytes = rows as f64 * names.len() as f64 * 8.0;
         if bytes > COLUMNS_LIMIT_BYTES {
             return Err(TooBig(format!(
@@ -101,28 +102,25 @@ impl ColumnLog {
     }
 }
 
-/// The `.rrd` sink for `rerun`, its rate checked and, unless `endless` (a session with no
-/// length to check against), its size, as the CLI checks them.
-fn rerun_sink(
+/// The stream `rerun` (an `.rrd` file) asks for, its rate checked and, unless `endless` (a
+/// session with no length to check against), its size, as the CLI checks them.
+fn stream_options(
     py: Python<'_>,
     s: &dynasim_sim::Scenario,
     rerun: Option<PathBuf>,
     rerun_hz: f64,
     endless: bool,
-) -> PyResult<Option<Sink>> {
-    let Some(file) = rerun else { return Ok(None) };
-    if !(rerun_hz.is_finite() && rerun_hz > 0.0) {
-        return Err(errors::argument(
-            py,
-            "rerun_hz",
-            format!("expected a rate > 0, got {rerun_hz}"),
-        ));
-    }
+) -> PyResult<StreamOptions> {
+    let options = StreamOptions::new(rerun.map(Sink::Save), rerun_hz).map_err(|e| {
+        let message = e.to_string().replacen("--rerun-hz: ", "", 1);
+        errors::argument(py, "rerun_hz", message)
+    })?;
     if !endless {
-        dynasim::headless::check_rrd_size(s, rerun_hz, &file)
+        options
+            .check_size(s)
             .map_err(|e| errors::argument(py, "rerun", e.to_string()))?;
     }
-    Ok(Some(Sink::Save(file)))
+    Ok(options)
 }
 
 /// A rerun recording that failed (a file it could not write).
@@ -175,7 +173,7 @@ pub fn run_columns<'py>(
     rerun_hz: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, terrain) = scenario.prepared(py)?;
-    let sink = rerun_sink(py, &s, rerun, rerun_hz, false)?;
+    let options = stream_options(py, &s, rerun, rerun_hz, false)?;
     let hz = self::log_hz(log_hz, &s, "log_hz")
         .map_err(|e| errors::argument(py, "log_hz", e.to_string().replacen("log_hz: ", "", 1)))?;
     let every = log_every_steps(hz, s.spec.dt_s);
@@ -186,7 +184,7 @@ pub fn run_columns<'py>(
         log_events: false,
     };
     let mut log: Option<ColumnLog> = None;
-    let mut stream: Option<RerunStream> = None;
+    let mut streamer = Streamer::new(options, &s.spec.obstacles);
     let result = py.detach(|| -> anyhow::Result<RunSummary> {
         let r = run_with(&s, terrain, &opts, &mut |w| {
             let l = match log.as_mut() {
@@ -196,17 +194,11 @@ pub fn run_columns<'py>(
             if w.run.sim.step_index() % every == 0 {
                 l.record(w);
             }
-            if let Some(sink) = &sink {
-                let st = match stream.as_mut() {
-                    Some(st) => st,
-                    None => stream.insert(RerunStream::new(sink, w, &s.spec.obstacles, rerun_hz)?),
-                };
-                st.observe(w)?;
-            }
+            streamer.observe(w)?;
             Ok(())
         });
         // What was streamed, up to a failure too, is written and the file closed.
-        let finished = stream.take().map(RerunStream::finish).transpose();
+        let finished = streamer.finish();
         let summary = r?;
         finished?;
         Ok(summary)
@@ -282,16 +274,16 @@ impl Session {
         rerun_hz: f64,
     ) -> PyResult<Session> {
         let (s, terrain) = scenario.prepared(py)?;
-        let sink = rerun_sink(py, &s, rerun, rerun_hz, endless)?;
+        let options = stream_options(py, &s, rerun, rerun_hz, endless)?;
         let mut world = py.detach(|| WorldRun::new(&s, terrain));
         if endless {
             world.run.run_endlessly();
         }
         let mut tracker = Tracker::new(0.2);
         tracker.observe(&world);
-        let stream = match &sink {
+        let stream = match options.sink() {
             Some(sink) => {
-                let mut st = RerunStream::new(sink, &world, &s.spec.obstacles, rerun_hz)
+                let mut st = RerunStream::new(sink, &world, &s.spec.obstacles, options.rate_hz())
                     .map_err(stream_error)?;
                 st.observe(&world).map_err(stream_error)?;
                 Some(Mutex::new(st))
@@ -569,9 +561,9 @@ impl Session {
         camera: &str,
         view: Option<String>,
     ) -> PyResult<(Vec<u8>, u32, u32)> {
-        let camera: CameraKind = dynasim::render_cmd::parse_camera(camera).or_py(py)?;
-        let size = dynasim::render_cmd::parse_size(&format!("{width}x{height}")).or_py(py)?;
-        let shot = dynasim::render_cmd::Shot { camera, view, size };
+        let camera: CameraKind = dynasim_ops::render_cmd::parse_camera(camera).or_py(py)?;
+        let size = crate::convert::picture_size(py, width, height)?;
+        let shot = dynasim_ops::render_cmd::Shot { camera, view, size };
         let (scenario, world, tracker, renderer) = (
             &self.scenario,
             &self.world,
@@ -582,12 +574,12 @@ impl Session {
             .detach(|| -> anyhow::Result<_> {
                 let r = match renderer {
                     Some(r) => r,
-                    None => renderer.insert(dynasim::render_cmd::scene_renderer(
+                    None => renderer.insert(dynasim_ops::render_cmd::scene_renderer(
                         scenario,
                         world.terrain.as_ref(),
                     )?),
                 };
-                dynasim::render_cmd::picture(r, world, tracker, &shot)
+                dynasim_ops::render_cmd::picture(r, world, tracker, &shot)
             })
             .or_py(py)?;
         let (w, h) = picture.dimensions();

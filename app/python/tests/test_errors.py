@@ -148,3 +148,26 @@ def test_random_scenario_dicts_raise_only_input_error():
         except dynasim.InputError:
             pass
     assert built > 0
+
+
+def test_typed_options_refuse_bad_shards_sizes_and_rates(tmp_path, repo):
+    # The library's Shard, Size and StreamOptions check what Python hands them: each error names
+    # the argument and what was expected (no text built for the CLI's parsers to read back).
+    study = repo / "assets/studies/recovery-matrix.toml"
+    for k, n in [(3, 2), (0, 4), (1, 0)]:
+        with pytest.raises(dynasim.InputError, match="1 ≤ K ≤ N") as e:
+            dynasim.sweep(study, out=tmp_path / "s", shard=(k, n))
+        assert e.value.field == "shard"
+    sim = dynasim.Session(dynasim.Scenario.build(vehicle="remus100", duration_s=5.0))
+    for w, h, field in [(8, 100, "width"), (100, 9000, "height")]:
+        with pytest.raises(dynasim.InputError, match="16..=8192 pixels") as e:
+            sim.render(width=w, height=h)
+        assert e.value.field == field
+    for hz in [0.0, -2.0, float("nan")]:
+        with pytest.raises(dynasim.InputError, match="expected a rate > 0") as e:
+            dynasim.run(
+                dynasim.Scenario.build(vehicle="remus100", duration_s=5.0),
+                rerun=tmp_path / "r.rrd",
+                rerun_hz=hz,
+            )
+        assert e.value.field == "rerun_hz"

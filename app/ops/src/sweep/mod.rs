@@ -27,23 +27,67 @@ use rows::*;
 pub use rows::{RunRow, RUN_COLUMNS};
 use summary::*;
 
-/// `--shard K/N`: 1-based K of N.
-pub fn parse_shard(text: &str) -> Result<(u64, u64)> {
-    let (k, n) = text
-        .split_once('/')
-        .ok_or_else(|| anyhow!("--shard `{text}`: expected K/N, e.g. 2/8"))?;
-    let (k, n): (u64, u64) = (
-        k.trim()
-            .parse()
-            .map_err(|_| anyhow!("--shard `{text}`: K `{k}` is not a count"))?,
-        n.trim()
-            .parse()
-            .map_err(|_| anyhow!("--shard `{text}`: N `{n}` is not a count"))?,
-    );
-    if n == 0 || k == 0 || k > n {
-        bail!("--shard `{text}`: expected 1 ≤ K ≤ N");
+/// One shard of a study: the K-th (1-based) of N, the runs whose index is K−1 modulo N. Built by
+/// [`Shard::new`] or parsed from `K/N`; always 1 ≤ K ≤ N.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    k: u64,
+    n: u64,
+}
+
+impl Shard {
+    /// Shard `k` of `n`, 1 ≤ `k` ≤ `n`.
+    pub fn new(k: u64, n: u64) -> Result<Shard> {
+        if n == 0 || k == 0 || k > n {
+            bail!("shard {k}/{n}: expected K/N with 1 ≤ K ≤ N");
+        }
+        Ok(Shard { k, n })
     }
-    Ok((k, n))
+
+    /// K, 1-based.
+    pub fn k(self) -> u64 {
+        self.k
+    }
+
+    /// N, the number of shards.
+    pub fn n(self) -> u64 {
+        self.n
+    }
+
+    /// Whether run `index` (0-based, in study order) is in this shard.
+    pub fn holds(self, index: u64) -> bool {
+        index % self.n == self.k - 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    /// `K/N`, as [`Shard::from_str`](std::str::FromStr) reads it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.k, self.n)
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = anyhow::Error;
+
+    /// Parses `K/N`, e.g. `2/8`.
+    fn from_str(text: &str) -> Result<Shard> {
+        let (k, n) = text
+            .split_once('/')
+            .ok_or_else(|| anyhow!("--shard `{text}`: expected K/N, e.g. 2/8"))?;
+        let count = |what: &str, s: &str| -> Result<u64> {
+            s.trim()
+                .parse()
+                .map_err(|_| anyhow!("--shard `{text}`: {what} `{s}` is not a count"))
+        };
+        Shard::new(count("K", k)?, count("N", n)?)
+            .map_err(|_| anyhow!("--shard `{text}`: expected 1 ≤ K ≤ N"))
+    }
+}
+
+/// `--shard K/N`: 1-based K of N.
+pub fn parse_shard(text: &str) -> Result<Shard> {
+    text.parse()
 }
 
 /// The most worker threads a sweep may ask for: a few per core of the largest machines; past
@@ -55,7 +99,7 @@ pub const MAX_THREADS: usize = 256;
 pub fn sweep(
     study_path: &Path,
     out: &Path,
-    shard: Option<(u64, u64)>,
+    shard: Option<Shard>,
     threads: Option<usize>,
 ) -> Result<()> {
     if let Some(n) = threads {
@@ -66,10 +110,10 @@ pub fn sweep(
     let study = Study::read(study_path)?;
     let all = study.runs();
     let runs: Vec<RunId> = match shard {
-        Some((k, n)) => all
+        Some(shard) => all
             .iter()
             .copied()
-            .filter(|r| r.index % n == k - 1)
+            .filter(|r| shard.holds(r.index))
             .collect(),
         None => all.clone(),
     };
@@ -113,12 +157,12 @@ pub fn sweep(
         1e6 * wall_s * n_threads as f64 / steps.max(1) as f64
     );
     match shard {
-        Some((k, n)) => {
+        Some(shard) => {
             std::fs::write(
                 out.join("shard.txt"),
-                format!("{k}/{n} {} of {} runs\n", rows.len(), all.len()),
+                format!("{shard} {} of {} runs\n", rows.len(), all.len()),
             )?;
-            println!("shard     {k}/{n} in {}", out.display());
+            println!("shard     {shard} in {}", out.display());
         }
         None => finish(&study, &rows, out)?,
     }
