@@ -66,6 +66,10 @@ pub struct CsvLog<W: Write> {
     line: String,
     values: Vec<Option<f64>>,
     rows: u64,
+    /// Bytes of the header and the complete rows written.
+    bytes: u64,
+    /// The most bytes the log may take, if bounded ([`CsvLog::with_limit`]).
+    limit_bytes: Option<u64>,
 }
 
 /// Every column name for a run.
@@ -125,7 +129,29 @@ impl<W: Write> CsvLog<W> {
             line: String::with_capacity(512),
             values: Vec::with_capacity(64),
             rows: 0,
+            bytes: header.len() as u64,
+            limit_bytes: None,
         })
+    }
+
+    /// Bounds the log to `limit_bytes` as it is written (not an estimate: a row of long cells,
+    /// such as denormal numbers printed in full, counts what it takes): the row that would
+    /// pass it is refused with an error of kind [`std::io::ErrorKind::FileTooLarge`], and the
+    /// log ends at the row before.
+    pub fn with_limit(mut self, limit_bytes: u64) -> CsvLog<W> {
+        self.limit_bytes = Some(limit_bytes);
+        self
+    }
+
+    /// Bytes of the header and of the complete rows written: where the file is cut back to
+    /// when a write fails part way through a row.
+    pub fn bytes(&self) -> u64 {
+        self.bytes
+    }
+
+    /// The writer, to cut it back to [`CsvLog::bytes`] after a failed write.
+    pub fn get_mut(&mut self) -> &mut W {
+        &mut self.out
     }
 
     /// The writer back.
@@ -160,9 +186,23 @@ impl<W: Write> CsvLog<W> {
         }
         self.line.push_str(extra);
         self.line.push('\n');
+        let len = self.line.len() as u64;
+        if let Some(limit) = self.limit_bytes {
+            if self.bytes + len > limit {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::FileTooLarge,
+                    format!(
+                        "the log reached its limit of {limit} bytes at row {} (its cells are \
+                         longer than estimated)",
+                        self.rows
+                    ),
+                ));
+            }
+        }
         self.out.write_all(self.line.as_bytes())?;
         self.out.flush()?;
         self.rows += 1;
+        self.bytes += len;
         Ok(())
     }
 }

@@ -262,6 +262,69 @@ impl<'a> Fields<'a> {
     }
 }
 
+/// A name that becomes part of a CSV column, a rerun entity path or a file name: 1 to `max`
+/// characters, each a letter, a digit or one of `extra` (so that no format needs quoting and
+/// no spreadsheet reads a formula).
+pub fn check_name(name: &str, max: usize, extra: &str) -> Result<(), String> {
+    let count = name.chars().count();
+    let allowed = |c: char| c.is_ascii_alphanumeric() || extra.contains(c);
+    let listed: Vec<String> = extra.chars().map(|c| format!("`{c}`")).collect();
+    if count == 0 || count > max || !name.chars().all(allowed) {
+        return Err(format!(
+            "`{}`: expected 1 to {max} letters, digits and {}",
+            shown(name),
+            listed.join(" ")
+        ));
+    }
+    Ok(())
+}
+
+/// A title (shown, never parsed): at most [`MAX_TITLE_CHARS`](crate::limits::MAX_TITLE_CHARS) characters and no control
+/// characters (a newline or an escape sequence would break the line it is shown on).
+pub fn check_title(text: &str) -> Result<(), String> {
+    use crate::limits::MAX_TITLE_CHARS;
+    if text.chars().count() > MAX_TITLE_CHARS || text.chars().any(char::is_control) {
+        return Err(format!(
+            "`{}`: expected at most {MAX_TITLE_CHARS} characters and no control characters",
+            shown(text)
+        ));
+    }
+    Ok(())
+}
+
+/// `text` as an error shows it: each control character escaped (`\n`, `\t`, `\u{1b}`), so a
+/// name or path echoed in a message cannot break its line or drive the terminal, and at most
+/// 80 characters of it (the rest as `…`).
+pub fn shown(text: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == 80 {
+            out.push('…');
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Every control character of a whole message escaped, as [`shown`] escapes them, the length
+/// kept: what the command line prints as its one-line error.
+pub fn one_line(text: &str) -> String {
+    text.chars()
+        .flat_map(|c| {
+            let escaped: Vec<char> = match c.is_control() {
+                true => c.escape_default().collect(),
+                false => vec![c],
+            };
+            escaped
+        })
+        .collect()
+}
+
 /// `v` as a message shows it: plainly, or in exponent form when very large or very small (so
 /// that 1e300 is not three hundred digits).
 pub fn number(v: f64) -> String {

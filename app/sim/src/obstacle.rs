@@ -62,6 +62,47 @@ impl ObstacleSpec {
         }
     }
 
+    /// Whether `point_ned_m` lies inside the obstacle grown by `margin_m` on every side.
+    pub fn contains(&self, point_ned_m: [f64; 3], margin_m: f64) -> bool {
+        let c = self.centre_ned_m();
+        let d = [
+            point_ned_m[0] - c[0],
+            point_ned_m[1] - c[1],
+            point_ned_m[2] - c[2],
+        ];
+        match self {
+            ObstacleSpec::Box {
+                size_m, yaw_deg, ..
+            } => {
+                // Into the box's own axes: turned back by its yaw about the vertical.
+                let (s, co) = yaw_deg.to_radians().sin_cos();
+                let local = [co * d[0] + s * d[1], -s * d[0] + co * d[1], d[2]];
+                (0..3).all(|i| local[i].abs() <= 0.5 * size_m[i] + margin_m)
+            }
+            ObstacleSpec::Cylinder {
+                radius_m, height_m, ..
+            } => d[0].hypot(d[1]) <= radius_m + margin_m && d[2].abs() <= 0.5 * height_m + margin_m,
+            ObstacleSpec::Sphere { radius_m, .. } => {
+                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() <= radius_m + margin_m
+            }
+        }
+    }
+
+    /// A few words on what the obstacle is and where: "a box 20 x 20 x 5 m at (0, 0, 10) m".
+    pub fn describe(&self) -> String {
+        let [x, y, z] = self.centre_ned_m();
+        let what = match self {
+            ObstacleSpec::Box { size_m, .. } => {
+                format!("a box {} x {} x {} m", size_m[0], size_m[1], size_m[2])
+            }
+            ObstacleSpec::Cylinder {
+                radius_m, height_m, ..
+            } => format!("a cylinder of radius {radius_m} m, {height_m} m high"),
+            ObstacleSpec::Sphere { radius_m, .. } => format!("a sphere of radius {radius_m} m"),
+        };
+        format!("{what} centred at ({x}, {y}, {z}) m")
+    }
+
     /// Checks the values (centre within 1000 km of the origin, sizes from [`MIN_SIZE_M`] to
     /// [`MAX_SIZE_M`]); errors name `obstacles[index].<field>` of `path`.
     pub fn validate(&self, path: &Path, index: usize) -> Result<(), InputError> {

@@ -223,6 +223,8 @@ impl SensorsSpec {
         let mut names = std::collections::BTreeSet::new();
         for (i, s) in self.sonar.iter().enumerate() {
             let sf = f.table(format!("sonar[{i}]"));
+            crate::error::check_name(&s.name, crate::limits::MAX_LABEL_CHARS, "_-")
+                .map_err(|m| sf.invalid("name", m))?;
             if !names.insert(s.name.as_str()) {
                 return Err(sf.invalid("name", format!("sonar `{}` is named twice", s.name)));
             }

@@ -592,3 +592,52 @@ fn an_initial_rpm_beyond_the_screws_limit_is_refused_naming_it() {
     let text = format!("{OK}[initial]\nrpm = 1000.0\n");
     assert!(dynasim_sim::Scenario::from_toml(std::path::Path::new("ok.toml"), &text).is_ok());
 }
+
+/// Estimates that are wrong (hostile inputs): cells holding denormal numbers print as about
+/// 320 characters each, 16 times the estimate's 20 bytes a cell, so a log the estimate let
+/// through wrote many times its limit. The log is bounded by the bytes it writes: the row that
+/// would pass the limit is refused, and what was written ends at the row before.
+#[test]
+fn the_csv_log_is_bounded_by_what_it_writes_not_by_its_estimate() {
+    use dynasim_sim::csv_log::CsvLog;
+    use dynasim_sim::scenario_run::ScenarioRun;
+    let text = "vehicle = \"nps-auv\"\nduration_s = 10.0\n[initial]\nx_m = 5e-324\n\
+                y_m = -5e-324\nroll_deg = 5e-324\nyaw_deg = 5e-324\nv_mps = 5e-324\n\
+                w_mps = -5e-324\np_degps = 5e-324\nq_degps = 5e-324\nr_degps = 5e-324\n";
+    let s = Scenario::from_toml(Path::new("denormal.toml"), text).unwrap();
+    let mut run = ScenarioRun::new(&s);
+    const LIMIT: u64 = 20_000;
+    let mut csv = CsvLog::new(Vec::new(), &run).unwrap().with_limit(LIMIT);
+    let header = csv.bytes();
+    let refused = loop {
+        match csv.record(&run) {
+            Ok(()) => run.step().unwrap(),
+            Err(e) => break e,
+        }
+        assert!(csv.rows() < 10_000, "never refused");
+    };
+    assert_eq!(
+        refused.kind(),
+        std::io::ErrorKind::FileTooLarge,
+        "{refused}"
+    );
+    assert!(
+        refused.to_string().contains("limit of 20000 bytes"),
+        "{refused}"
+    );
+    let written = csv.bytes();
+    let rows = csv.rows();
+    let out = csv.into_inner();
+    assert_eq!(out.len() as u64, written);
+    assert!(written <= LIMIT && out.ends_with(b"\n"));
+    // The denormal cells are long: the rows are far longer than 20 bytes a cell.
+    let columns = dynasim_sim::csv_log::columns(&run).len() as u64;
+    // The denormal cells are long: the first row alone passes the estimate's 20 bytes a cell.
+    let first_row = out.split(|&b| b == b'\n').nth(1).unwrap().len() as u64;
+    assert!(
+        first_row > 20 * columns,
+        "{first_row} bytes against {} estimated",
+        20 * columns
+    );
+    assert!(rows > 1 && written - header >= rows * 100);
+}

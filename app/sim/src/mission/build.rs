@@ -111,6 +111,12 @@ impl MissionSpec {
             }
             return Ok(Vec::new());
         }
+        crate::limits::count_within(
+            "waypoints",
+            self.waypoints.len(),
+            crate::limits::MAX_WAYPOINTS,
+        )
+        .map_err(|m| f.invalid("waypoints", m))?;
         let mut points = Vec::new();
         for (i, w) in self.waypoints.iter().enumerate() {
             let wf = f.table(format!("waypoints[{i}]"));

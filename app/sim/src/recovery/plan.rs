@@ -178,6 +178,14 @@ pub enum PlanError {
 /// Integration step of the horizontal path (m).
 const DS_M: f64 = 0.01;
 
+/// The longest a plan's radius, clothoid, final leg, slow-down or overrun may be (m): ten times
+/// the study's and far beyond an AUV's turning circle, and within what the planner integrates
+/// (every [`DS_M`]) in a few megabytes.
+pub const MAX_PLAN_LENGTH_M: f64 = 2_000.0;
+
+/// The fastest a plan's relative speeds may be (m/s): several times any AUV's top speed.
+pub const MAX_PLAN_SPEED_MPS: f64 = 20.0;
+
 /// The depth profile: a smooth trapezoid of slope from `s_a` to `s_b`, from depth `z_a` to
 /// `z_b`; ramps of `ramp_m` each.
 #[derive(Debug, Clone, Copy)]
@@ -578,6 +586,54 @@ fn check(p: &PlanParams) -> Result<(), PlanError> {
     for (field, v) in positive {
         if !(v.is_finite() && v > 0.0) {
             return bad(field, format!("expected a number > 0, got {v}"));
+        }
+    }
+    // Upper bounds, checked before a point is laid: the path is integrated every DS_M, so a
+    // turn radius of 1e308 m asked for more memory than any machine has.
+    let lengths = [
+        ("turn_radius_m", p.turn_radius_m),
+        ("clothoid_m", p.clothoid_m),
+        ("final_leg_m", p.final_leg_m),
+        ("slowdown_m", p.slowdown_m),
+        ("overrun_m", p.overrun_m),
+    ];
+    for (field, v) in lengths {
+        if v > MAX_PLAN_LENGTH_M {
+            return bad(
+                field,
+                format!(
+                    "{} m is more than the planner's limit of {MAX_PLAN_LENGTH_M} m",
+                    crate::error::number(v)
+                ),
+            );
+        }
+    }
+    for (field, v) in [
+        ("spacing_m", p.spacing_m),
+        ("final_spacing_m", p.final_spacing_m),
+    ] {
+        if v < DS_M {
+            return bad(
+                field,
+                format!(
+                    "{} m is finer than the planner's step of {DS_M} m",
+                    crate::error::number(v)
+                ),
+            );
+        }
+    }
+    for (field, v) in [
+        ("approach_speed_mps", p.approach_speed_mps),
+        ("arrival_speed_mps", p.arrival_speed_mps),
+    ] {
+        if v > MAX_PLAN_SPEED_MPS {
+            return bad(
+                field,
+                format!(
+                    "{} m/s is more than the planner's limit of {MAX_PLAN_SPEED_MPS} m/s",
+                    crate::error::number(v)
+                ),
+            );
         }
     }
     if p.turn_radius_m < p.vehicle_radius_m {

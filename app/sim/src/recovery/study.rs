@@ -322,6 +322,7 @@ impl Study {
     pub fn from_toml(path: &Path, text: &str) -> Result<Study, InputError> {
         let spec: StudySpec = parse_toml(path, text)?;
         let f = Fields::new(path);
+        crate::error::check_title(&spec.name).map_err(|m| f.invalid("name", m))?;
         if spec.runs_per_cell == 0 {
             return Err(f.invalid("runs_per_cell", "expected at least 1 run per cell"));
         }
@@ -508,6 +509,17 @@ impl Study {
 /// Checks a `[plan]` table (`pl` names it in errors).
 pub fn check_plan(pl: &Fields, p: &PlanSpec) -> Result<(), InputError> {
     pl.in_range("speed_margin", p.speed_margin, 0.1, 1.0, "")?;
+    // Before the start area, whose range it sets.
+    let max = super::plan::MAX_PLAN_LENGTH_M;
+    if p.final_leg_m > max {
+        return Err(pl.invalid(
+            "final_leg_m",
+            format!(
+                "{} m is more than the planner's limit of {max} m",
+                crate::error::number(p.final_leg_m)
+            ),
+        ));
+    }
     pl.in_range(
         "start_area_front_m",
         p.start_area_front_m,

@@ -152,6 +152,11 @@ impl Scenario {
     pub fn from_spec(path: &Path, spec: ScenarioSpec) -> Result<Scenario, InputError> {
         let f = Fields::new(path);
         check_timing(&f, &spec)?;
+        use crate::limits::{count_within, MAX_CASUALTIES, MAX_COMMANDS};
+        count_within("commands", spec.commands.len(), MAX_COMMANDS)
+            .map_err(|m| f.invalid("commands", m))?;
+        count_within("casualties", spec.casualties.len(), MAX_CASUALTIES)
+            .map_err(|m| f.invalid("casualties", m))?;
         let water = match &spec.water {
             None => Water::default(),
             Some(w) => water(&f.table("water"), w)?,
@@ -195,6 +200,28 @@ impl Scenario {
             casualties.push(resolve_casualty(&cf, c, &model, spec.duration_s)?);
         }
         casualties.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        // A start inside an obstacle is a start inside a wall: the contact response would
+        // throw the hull out through the nearest face, however far that is.
+        let start = initial_state.position_ned_m.to_array();
+        let hull_margin_m = 0.5 * model.spec.beam_m.max(model.spec.height_m);
+        if let Some((k, o)) = spec
+            .obstacles
+            .iter()
+            .enumerate()
+            .find(|(_, o)| o.contains(start, hull_margin_m))
+        {
+            return Err(f.invalid(
+                &format!("obstacles[{k}]"),
+                format!(
+                    "the vehicle starts inside it ({}; the start is ({}, {}, {}) m): start \
+                     the vehicle clear of it or move it",
+                    o.describe(),
+                    start[0],
+                    start[1],
+                    start[2]
+                ),
+            ));
+        }
         let platform = match &spec.platform {
             Some(p) => {
                 let (platform, cage) = p.build(&f.table("platform"))?;
@@ -545,6 +572,12 @@ fn check_mission(
 
 /// `[[obstacles]]`, `[sensors]` and `[avoider]`.
 fn check_world(f: &Fields, spec: &ScenarioSpec) -> Result<(), InputError> {
+    crate::limits::count_within(
+        "obstacles",
+        spec.obstacles.len(),
+        crate::limits::MAX_OBSTACLES,
+    )
+    .map_err(|m| f.invalid("obstacles", m))?;
     for (k, o) in spec.obstacles.iter().enumerate() {
         o.validate(f.path(), k)?;
     }

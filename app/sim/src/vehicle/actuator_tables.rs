@@ -125,13 +125,8 @@ fn compile_propeller(
 
 /// An actuator's `name`: letters, digits and `_`, not a hydrodynamic factor, not taken.
 fn check_name(f: &Fields, name: &str, existing: &[ActuatorSpec]) -> Result<(), InputError> {
-    let ok = !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !ok {
-        return Err(f.invalid(
-            "name",
-            format!("`{name}`: expected letters, digits and `_` only"),
-        ));
-    }
+    crate::error::check_name(name, crate::limits::MAX_LABEL_CHARS, "_")
+        .map_err(|m| f.invalid("name", m))?;
     if matches!(name, "u" | "v" | "w" | "p" | "q" | "r" | "U" | "eps") {
         return Err(f.invalid(
             "name",

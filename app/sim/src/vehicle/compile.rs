@@ -117,9 +117,8 @@ fn check_hull(f: &Fields, spec: &VehicleSpec) -> Result<(), InputError> {
     f.positive("length_m", spec.length_m)?;
     f.positive("beam_m", spec.beam_m)?;
     f.positive("height_m", spec.height_m)?;
-    if spec.name.trim().is_empty() {
-        return Err(f.invalid("name", "expected a non-empty name"));
-    }
+    crate::error::check_name(&spec.name, crate::limits::MAX_VEHICLE_NAME_CHARS, "_-.+")
+        .map_err(|m| f.invalid("name", m))?;
     Ok(())
 }
 
