@@ -101,6 +101,11 @@ pub fn run(app: App, opts: WindowOptions) -> Result<Option<BenchReport>> {
         return Err(e);
     }
     finished.map_err(|e| anyhow!("rerun stream: {e}"))?;
+    if let (Some(end_s), Some(fault)) = (host.app.exit_after_s, host.app.world.run.sim.fault()) {
+        return Err(anyhow!(
+            "the run stopped: {fault}; the session ended there, before --exit-after's {end_s} s"
+        ));
+    }
     Ok(host.report)
 }
 
@@ -460,7 +465,7 @@ impl Host {
             self.app.say(format!("drawing failed: {e}"), true);
         }
         if let (Some(path), Some(p)) = (shot, live.last_picture.as_ref()) {
-            match p.save(&path) {
+            match p.save_with_format(&path, image::ImageFormat::Png) {
                 Ok(()) => self
                     .app
                     .say(format!("screenshot {}", path.display()), false),
@@ -522,7 +527,7 @@ impl Host {
         if let (Some(path), Some(live)) = (&self.opts.screenshot, &self.live) {
             match &live.last_picture {
                 Some(p) => {
-                    if let Err(e) = p.save(path) {
+                    if let Err(e) = p.save_with_format(path, image::ImageFormat::Png) {
                         self.failed = Some(anyhow!(
                             "{}: cannot write the screenshot: {e}",
                             path.display()

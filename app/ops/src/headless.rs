@@ -155,7 +155,8 @@ pub fn run_with(
                 .with_context(|| format!("{}: cannot create", p.display()))?;
             Some(
                 CsvLog::with_columns(f, &world.run, &world.csv_columns())
-                    .with_context(|| format!("{}: cannot write", p.display()))?,
+                    .with_context(|| format!("{}: cannot write", p.display()))?
+                    .with_limit(CSV_LIMIT_BYTES as u64),
             )
         }
         None => None,
@@ -168,7 +169,7 @@ pub fn run_with(
     loop {
         if opts.log_events {
             for e in &world.events[logged..] {
-                eprintln!("{e}");
+                eprintln!("{}", dynasim_sim::error::one_line(&e.to_string()));
             }
         }
         logged = world.events.len();
@@ -176,8 +177,21 @@ pub fn run_with(
         if let Some(rec) = recorder.as_mut() {
             if world.run.sim.step_index() % every == 0 {
                 let cells = world.csv_cells();
-                rec.record_with(&world.run, &cells)
-                    .context("writing the CSV log")?;
+                if let Err(e) = rec.record_with(&world.run, &cells) {
+                    // A write that failed part way through a row (a full disk, a file-size
+                    // limit) is cut back: the file ends at its last complete row.
+                    let complete = rec.bytes();
+                    let cut = match rec.get_mut().set_len(complete) {
+                        Ok(()) => String::new(),
+                        Err(c) => format!(" (and cutting it back to {complete} bytes failed: {c})"),
+                    };
+                    let path = opts.csv.as_deref().unwrap_or(Path::new("the CSV log"));
+                    bail!(
+                        "{}: cannot write: {e}; it ends at its last complete row ({} rows, {complete} bytes){cut}",
+                        path.display(),
+                        rec.rows()
+                    );
+                }
             }
         }
         if world.finished() {
@@ -186,7 +200,7 @@ pub fn run_with(
         if let Err(e) = world.step() {
             if opts.log_events {
                 for e in &world.events[logged..] {
-                    eprintln!("{e}");
+                    eprintln!("{}", dynasim_sim::error::one_line(&e.to_string()));
                 }
             }
             match (&opts.csv, recorder.as_ref()) {

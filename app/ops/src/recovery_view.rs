@@ -114,7 +114,7 @@ pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Re
     let mut r = SceneRenderer::new(None, trace[arrival].position_ned_m)?;
     let p = dir.join(format!("{name}-arrival.png"));
     from_behind(&mut r, setup, &plan, trace, arrival, 7.0, Size::HD)?
-        .save(&p)
+        .save_with_format(&p, image::ImageFormat::Png)
         .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
     written.push(p.display().to_string());
     // The approach: from the side, under the surface, far enough to see the start and the
@@ -132,7 +132,7 @@ pub fn pictures(setup: &Setup, trace: &[TraceRow], dir: &Path, name: &str) -> Re
     let camera = r.camera(CameraKind::Follow, view, &o);
     let p = dir.join(format!("{name}-approach.png"));
     r.render(&o, &camera, Size::HD.width_px(), Size::HD.height_px())?
-        .save(&p)
+        .save_with_format(&p, image::ImageFormat::Png)
         .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
     written.push(p.display().to_string());
     Ok(written)

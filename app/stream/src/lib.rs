@@ -42,6 +42,7 @@ use dynasim_sim::guidance::path::Segment;
 use dynasim_sim::sensors::beam_axis_body;
 use dynasim_sim::vehicle::ActuatorKind;
 use dynasim_world::run::{WorldEvent, WorldRun};
+use file_sink::CheckedFileSink;
 use glam::{DQuat, DVec3};
 use layout::Layout;
 use rerun::RecordingStream;
@@ -49,6 +50,7 @@ use worker::{Batch, Strip, Worker};
 
 mod blueprint;
 mod columns;
+mod file_sink;
 mod frame;
 mod layout;
 pub mod recovery;
@@ -100,6 +102,9 @@ pub enum StreamError {
     /// The sink did not take everything at the end (a write failed, the viewer went away).
     #[error("rerun: the recording is incomplete: {0}")]
     Flush(String),
+    /// The `.rrd` file could not be created or written (the message names it).
+    #[error("rerun: {0}")]
+    Save(String),
 }
 
 fn f3(v: DVec3) -> [f32; 3] {
@@ -140,6 +145,8 @@ const TRAIL_PIECE_POINTS: usize = 100;
 /// A run being streamed.
 pub struct RerunStream {
     rec: RecordingStream,
+    /// The `.rrd` being written, for `Sink::Save`.
+    file: Option<CheckedFileSink>,
     worker: Worker,
     /// The web viewer's URL, for `Sink::Serve`.
     pub url: Option<String>,
@@ -197,8 +204,15 @@ impl RerunStream {
         let builder = rerun::RecordingStreamBuilder::new("dynasim");
         let mut web = None;
         let mut url = None;
+        let mut file = None;
         let rec = match sink {
-            Sink::Save(p) => builder.save(p)?,
+            Sink::Save(p) => {
+                let sink = CheckedFileSink::create(p).map_err(StreamError::Save)?;
+                let rec = builder.buffered()?;
+                rec.set_sink(Box::new(sink.clone()));
+                file = Some(sink);
+                rec
+            }
             Sink::Connect(addr) => match addr {
                 Some(a) => builder.connect_grpc_opts(a.clone())?,
                 None => builder.connect_grpc()?,
@@ -239,6 +253,7 @@ impl RerunStream {
         let mut stream = RerunStream {
             worker: Worker::start(rec.clone(), feed)?,
             rec,
+            file,
             url,
             _web: web,
             every_s: 1.0 / hz,
@@ -288,6 +303,10 @@ impl RerunStream {
                 && self.last_flush.elapsed() >= std::time::Duration::from_millis(500))
         {
             self.flush()?;
+            // A write that failed ends the run now, not after it has flown to its end.
+            if let Some(failed) = self.file.as_ref().and_then(CheckedFileSink::failure) {
+                return Err(StreamError::Save(failed));
+            }
         }
         Ok(())
     }
@@ -330,6 +349,9 @@ impl RerunStream {
         self.rec
             .flush_blocking()
             .map_err(|e| StreamError::Flush(e.to_string()))?;
+        if let Some(file) = &self.file {
+            file.finish().map_err(StreamError::Flush)?;
+        }
         match self._web.take() {
             Some(web) => Ok(Some(Served {
                 _rec: self.rec.clone(),
@@ -347,8 +369,13 @@ impl Drop for RerunStream {
     /// A stream dropped without `finish` (a run that stopped on an error) still sends what it
     /// has buffered: the recording keeps everything up to the last frame.
     fn drop(&mut self) {
-        if self.flush().is_ok() {
-            let _ = self.worker.finish();
+        if self.flush().is_ok() && self.worker.finish().is_ok() {
+            // The file closed with its footer: readable up to the last frame.
+            if let Some(file) = &self.file {
+                if self.rec.flush_blocking().is_ok() {
+                    let _ = file.finish();
+                }
+            }
         }
     }
 }

@@ -14,6 +14,7 @@ use dynasim_sim::recovery::study::{RunId, Study};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 mod parquet_file;
@@ -102,6 +103,18 @@ pub fn sweep(
     shard: Option<Shard>,
     threads: Option<usize>,
 ) -> Result<()> {
+    sweep_until(study_path, out, shard, threads, &AtomicBool::new(false))
+}
+
+/// As [`sweep`], stopping with an error as soon as `cancel` is set (the runs in flight end,
+/// no new one starts; nothing is written): the Python module sets it on Ctrl-C.
+pub fn sweep_until(
+    study_path: &Path,
+    out: &Path,
+    shard: Option<Shard>,
+    threads: Option<usize>,
+    cancel: &AtomicBool,
+) -> Result<()> {
     if let Some(n) = threads {
         if !(1..=MAX_THREADS).contains(&n) {
             bail!("--threads {n}: expected 1 to {MAX_THREADS} worker threads");
@@ -131,22 +144,57 @@ pub fn sweep(
         .progress_chars("=> "),
     );
     bar.set_prefix(format!("sweep {}", study.spec.name));
-    let started = Instant::now();
-    let rows: Vec<RunRow> = pool.install(|| {
-        runs.par_iter()
-            .map(|id| {
-                let row = fly_row(&study, id);
-                bar.inc(1);
-                row
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    let wall_s = started.elapsed().as_secs_f64();
+    // The output first: a directory that cannot be made fails now, not after the runs.
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
     std::fs::write(out.join("study.toml"), &study.text)
         .with_context(|| format!("{}: cannot write", out.join("study.toml").display()))?;
-    write_runs(&out.join("runs.csv"), &rows)?;
+    let mut writer = RunsWriter::create(&out.join("runs.csv"))?;
+    // In blocks of runs, each written as it ends: progress on disk, and on standard error
+    // where no progress bar is drawn (a batch job's log).
+    let block = (16 * n_threads).max(1024);
+    let logged = !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let started = Instant::now();
+    let mut rows: Vec<RunRow> = Vec::with_capacity(runs.len());
+    for chunk in runs.chunks(block) {
+        let done: Option<Vec<RunRow>> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|id| {
+                    if cancel.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    let row = fly_row(&study, id);
+                    bar.inc(1);
+                    Some(row)
+                })
+                .collect()
+        });
+        let Some(done) = done else {
+            bar.finish_and_clear();
+            bail!(
+                "sweep {}: interrupted after {} of {} runs ({} holds them)",
+                study.spec.name,
+                rows.len(),
+                runs.len(),
+                out.join("runs.csv").display()
+            );
+        };
+        writer.append(&done)?;
+        rows.extend(done);
+        if logged && rows.len() < runs.len() {
+            let t = started.elapsed().as_secs_f64();
+            eprintln!(
+                "sweep     {}/{} runs, {t:.0} s, about {:.0} s to go",
+                rows.len(),
+                runs.len(),
+                t * (runs.len() - rows.len()) as f64 / rows.len() as f64
+            );
+        }
+    }
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    drop(writer);
+    write_runs_parquet(&out.join("runs.csv"), &rows)?;
     let steps: u64 = rows.iter().map(|r| r.steps).sum();
     println!(
         "sweep     {} runs in {wall_s:.1} s on {n_threads} threads: {:.1} runs/s, {:.1} ms per run, \
@@ -180,6 +228,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", p.display()))
     };
     let text = read_study(&first.join("study.toml"))?;
+    let study = Study::from_toml(&first.join("study.toml"), &text)?;
+    let ids = study.runs();
     let mut rows = Vec::new();
     for d in dirs {
         let t = read_study(&d.join("study.toml"))?;
@@ -190,10 +240,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
                 first.display()
             );
         }
-        rows.extend(read_runs(&d.join("runs.csv"))?);
+        let runs = d.join("runs.csv");
+        for (j, row) in read_runs(&runs)?.into_iter().enumerate() {
+            // Line j + 2: after the header.
+            check_row(&study, &ids, &row)
+                .map_err(|e| anyhow!("{}:{}: {e}", runs.display(), j + 2))?;
+            rows.push(row);
+        }
     }
-    let study = Study::from_toml(&first.join("study.toml"), &text)?;
-    let expected = study.runs().len() as u64;
+    let expected = ids.len() as u64;
     rows.sort_by_key(|r| r.index);
     for (i, r) in rows.iter().enumerate() {
         if r.index != i as u64 {

@@ -195,6 +195,47 @@ impl RunRow {
 }
 
 /// `runs.csv` and, beside it, `runs.parquet` with the same columns typed.
+/// runs.csv written as a sweep goes, a block of runs at a time, each block flushed: a sweep
+/// stopped part way (Ctrl-C, a node lost) leaves the runs finished before it, in run order,
+/// whole rows. The same bytes as [`write_runs`] once every block is in.
+pub(super) struct RunsWriter {
+    path: std::path::PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+}
+
+impl RunsWriter {
+    /// Creates `path` with the header.
+    pub(super) fn create(path: &Path) -> Result<RunsWriter> {
+        use std::io::Write;
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("{}: cannot create", path.display()))?;
+        let mut w = RunsWriter {
+            path: path.to_path_buf(),
+            file: std::io::BufWriter::new(file),
+        };
+        let header = format!("{}\n", RUN_COLUMNS.join(","));
+        w.file
+            .write_all(header.as_bytes())
+            .and_then(|()| w.file.flush())
+            .with_context(|| format!("{}: cannot write", w.path.display()))?;
+        Ok(w)
+    }
+
+    /// Appends `rows` and flushes them to the file.
+    pub(super) fn append(&mut self, rows: &[RunRow]) -> Result<()> {
+        use std::io::Write;
+        let mut text = String::new();
+        for r in rows {
+            text.push_str(&r.csv());
+            text.push('\n');
+        }
+        self.file
+            .write_all(text.as_bytes())
+            .and_then(|()| self.file.flush())
+            .with_context(|| format!("{}: cannot write", self.path.display()))
+    }
+}
+
 pub(super) fn write_runs(path: &Path, rows: &[RunRow]) -> Result<()> {
     let mut text = RUN_COLUMNS.join(",");
     text.push('\n');
@@ -203,7 +244,12 @@ pub(super) fn write_runs(path: &Path, rows: &[RunRow]) -> Result<()> {
         text.push('\n');
     }
     std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))?;
-    let pq = path.with_extension("parquet");
+    write_runs_parquet(path, rows)
+}
+
+/// runs.parquet beside `csv_path`.
+pub(super) fn write_runs_parquet(csv_path: &Path, rows: &[RunRow]) -> Result<()> {
+    let pq = csv_path.with_extension("parquet");
     write_parquet(&pq, rows).with_context(|| format!("{}: cannot write", pq.display()))
 }
 
@@ -225,4 +271,84 @@ pub(super) fn read_runs(path: &Path) -> Result<Vec<RunRow>> {
         .enumerate()
         .map(|(i, l)| RunRow::parse(path, i + 2, l))
         .collect()
+}
+
+/// Whether `row` is what the study's run at its index wrote: its cell, run, seed and start
+/// drawn from the study's seed (bit for bit), and its outcome consistent (a success has finite
+/// errors and no failure; a failure names a known kind and its time). A shard from another
+/// study, or a row edited by hand, is refused with what differs.
+pub(super) fn check_row(study: &Study, ids: &[RunId], row: &RunRow) -> Result<(), String> {
+    let Some(id) = ids.get(row.index as usize) else {
+        return Err(format!(
+            "run {} is beyond the study's {} runs",
+            row.index,
+            ids.len()
+        ));
+    };
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+    let setup = study.setup(id);
+    let start = [
+        setup.start_m.x,
+        setup.start_m.y,
+        setup.start_m.z,
+        setup.start_yaw_rad.to_degrees(),
+    ];
+    let differs: Vec<&str> = [
+        ("cell", row.cell == id.cell.index),
+        ("refresh_s", same(row.refresh_s, id.cell.refresh_s)),
+        (
+            "platform_speed_kn",
+            same(row.platform_speed_kn, id.cell.platform_speed_kn),
+        ),
+        ("radius_m", same(row.radius_m, id.cell.radius_m)),
+        ("run", row.run == id.run),
+        ("seed", row.seed == id.seed),
+        (
+            "start",
+            row.start.iter().zip(start).all(|(a, b)| same(*a, b)),
+        ),
+    ]
+    .into_iter()
+    .filter(|(_, ok)| !ok)
+    .map(|(name, _)| name)
+    .collect();
+    if !differs.is_empty() {
+        return Err(format!(
+            "run {}: not this study's run {} ({} differ): a shard of another study, or edited",
+            row.index,
+            row.index,
+            differs.join(", ")
+        ));
+    }
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let known = matches!(
+        row.failure.as_str(),
+        "plan" | "missed" | "timeout" | "lost" | "guard"
+    ) || row.failure.starts_with("forbidden: ");
+    let outcome = if row.success {
+        if !row.failure.is_empty() {
+            Some("a success with a failure")
+        } else if !finite(&row.errors) || !row.arrival_time_s.is_finite() {
+            Some("a success without finite errors and arrival time")
+        } else {
+            None
+        }
+    } else if !known {
+        Some("a failure of no known kind")
+    } else if !row.failure_at[0].is_finite() {
+        Some("a failure without its time")
+    } else if row.arrival_time_s.is_finite() != finite(&row.errors) {
+        Some("an arrival time without its errors, or errors without it")
+    } else {
+        None
+    };
+    match outcome {
+        Some(what) => Err(format!(
+            "run {}: {what} (success = {}, failure = `{}`): edited, or not written by a sweep",
+            row.index,
+            row.success,
+            dynasim_sim::error::shown(&row.failure)
+        )),
+        None => Ok(()),
+    }
 }
