@@ -32,6 +32,45 @@ pub enum RenderError {
     /// A picture size out of range.
     #[error("picture size {0}×{1}: expected 16..=8192 pixels on each side")]
     Size(u32, u32),
+    /// A picture larger than the device takes.
+    #[error("picture size {width}×{height}: the adapter takes at most {max} pixels a side")]
+    DeviceLimit {
+        /// Asked for.
+        width: u32,
+        /// Asked for.
+        height: u32,
+        /// The device's `max_texture_dimension_2d`.
+        max: u32,
+    },
+    /// The GPU (or the host, for the picture read back) had not the memory, or refused what
+    /// was asked of it.
+    #[error("a {width}×{height} picture: {message}; ask for a smaller --size")]
+    Memory {
+        /// Asked for.
+        width: u32,
+        /// Asked for.
+        height: u32,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// Scopes that catch a GPU allocation that fails and a request the device refuses (which
+/// wgpu otherwise reports by panicking), popped by [`gpu_failure`].
+fn catch_gpu_errors(device: &wgpu::Device) -> [wgpu::ErrorScopeGuard; 2] {
+    [
+        device.push_error_scope(wgpu::ErrorFilter::Validation),
+        device.push_error_scope(wgpu::ErrorFilter::OutOfMemory),
+    ]
+}
+
+/// The first error the scopes of [`catch_gpu_errors`] caught, if any.
+fn gpu_failure(scopes: [wgpu::ErrorScopeGuard; 2]) -> Option<String> {
+    let [validation, memory] = scopes;
+    // Popped innermost first.
+    let oom = pollster::block_on(memory.pop());
+    let invalid = pollster::block_on(validation.pop());
+    oom.or(invalid).map(|e| e.to_string())
 }
 
 /// Per-frame constants, as `Frame` in the shader.
@@ -506,6 +545,11 @@ impl Renderer {
         if !(16..=8192).contains(&width) || !(16..=8192).contains(&height) {
             return Err(RenderError::Size(width, height));
         }
+        let max = self.gpu.device.limits().max_texture_dimension_2d;
+        if width > max || height > max {
+            return Err(RenderError::DeviceLimit { width, height, max });
+        }
+        let scopes = catch_gpu_errors(&self.gpu.device);
         let size = wgpu::Extent3d {
             width,
             height,
@@ -537,6 +581,15 @@ impl Renderer {
             overlay,
             translucent,
         );
+        if let Some(message) = gpu_failure(scopes) {
+            // Targets that could not be made are made anew next time.
+            self.targets = None;
+            return Err(RenderError::Memory {
+                width,
+                height,
+                message,
+            });
+        }
         read_back(&self.gpu, encoder, &resolved)
     }
 }
@@ -557,6 +610,12 @@ pub fn read_back(
     let row = 4 * width;
     let padded =
         row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let memory = |message: String| RenderError::Memory {
+        width,
+        height,
+        message,
+    };
+    let scopes = catch_gpu_errors(&gpu.device);
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
         size: u64::from(padded) * u64::from(height),
@@ -581,6 +640,9 @@ pub fn read_back(
         size,
     );
     gpu.queue.submit([encoder.finish()]);
+    if let Some(message) = gpu_failure(scopes) {
+        return Err(memory(message));
+    }
     let slice = buffer.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -595,7 +657,14 @@ pub fn read_back(
     let data = slice
         .get_mapped_range()
         .map_err(|e| RenderError::Readback(e.to_string()))?;
-    let mut pixels = Vec::with_capacity((row * height) as usize);
+    let bytes = row as usize * height as usize;
+    let mut pixels = Vec::new();
+    pixels.try_reserve_exact(bytes).map_err(|_| {
+        memory(format!(
+            "the host has not the {} MiB to read it back",
+            bytes >> 20
+        ))
+    })?;
     for r in 0..height as usize {
         let start = r * padded as usize;
         pixels.extend_from_slice(&data[start..start + row as usize]);

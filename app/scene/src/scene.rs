@@ -287,6 +287,30 @@ fn pool_mesh(surroundings: bool) -> TerrainMesh {
     }
 }
 
+/// The most grid points a terrain mesh takes: a larger grid is drawn from every k-th row and
+/// column (its edges kept), so that its vertices (48 bytes each) stay within about 50 MB, far
+/// under every GPU's 256 MiB buffer limit, and within what a picture can show. A 2400 × 2400
+/// grid drawn whole passed the limit (wgpu's validation then panicked).
+pub const MAX_MESH_POINTS: usize = 1_000_000;
+
+/// The stride (1, 2, …) that brings an `ncols` × `nrows` grid within [`MAX_MESH_POINTS`].
+pub fn grid_stride(ncols: usize, nrows: usize) -> usize {
+    let mut k = 1;
+    while ncols.div_ceil(k).max(2) * nrows.div_ceil(k).max(2) > MAX_MESH_POINTS {
+        k += 1;
+    }
+    k
+}
+
+/// Indices 0, k, 2k, … of `n` points, and the last.
+fn strided(n: usize, k: usize) -> Vec<usize> {
+    let mut v: Vec<usize> = (0..n).step_by(k).collect();
+    if v.last() != Some(&(n - 1)) {
+        v.push(n - 1);
+    }
+    v
+}
+
 fn grid_mesh(g: &ElevationGrid) -> TerrainMesh {
     let mut m = Mesh::default();
     let (lo, hi) = g.range_m();
@@ -299,13 +323,22 @@ fn grid_mesh(g: &ElevationGrid) -> TerrainMesh {
             -g.cell(col, row),
         )
     };
+    let k = grid_stride(g.ncols, g.nrows);
+    let (cols, rows) = (strided(g.ncols, k), strided(g.nrows, k));
     let base = m.vertices.len() as u32;
-    for row in 0..g.nrows {
-        for col in 0..g.ncols {
+    for (ri, &row) in rows.iter().enumerate() {
+        for (ci, &col) in cols.iter().enumerate() {
             let p = at(col, row);
-            // Central differences of depth along north (rows) and east (columns).
-            let (r0, r1) = (row.saturating_sub(1), (row + 1).min(g.nrows - 1));
-            let (c0, c1) = (col.saturating_sub(1), (col + 1).min(g.ncols - 1));
+            // Central differences of depth along north (rows) and east (columns), over the
+            // points drawn.
+            let (r0, r1) = (
+                rows[ri.saturating_sub(1)],
+                rows[(ri + 1).min(rows.len() - 1)],
+            );
+            let (c0, c1) = (
+                cols[ci.saturating_sub(1)],
+                cols[(ci + 1).min(cols.len() - 1)],
+            );
             let dz_dn = (at(col, r1).z - at(col, r0).z) / ((r1 - r0).max(1) as f64 * g.cell_m);
             let dz_de = (at(c1, row).z - at(c0, row).z) / ((c1 - c0).max(1) as f64 * g.cell_m);
             // The surface z = f(n, e) has upward (−z) normal (dz/dn, dz/de, −1).
@@ -319,14 +352,14 @@ fn grid_mesh(g: &ElevationGrid) -> TerrainMesh {
             m.vertex(p, n, depth_color(t), Material::Terrain);
         }
     }
-    let idx = |col: usize, row: usize| base + (row * g.ncols + col) as u32;
-    for row in 0..g.nrows - 1 {
-        for col in 0..g.ncols - 1 {
+    let idx = |ci: usize, ri: usize| base + (ri * cols.len() + ci) as u32;
+    for ri in 0..rows.len() - 1 {
+        for ci in 0..cols.len() - 1 {
             let (a, b, c, d) = (
-                idx(col, row),
-                idx(col + 1, row),
-                idx(col + 1, row + 1),
-                idx(col, row + 1),
+                idx(ci, ri),
+                idx(ci + 1, ri),
+                idx(ci + 1, ri + 1),
+                idx(ci, ri + 1),
             );
             m.triangle(a, b, c);
             m.triangle(a, c, d);
@@ -361,10 +394,10 @@ fn grid_mesh(g: &ElevationGrid) -> TerrainMesh {
         }
     };
     let (nc, nr) = (g.ncols, g.nrows);
-    edge(&mut m, (0..nc).map(|c| (c, 0)).collect());
-    edge(&mut m, (0..nc).map(|c| (c, nr - 1)).collect());
-    edge(&mut m, (0..nr).map(|r| (0, r)).collect());
-    edge(&mut m, (0..nr).map(|r| (nc - 1, r)).collect());
+    edge(&mut m, cols.iter().map(|&c| (c, 0)).collect());
+    edge(&mut m, cols.iter().map(|&c| (c, nr - 1)).collect());
+    edge(&mut m, rows.iter().map(|&r| (0, r)).collect());
+    edge(&mut m, rows.iter().map(|&r| (nc - 1, r)).collect());
     // Contours every "round" step giving about 12 lines over the depth range.
     let step = nice_step(deepest / 12.0);
     let (first, last) = (at(0, 0), at(nc - 1, nr - 1));
