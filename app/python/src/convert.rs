@@ -3,10 +3,42 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
+/// How deep a scenario given as a dict may nest (a scenario file nests 4 deep; a dict that
+/// contains itself would recurse until the stack overflows).
+pub const MAX_DEPTH: usize = 32;
+
+/// The most values a scenario given as a dict may hold in all (dicts, lists and scalars):
+/// about what the 32 MiB a scenario file may have holds.
+pub const MAX_VALUES: usize = 2_000_000;
+
 /// A Python value as TOML: dicts (string keys; a `None` value leaves the key out), lists and
-/// tuples, bool, int, float and str. `at` names the value in errors (`initial.x_m`).
+/// tuples, bool, int, float and str. `at` names the value in errors (`initial.x_m`). At most
+/// [`MAX_DEPTH`] deep and [`MAX_VALUES`] values, counted as they are read.
 pub fn to_toml(py: Python<'_>, v: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
+    let mut left = MAX_VALUES;
+    value_to_toml(py, v, at, 0, &mut left)
+}
+
+fn value_to_toml(
+    py: Python<'_>,
+    v: &Bound<'_, PyAny>,
+    at: &str,
+    depth: usize,
+    left: &mut usize,
+) -> PyResult<toml::Value> {
     let bad = |what: String| crate::errors::input_at(py, what, None, Some(at), None, None);
+    let shown = if at.is_empty() { "the scenario" } else { at };
+    if depth > MAX_DEPTH {
+        return Err(bad(format!(
+            "{shown}: nested more than {MAX_DEPTH} deep (a dict or list that contains itself?)"
+        )));
+    }
+    if *left == 0 {
+        return Err(bad(format!(
+            "{shown}: more than {MAX_VALUES} values in all, past what a scenario file may hold"
+        )));
+    }
+    *left -= 1;
     if v.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(v.extract()?));
     }
@@ -36,14 +68,20 @@ pub fn to_toml(py: Python<'_>, v: &Bound<'_, PyAny>, at: &str) -> PyResult<toml:
             } else {
                 format!("{at}.{key}")
             };
-            t.insert(key, to_toml(py, &val, &sub)?);
+            t.insert(key, value_to_toml(py, &val, &sub, depth + 1, left)?);
         }
         return Ok(toml::Value::Table(t));
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         let mut a = Vec::new();
         for (i, item) in v.try_iter()?.enumerate() {
-            a.push(to_toml(py, &item?, &format!("{at}[{i}]"))?);
+            a.push(value_to_toml(
+                py,
+                &item?,
+                &format!("{at}[{i}]"),
+                depth + 1,
+                left,
+            )?);
         }
         return Ok(toml::Value::Array(a));
     }

@@ -58,7 +58,8 @@ pub fn input_at(
     line: Option<usize>,
     column: Option<usize>,
 ) -> PyErr {
-    let err = InputError::new_err(message);
+    // Control characters of an echoed name or path shown escaped, as the CLI prints them.
+    let err = InputError::new_err(dynasim_sim::error::one_line(&message));
     let v = err.value(py);
     // Setting attributes on a fresh exception instance cannot fail but for memory.
     let _ = v.setattr("file", file);
@@ -85,7 +86,7 @@ pub fn world(py: Python<'_>, e: &WorldError) -> PyErr {
 
 /// Any error of the CLI's layer, as the most specific exception.
 pub fn any(py: Python<'_>, e: &anyhow::Error) -> PyErr {
-    let message = format!("{e:#}");
+    let message = dynasim_sim::error::one_line(&format!("{e:#}"));
     if let Some(i) = e.downcast_ref::<dynasim_sim::InputError>() {
         let err = input(py, i);
         let _ = err
@@ -142,4 +143,46 @@ pub fn argument(py: Python<'_>, name: &str, message: impl Into<String>) -> PyErr
         None,
         None,
     )
+}
+
+/// Runs `work` off the calling thread, the GIL released, while this thread (Python's, which
+/// alone sees signals) looks for Ctrl-C every few milliseconds. On an interrupt it raises the
+/// `KeyboardInterrupt` once `work` has seen `cancel` set and stopped (at a step or run
+/// boundary: `work` must look at `cancel` often). `work`'s own result otherwise.
+pub fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&std::sync::atomic::AtomicBool) -> anyhow::Result<T> + Send,
+) -> PyResult<anyhow::Result<T>> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let cancel = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(|| work(&cancel));
+        loop {
+            let done = py.detach(|| {
+                // Wait a little for the work to end; return at once when it has.
+                for _ in 0..20 {
+                    if handle.is_finished() {
+                        return true;
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(1));
+                }
+                handle.is_finished()
+            });
+            if done {
+                break;
+            }
+            if let Err(interrupt) = py.check_signals() {
+                cancel.store(true, Ordering::Relaxed);
+                // The work stops at its next look at the flag; its result is dropped.
+                let _ = py.detach(|| handle.join());
+                return Err(interrupt);
+            }
+        }
+        match handle.join() {
+            Ok(result) => Ok(result),
+            Err(_) => Err(DynasimError::new_err(
+                "the work thread panicked (a bug: please report it)",
+            )),
+        }
+    })
 }

@@ -73,6 +73,8 @@ pub fn sweep_to(
             "expected at least 1",
         ));
     }
-    py.detach(|| dynasim_ops::sweep::sweep(&study, &out, shard, threads))
-        .or_py(py)
+    crate::errors::interruptible(py, |cancel| {
+        dynasim_ops::sweep::sweep_until(&study, &out, shard, threads, cancel)
+    })?
+    .or_py(py)
 }

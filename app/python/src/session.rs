@@ -185,8 +185,11 @@ pub fn run_columns<'py>(
     };
     let mut log: Option<ColumnLog> = None;
     let mut streamer = Streamer::new(options, &s.spec.obstacles);
-    let result = py.detach(|| -> anyhow::Result<RunSummary> {
+    let result = errors::interruptible(py, |cancel| -> anyhow::Result<RunSummary> {
         let r = run_with(&s, terrain, &opts, &mut |w| {
+            if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                anyhow::bail!("interrupted");
+            }
             let l = match log.as_mut() {
                 Some(l) => l,
                 None => log.insert(ColumnLog::new(w, every)?),
@@ -202,7 +205,7 @@ pub fn run_columns<'py>(
         let summary = r?;
         finished?;
         Ok(summary)
-    });
+    })?;
     let summary = result.map_err(|e| match e.downcast_ref::<TooBig>() {
         Some(t) => errors::argument(py, "log_hz", t.0.clone()),
         None => errors::any(py, &e),
@@ -225,6 +228,10 @@ pub fn run_columns<'py>(
     d.set_item("events", &summary.events)?;
     Ok(d)
 }
+
+/// Steps between two looks for a pending signal (Ctrl-C) in `Session.step`: a few
+/// milliseconds of stepping, so an interrupt is answered at once and the look costs nothing.
+const STEPS_BETWEEN_SIGNAL_CHECKS: u64 = 2_000;
 
 /// A scenario run stepped from Python: commands, missions, state, sensors, contacts, pictures.
 #[pyclass(module = "dynasim._dynasim")]
@@ -318,21 +325,31 @@ impl Session {
     #[pyo3(signature = (n = 1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<u64> {
         let (world, tracker, stream) = (&mut self.world, &mut self.tracker, &mut self.stream);
-        py.detach(|| -> anyhow::Result<u64> {
-            let mut taken = 0;
-            while taken < n && !world.finished() {
-                world.step()?;
-                tracker.observe(world);
-                if let Some(st) = stream.as_mut() {
-                    st.get_mut()
-                        .unwrap_or_else(PoisonError::into_inner)
-                        .observe(world)?;
-                }
-                taken += 1;
-            }
-            Ok(taken)
-        })
-        .or_py(py)
+        let mut taken = 0;
+        // In blocks, the GIL taken back between them to look for Ctrl-C (KeyboardInterrupt):
+        // `step(2**62)` of an endless session is interrupted like any long Python call, at a
+        // step boundary, the steps taken so far kept.
+        while taken < n && !world.finished() {
+            let block = (n - taken).min(STEPS_BETWEEN_SIGNAL_CHECKS);
+            taken += py
+                .detach(|| -> anyhow::Result<u64> {
+                    let mut done = 0;
+                    while done < block && !world.finished() {
+                        world.step()?;
+                        tracker.observe(world);
+                        if let Some(st) = stream.as_mut() {
+                            st.get_mut()
+                                .unwrap_or_else(PoisonError::into_inner)
+                                .observe(world)?;
+                        }
+                        done += 1;
+                    }
+                    Ok(done)
+                })
+                .or_py(py)?;
+            py.check_signals()?;
+        }
+        Ok(taken)
     }
 
     /// Simulated time (s).

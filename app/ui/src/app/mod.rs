@@ -102,7 +102,8 @@ pub struct App {
     pub pan_ned_m: DVec3,
     /// The operator's script, if one plays.
     pub script: Option<Script>,
-    /// End the session at this simulated time (s).
+    /// End the session at this simulated time (s); a run the step guard stops ends the
+    /// session there (its time would never reach this).
     pub exit_after_s: Option<f64>,
     /// Whether the session is to end (Exit, the script's end time, a closed window).
     pub exit: bool,
@@ -288,6 +289,11 @@ impl App {
             // on the status line until Reset.
             self.clock.set_paused(true);
             self.say(format!("run stopped: {e}"), true);
+            // A session told when to end (`--exit-after`: nobody at the controls to press
+            // Reset) ends now: its simulated time will not reach the end it was given.
+            if self.exit_after_s.is_some() {
+                self.exit = true;
+            }
             return;
         }
         self.tracker.observe(&self.world);
