@@ -254,3 +254,62 @@ fn a_different_rudder_setting_fails_the_window_goldens() {
         );
     }
 }
+
+/// Hostile inputs in a real window: a screenshot to a full device is an error naming the file
+/// and the cause (it said "the image format could not be determined"), and a session given
+/// `--exit-after` whose run the step guard stops ends there with the guard's error (it stayed
+/// open for ever, its simulated time stopped short of the end). Each under `timeout`.
+#[test]
+fn a_window_session_ends_in_an_error_when_its_screenshot_or_its_run_fails() {
+    let _one = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let x = match xvfb() {
+        Ok(x) => x,
+        Err(e) => {
+            common::skip(&format!("no virtual display: {e}"));
+            return;
+        }
+    };
+    let diverging = std::env::temp_dir().join(format!(
+        "dynasim-window-{}-diverging.toml",
+        std::process::id()
+    ));
+    std::fs::write(
+        &diverging,
+        "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 60.0\n[initial]\nz_m = 1.0\n\
+         u_mps = 1.0\n[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n",
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        let out = Command::new("timeout")
+            .arg("120")
+            .arg(env!("CARGO_BIN_EXE_dynasim"))
+            .args(["window", "--size", "640x360", "--warp", "20"])
+            .args(args)
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_ne!(out.status.code(), Some(124), "{args:?} hung: {e}");
+        (out.status, e)
+    };
+    let (status, e) = run(&["--exit-after", "1", "--screenshot", "/dev/full"]);
+    if e.contains("the window cannot open") {
+        common::skip(&format!("the window did not open here: {e}"));
+        return;
+    }
+    assert!(!status.success(), "{e}");
+    assert!(
+        e.contains("/dev/full: cannot write the screenshot") && e.contains("No space left"),
+        "{e}"
+    );
+    let (status, e) = run(&[diverging.to_str().unwrap(), "--exit-after", "50"]);
+    assert!(!status.success(), "{e}");
+    assert!(
+        e.contains("the run stopped") && e.contains("before --exit-after's 50 s"),
+        "{e}"
+    );
+    let _ = std::fs::remove_file(&diverging);
+}

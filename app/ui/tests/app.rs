@@ -371,6 +371,36 @@ fn the_step_guard_stops_the_live_run_and_the_status_line_says_why() {
     assert_eq!(h.state().time_s(), 0.0);
 }
 
+/// Sessions that cannot end (hostile inputs): a session given an end (`--exit-after`, an
+/// unattended run) whose run the step guard stops ends there, though its simulated time
+/// never reaches the end (it used to stay open for ever, paused at the fault).
+#[test]
+fn a_session_given_an_end_ends_when_the_step_guard_stops_its_run() {
+    let text = "vehicle = \"nps-auv-iii\"\nterrain = \"pool\"\nduration_s = 30.0\n[initial]\nz_m = 1.0\n\
+                u_mps = 1.0\n[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.X.\"u*|u|\"' = 0.05 }\n";
+    let s = Scenario::from_toml(Path::new("diverging.toml"), text).unwrap();
+    let mut app = App::new(Start::prepare(s).unwrap());
+    app.exit_after_s = Some(25.0);
+    app.clock.set_warp(50.0);
+    let mut frames = 0;
+    while !app.exit && frames < 10_000 {
+        app.advance(0.05);
+        frames += 1;
+    }
+    assert!(app.exit, "the session ended ({frames} frames)");
+    let fault = app.world.run.sim.fault().expect("stopped by the guard");
+    assert!(app.time_s() < 25.0, "before its end: {}", app.time_s());
+    assert!(fault.to_string().contains("body velocity u_mps"), "{fault}");
+    // Without an end the stopped session waits for Reset, as before.
+    let s = Scenario::from_toml(Path::new("diverging.toml"), text).unwrap();
+    let mut open = App::new(Start::prepare(s).unwrap());
+    open.clock.set_warp(50.0);
+    for _ in 0..2_000 {
+        open.advance(0.05);
+    }
+    assert!(open.world.run.sim.fault().is_some() && !open.exit);
+}
+
 /// The Control Panel's Recover button, shown for a scenario with a `[recovery]`: the approach
 /// starts when pressed (not at its `at_s`), the status line says so, and the press is kept for
 /// a recording as a `recovery_start` command.
