@@ -264,6 +264,32 @@ fn a_plan_beyond_the_planners_limits_is_refused_before_it_allocates() {
     }
 }
 
+/// `run --frames` writes at most 100 000 pictures: `--every 1ms` of an hour's run asked for
+/// 3.6 million PNGs (and the disk with them); refused before the run, naming the flag.
+#[test]
+fn a_frame_sequence_past_its_limit_is_refused_before_the_run() {
+    let dir = tmp("frames");
+    let out = bounded(
+        &[
+            "run",
+            "assets/scenarios/one-hour.toml",
+            "--frames",
+            s(&dir),
+            "--every",
+            "1ms",
+        ],
+        BOUNDS,
+    );
+    one_line_error(
+        &out,
+        &[
+            "--every 1ms",
+            "3600001 pictures, more than the limit of 100000",
+        ],
+    );
+    assert!(!dir.exists() || std::fs::read_dir(&dir).unwrap().next().is_none());
+}
+
 /// Counts have limits a user can read: 10 001 waypoints, 1 001 obstacles.
 #[test]
 fn counts_past_their_limits_are_refused_naming_the_count_and_the_limit() {

@@ -414,9 +414,7 @@ fn run_command(a: RunArgs) -> Result<()> {
                 size: parse_size(&a.size)?,
             };
             let every_s = parse_time_s(&a.every)?;
-            if every_s <= 0.0 {
-                bail!("--every: expected a time above 0, got {}", a.every);
-            }
+            crate::render_cmd::frame_count(scenario.spec.duration_s, every_s, &a.every)?;
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("{}: cannot create", dir.display()))?;
             let mut r = scene_renderer(&scenario, terrain.as_ref())?;

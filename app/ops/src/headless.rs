@@ -77,7 +77,7 @@ pub const CSV_CELL_BYTES: f64 = 20.0;
 
 /// The largest `.rrd` file a `--rerun save` run may write (bytes, estimated before it
 /// starts: [`rrd_estimate`]).
-pub const RRD_LIMIT_BYTES: f64 = 2e9;
+pub const RRD_LIMIT_BYTES: f64 = dynasim_stream::MAX_RRD_BYTES as f64;
 
 /// Bytes a frame of the rerun stream takes in the estimate: the example scenarios' recordings
 /// take 190 (open water) to 750 (the pool, with sonars, a path and guidance) bytes a frame.

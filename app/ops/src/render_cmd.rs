@@ -133,6 +133,27 @@ pub fn parse_size(text: &str) -> Result<Size> {
     text.parse()
 }
 
+/// The most pictures `dynasim run --frames` may write: an hour at 25 frames a second, and
+/// about 100 GB of 1280x720 PNGs.
+pub const MAX_FRAMES: f64 = 100_000.0;
+
+/// The pictures `--frames` writes of a run of `duration_s` at one every `every_s` (above 0),
+/// or an error past [`MAX_FRAMES`] naming the flag.
+pub fn frame_count(duration_s: f64, every_s: f64, every_text: &str) -> Result<u64> {
+    if every_s <= 0.0 {
+        bail!("--every: expected a time above 0, got {every_text}");
+    }
+    let frames = (duration_s / every_s).floor() + 1.0;
+    if frames > MAX_FRAMES {
+        bail!(
+            "--every {every_text}: {} s at one picture every {every_s} s is {frames:.0} \
+             pictures, more than the limit of {MAX_FRAMES}; give a longer --every",
+            duration_s
+        );
+    }
+    Ok(frames as u64)
+}
+
 /// Parses `external`, `cockpit` or `follow`.
 pub fn parse_camera(text: &str) -> Result<CameraKind> {
     Ok(match text {

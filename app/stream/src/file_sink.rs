@@ -16,8 +16,17 @@ use std::time::Duration;
 
 type Encoder = re_log_encoding::Encoder<BufWriter<File>>;
 
+/// The most bytes a recording may take, counted as it is written: a run's estimate is checked
+/// before it starts (`dynasim_ops::headless::check_rrd_size`), an endless session (the window,
+/// Python's `endless=True`) has none, and every recording stops here.
+pub const MAX_RRD_BYTES: u64 = 2_000_000_000;
+
 struct State {
     path: PathBuf,
+    /// Bytes written so far.
+    written: u64,
+    /// The most it may write.
+    limit_bytes: u64,
     /// None once finished.
     encoder: Option<Encoder>,
     /// The first failure, which every later call returns.
@@ -44,8 +53,13 @@ pub struct CheckedFileSink {
 }
 
 impl CheckedFileSink {
-    /// Creates `path` and writes the stream header.
+    /// Creates `path` and writes the stream header; at most [`MAX_RRD_BYTES`].
     pub fn create(path: &Path) -> Result<CheckedFileSink, String> {
+        CheckedFileSink::create_with_limit(path, MAX_RRD_BYTES)
+    }
+
+    /// As [`CheckedFileSink::create`], at most `limit_bytes` of messages.
+    pub fn create_with_limit(path: &Path, limit_bytes: u64) -> Result<CheckedFileSink, String> {
         let file = File::create(path)
             .map_err(|e| format!("{}: cannot create the recording: {e}", path.display()))?;
         let encoder = re_log_encoding::Encoder::new_eager(
@@ -57,6 +71,8 @@ impl CheckedFileSink {
         Ok(CheckedFileSink {
             state: Arc::new(Mutex::new(State {
                 path: path.to_path_buf(),
+                written: 0,
+                limit_bytes,
                 encoder: Some(encoder),
                 failed: None,
             })),
@@ -102,8 +118,19 @@ impl LogSink for CheckedFileSink {
         let Some(encoder) = s.encoder.as_mut() else {
             return;
         };
-        if let Err(e) = encoder.append(&msg) {
-            s.fail(e);
+        match encoder.append(&msg) {
+            Ok(bytes) => {
+                s.written += bytes;
+                if s.written > s.limit_bytes {
+                    let limit = s.limit_bytes;
+                    s.fail(format!(
+                        "it passed its limit of {limit} bytes (lower the rate or the length)"
+                    ));
+                }
+            }
+            Err(e) => {
+                s.fail(e);
+            }
         }
     }
 
@@ -119,5 +146,40 @@ impl LogSink for CheckedFileSink {
             Ok(()) => Ok(()),
             Err(e) => Err(SinkFlushError::failed(s.fail(e))),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// Estimates that are wrong (hostile inputs): a recording is bounded by the bytes it
+    /// writes, not only by the estimate made before a run (an endless session has none): past
+    /// its limit it stops, and every flush after says why, naming the file.
+    #[test]
+    fn a_recording_stops_at_its_byte_limit_and_says_so() {
+        let path =
+            std::env::temp_dir().join(format!("dynasim-sink-limit-{}.rrd", std::process::id()));
+        let sink = CheckedFileSink::create_with_limit(&path, 20_000).unwrap();
+        let rec = crate::rerun::RecordingStreamBuilder::new("limit")
+            .buffered()
+            .unwrap();
+        rec.set_sink(Box::new(sink.clone()));
+        // Numbers that do not compress: a linear congruential sequence.
+        let mut x: u32 = 1;
+        let points: Vec<[f32; 3]> = (0..20_000)
+            .map(|_| {
+                x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                [x as f32, (x >> 8) as f32, (x >> 16) as f32]
+            })
+            .collect();
+        rec.log("points", &crate::rerun::Points3D::new(points))
+            .unwrap();
+        let e = rec.flush_blocking().unwrap_err().to_string();
+        assert!(e.contains("passed its limit of 20000 bytes"), "{e}");
+        assert!(e.contains(&path.display().to_string()), "{e}");
+        assert!(sink.finish().is_err());
+        let _ = std::fs::remove_file(&path);
     }
 }

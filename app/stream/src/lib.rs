@@ -43,6 +43,7 @@ use dynasim_sim::sensors::beam_axis_body;
 use dynasim_sim::vehicle::ActuatorKind;
 use dynasim_world::run::{WorldEvent, WorldRun};
 use file_sink::CheckedFileSink;
+pub use file_sink::MAX_RRD_BYTES;
 use glam::{DQuat, DVec3};
 use layout::Layout;
 use rerun::RecordingStream;
