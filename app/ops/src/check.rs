@@ -18,8 +18,11 @@ pub fn scenario_check_line(s: &Scenario, terrain: Option<&dynasim_world::Terrain
     let recovery = s.spec.recovery.as_ref().map_or(String::new(), |r| {
         format!(", recovery into the platform's cage from t = {} s", r.at_s)
     });
+    let navigation = s.spec.navigation.as_ref().map_or(String::new(), |n| {
+        format!(", guidance on navigation: {}", n.describe())
+    });
     format!(
-        "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{recovery}{world}",
+        "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{recovery}{navigation}{world}",
         s.path.display(),
         s.model.spec.name,
         s.vehicle_source,

@@ -83,6 +83,9 @@ pub fn columns(run: &ScenarioRun) -> Vec<String> {
     if run.approach.is_some() {
         cols.extend(RECOVERY_COLUMNS.iter().map(|s| s.to_string()));
     }
+    if run.navigation.is_some() {
+        cols.extend(crate::navigation::Navigation::csv_columns());
+    }
     cols
 }
 
@@ -255,5 +258,8 @@ pub fn values(run: &ScenarioRun, out: &mut Vec<Option<f64>>) {
             e.map(|e| e.speed_mps),
             e.map(|e| e.distance_m),
         ]);
+    }
+    if let Some(n) = &run.navigation {
+        n.csv_values(out);
     }
 }

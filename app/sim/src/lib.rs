@@ -30,6 +30,7 @@ pub mod limits;
 pub mod manoeuvres;
 pub mod math;
 pub mod mission;
+pub mod navigation;
 pub mod obstacle;
 pub mod recording;
 pub mod recovery;

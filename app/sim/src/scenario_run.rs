@@ -62,6 +62,12 @@ pub struct ScenarioRun {
     /// Commands (or parts of them) that could not be carried out when they came due, for the
     /// world to log as events and take.
     pub refused: Vec<CommandRefused>,
+    /// The navigation sensors and estimator, if the scenario has a `[navigation]`: guidance
+    /// then flies on the estimate.
+    pub navigation: Option<crate::navigation::Navigation>,
+    /// The floor's height under the vehicle (m), where the world knows a terrain: the DVL's
+    /// bottom lock. The world sets it after each step.
+    pub bottom_altitude_m: Option<f64>,
 }
 
 impl ScenarioRun {
@@ -121,7 +127,7 @@ impl ScenarioRun {
             )),
             _ => None,
         };
-        ScenarioRun {
+        let mut run = ScenarioRun {
             sim,
             total_steps,
             mission,
@@ -134,6 +140,45 @@ impl ScenarioRun {
             next_casualty: 0,
             pending_sonars: Vec::new(),
             refused: Vec::new(),
+            navigation: None,
+            bottom_altitude_m: None,
+        };
+        if let Some(n) = &spec.navigation {
+            let truth = run.truth();
+            run.navigation = Some(crate::navigation::Navigation::new(
+                n.clone(),
+                truth,
+                scenario.model.water.gravity_mps2,
+                spec.dt_s,
+                spec.seed,
+            ));
+        }
+        run
+    }
+
+    /// The true motion now, as the navigation sensors see it.
+    pub fn truth(&self) -> crate::navigation::Truth {
+        let s = &self.sim.state;
+        crate::navigation::Truth {
+            t_s: self.sim.time_s(),
+            position_ned_m: s.position_ned_m,
+            world_from_body: s.world_from_body,
+            nu: s.nu,
+            current_ned_mps: self.sim.current.velocity_ned_mps(),
+            altitude_m: self.bottom_altitude_m,
+        }
+    }
+
+    /// Brings the navigation estimate up to the present state (the IMU's sample of the last
+    /// step, then the sensors due now); nothing when it is there already, or there is none.
+    /// The world calls it after each step's contacts; a step calls it first in any case.
+    pub fn navigate(&mut self) {
+        let truth = self.truth();
+        let Some(n) = self.navigation.as_mut() else {
+            return;
+        };
+        if n.truth().t_s + 0.5 * self.sim.dt_s < truth.t_s {
+            n.advance(truth);
         }
     }
 
@@ -156,7 +201,7 @@ impl ScenarioRun {
             spec,
             path,
             &self.sim.model,
-            self.sim.state.position_ned_m,
+            self.nav_state().position_ned_m,
             rpm,
             self.sim.dt_s,
         )?;
@@ -188,8 +233,12 @@ impl ScenarioRun {
         self.sim.step_index() >= self.total_steps
     }
 
-    /// What guidance sees (the true state; a navigator with noise comes later).
+    /// What guidance sees: the navigation estimate when the scenario has a `[navigation]`,
+    /// else the true state.
     pub fn nav_state(&self) -> NavState {
+        if let Some(n) = &self.navigation {
+            return n.nav_state();
+        }
         let s = &self.sim.state;
         let v_body = DVec3::new(s.nu[0], s.nu[1], s.nu[2]);
         let current_body = s.world_from_body.conjugate() * self.sim.current.velocity_ned_mps();
@@ -209,6 +258,7 @@ impl ScenarioRun {
         if let Some(f) = self.sim.fault() {
             return Err(f.clone());
         }
+        self.navigate();
         let (now, dt) = (self.sim.time_s(), self.sim.dt_s);
         let t = now + 0.5 * dt;
         while let Some(c) = self
@@ -292,14 +342,23 @@ impl ScenarioRun {
 
     fn measured(&self, nav: &NavState) -> Measured {
         let s = &self.sim.state;
+        // On navigation, the depth is the estimate's and the rates the gyros' less their
+        // estimated bias.
+        let (depth_m, q_radps, r_radps) = match &self.navigation {
+            Some(n) => {
+                let w = n.body_rates_radps();
+                (nav.position_ned_m.z, w.y, w.z)
+            }
+            None => (s.position_ned_m.z, s.nu[4], s.nu[5]),
+        };
         Measured {
             yaw_rad: nav.euler_rad.2,
             pitch_rad: nav.euler_rad.1,
-            depth_m: s.position_ned_m.z,
+            depth_m,
             u_mps: nav.velocity_rel_body_mps.x,
             w_mps: nav.velocity_rel_body_mps.z,
-            q_radps: s.nu[4],
-            r_radps: s.nu[5],
+            q_radps,
+            r_radps,
             depth_rate_mps: nav.velocity_ned_mps.z,
         }
     }

@@ -347,8 +347,9 @@ impl WorldRun {
         };
         self.sensors
             .update(sim.time_s(), sim.dt_s, &sim.state, &world);
+        // The avoider flies where the vehicle thinks it is.
+        let p = self.run.nav_state().position_ned_m;
         if let (Some(a), Some(m)) = (self.avoider.as_mut(), self.run.mission.as_mut()) {
-            let p = self.run.sim.state.position_ned_m;
             if let Some(event) = a.update(
                 p,
                 &self.sensors.readings,
@@ -384,6 +385,16 @@ impl WorldRun {
             .and_then(|pw| pw.respond(&hull, before, (t0_s, self.run.sim.time_s()), &mut s));
         self.run.sim.guard_state(&s, Phase::AfterContact)?;
         self.run.sim.state = s;
+        // Navigation measures the step as it ended, contacts included, over the floor the
+        // terrain puts under the vehicle.
+        if self.run.navigation.is_some() {
+            let p = s.position_ned_m;
+            self.run.bottom_altitude_m = self
+                .terrain
+                .as_ref()
+                .map(|t| t.depth_at_ned(p.x, p.y) - p.z);
+            self.run.navigate();
+        }
         if let Some(c) = contact {
             self.note_contact(c);
         }

@@ -62,6 +62,11 @@ impl MissionRun {
         })
     }
 
+    /// Guidance runs at the steps whose index is a multiple of this.
+    pub fn guidance_every_steps(&self) -> u64 {
+        self.every_steps
+    }
+
     /// One physics step `step` of `dt_s`: guidance when due (every `1 / rate_hz`), then the
     /// autopilots on what the vehicle measures. Returns the fin and screw commands.
     pub fn update(

@@ -194,6 +194,9 @@ impl Scenario {
             check_mission(&f, m, &model, initial_state.position_ned_m)?;
         }
         check_world(&f, &spec)?;
+        if let Some(n) = &spec.navigation {
+            n.check(&f.table("navigation"))?;
+        }
         let mut casualties = Vec::new();
         for (k, c) in spec.casualties.iter().enumerate() {
             let cf = f.table(format!("casualties[{k}]"));

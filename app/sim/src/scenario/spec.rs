@@ -68,6 +68,9 @@ pub struct ScenarioSpec {
     /// omitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub recovery: Option<crate::recovery::approach::ApproachSpec>,
+    /// The vehicle's navigation sensors and estimator: guidance flies on the estimate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub navigation: Option<crate::navigation::NavigationSpec>,
 }
 
 fn default_dt() -> f64 {

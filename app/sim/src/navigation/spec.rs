@@ -1,0 +1,361 @@
+//! A scenario's `[navigation]`: the sensors the vehicle carries, each with its rate, noise,
+//! bias and limits, and the estimator that fuses them. Off when the table is absent: guidance
+//! then reads the true state, as it always did.
+//!
+//! ```toml
+//! [navigation]
+//! filter = "ekf"                  # the error-state Kalman filter (the only one for scenarios)
+//! [navigation.imu]                # every physics step; the KVH 1750 class by default
+//! accel_bias_mg = 2.0
+//! [navigation.dvl]                # bottom track within its altitudes, else water track
+//! rate_hz = 5.0
+//! [navigation.usbl]               # position fixes from range and bearing, late by travel time
+//! refresh_s = 1.0
+//! [navigation.depth]
+//! [navigation.compass]
+//! [navigation.gps]                # at the surface only
+//! ```
+
+use crate::error::{Fields, InputError};
+use serde::{Deserialize, Serialize};
+
+/// `[navigation]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct NavigationSpec {
+    /// The estimator: `"ekf"`.
+    #[serde(default)]
+    pub filter: FilterKind,
+    /// The inertial measurement unit (every physics step). Its figures by default when the
+    /// table is omitted: a navigation suite always has one.
+    #[serde(default)]
+    pub imu: ImuSpec,
+    /// A Doppler velocity log.
+    #[serde(default)]
+    pub dvl: Option<DvlSpec>,
+    /// Ultra-short baseline acoustic position fixes.
+    #[serde(default)]
+    pub usbl: Option<UsblSpec>,
+    /// The depth (pressure) sensor.
+    #[serde(default)]
+    pub depth: Option<DepthSpec>,
+    /// A magnetic compass (heading).
+    #[serde(default)]
+    pub compass: Option<CompassSpec>,
+    /// GPS, when the vehicle is at the surface.
+    #[serde(default)]
+    pub gps: Option<GpsSpec>,
+    /// Where the estimate starts, against the truth at t = 0: per-axis standard deviations.
+    #[serde(default)]
+    pub initial: InitialErrorSpec,
+}
+
+/// Which estimator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum FilterKind {
+    /// An error-state (indirect) extended Kalman filter over position, velocity, attitude and
+    /// both IMU biases.
+    #[default]
+    Ekf,
+}
+
+/// The IMU's errors (the recovery study's KVH 1750 class figures by default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImuSpec {
+    /// Accelerometer bias, per axis, standard deviation of its draw for the run (mg).
+    pub accel_bias_mg: f64,
+    /// Gyro bias, per axis, standard deviation of its draw (°/h).
+    pub gyro_bias_degph: f64,
+    /// Accelerometer white noise density (mg/√Hz).
+    pub accel_noise_mg_per_rthz: f64,
+    /// Gyro angle random walk (°/√h).
+    pub gyro_arw_deg_per_rth: f64,
+}
+
+impl Default for ImuSpec {
+    fn default() -> ImuSpec {
+        ImuSpec {
+            accel_bias_mg: 2.0,
+            gyro_bias_degph: 2.0,
+            accel_noise_mg_per_rthz: 0.12,
+            gyro_arw_deg_per_rth: 0.012,
+        }
+    }
+}
+
+/// A Doppler velocity log: the velocity in the body axes, over the floor (bottom track) when
+/// the floor is within its altitudes, else through the water (water track, noisier and
+/// blind to the current).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DvlSpec {
+    /// Pings a second (Hz).
+    pub rate_hz: f64,
+    /// Bottom-track noise per axis, standard deviation (m/s).
+    pub noise_mps: f64,
+    /// Scale-factor error, standard deviation of its draw for the run (fraction: 0.002 is
+    /// 0.2 %).
+    pub scale_factor: f64,
+    /// The lowest altitude it locks on the floor at (m).
+    pub min_altitude_m: f64,
+    /// The highest (m).
+    pub max_altitude_m: f64,
+    /// Water-track noise per axis (m/s); the filter counts the unknown current in it too.
+    pub water_track_noise_mps: f64,
+}
+
+impl Default for DvlSpec {
+    fn default() -> DvlSpec {
+        DvlSpec {
+            rate_hz: 5.0,
+            noise_mps: 0.01,
+            scale_factor: 0.002,
+            min_altitude_m: 0.5,
+            max_altitude_m: 80.0,
+            water_track_noise_mps: 0.1,
+        }
+    }
+}
+
+/// USBL fixes: the position from a transceiver's range and bearing to the vehicle's
+/// transponder, the error growing with slant range, each fix late by the sound's travel time
+/// (out and back, plus the fix sent down to the vehicle).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UsblSpec {
+    /// Time between fixes (s).
+    pub refresh_s: f64,
+    /// The transceiver's position (m, NED; at the surface by default).
+    pub transceiver_ned_m: [f64; 3],
+    /// Error per axis as a fraction of the slant range (0.002 is 0.2 %, typical).
+    pub range_fraction: f64,
+    /// The least error per axis, whatever the range (m).
+    pub min_error_m: f64,
+    /// The farthest fix (m): beyond it none comes.
+    pub max_range_m: f64,
+    /// Speed of sound in the water (m/s): the fix arrives late by 3 × range / speed.
+    pub sound_speed_mps: f64,
+    /// Whether the filter puts a late fix where it was measured (its state history replayed)
+    /// or, false, as if measured when it arrived.
+    pub compensate_latency: bool,
+    /// The chance that a fix is lost (0 to 1), drawn from the run's seed.
+    pub dropout: f64,
+}
+
+impl Default for UsblSpec {
+    fn default() -> UsblSpec {
+        UsblSpec {
+            refresh_s: 1.0,
+            transceiver_ned_m: [0.0, 0.0, 0.0],
+            range_fraction: 0.002,
+            min_error_m: 0.05,
+            max_range_m: 2000.0,
+            sound_speed_mps: 1500.0,
+            compensate_latency: true,
+            dropout: 0.0,
+        }
+    }
+}
+
+/// The depth sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DepthSpec {
+    /// Readings a second (Hz).
+    pub rate_hz: f64,
+    /// Noise, standard deviation (m).
+    pub noise_m: f64,
+}
+
+impl Default for DepthSpec {
+    fn default() -> DepthSpec {
+        DepthSpec {
+            rate_hz: 10.0,
+            noise_m: 0.02,
+        }
+    }
+}
+
+/// A compass (or an AHRS's heading).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompassSpec {
+    /// Readings a second (Hz).
+    pub rate_hz: f64,
+    /// Noise, standard deviation (°).
+    pub noise_deg: f64,
+}
+
+impl Default for CompassSpec {
+    fn default() -> CompassSpec {
+        CompassSpec {
+            rate_hz: 10.0,
+            noise_deg: 0.5,
+        }
+    }
+}
+
+/// GPS: position fixes while the antenna is out of the water.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GpsSpec {
+    /// Fixes a second (Hz).
+    pub rate_hz: f64,
+    /// Horizontal error per axis, standard deviation (m).
+    pub noise_m: f64,
+    /// The deepest the vehicle may be for a fix (m).
+    pub max_depth_m: f64,
+}
+
+impl Default for GpsSpec {
+    fn default() -> GpsSpec {
+        GpsSpec {
+            rate_hz: 1.0,
+            noise_m: 2.0,
+            max_depth_m: 0.3,
+        }
+    }
+}
+
+/// The estimate's error at t = 0, per axis, standard deviations: drawn for the run and the
+/// filter's first covariance.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialErrorSpec {
+    /// Position (m).
+    pub position_m: f64,
+    /// Velocity (m/s).
+    pub velocity_mps: f64,
+    /// Attitude (°).
+    pub attitude_deg: f64,
+}
+
+impl Default for InitialErrorSpec {
+    fn default() -> InitialErrorSpec {
+        InitialErrorSpec {
+            position_m: 0.5,
+            velocity_mps: 0.02,
+            attitude_deg: 0.2,
+        }
+    }
+}
+
+impl NavigationSpec {
+    /// Checks every field (`f` names `[navigation]`'s table in errors).
+    pub fn check(&self, f: &Fields) -> Result<(), InputError> {
+        let imu = f.table("imu");
+        imu.in_range("accel_bias_mg", self.imu.accel_bias_mg, 0.0, 100.0, "mg")?;
+        imu.in_range(
+            "gyro_bias_degph",
+            self.imu.gyro_bias_degph,
+            0.0,
+            3600.0,
+            "°/h",
+        )?;
+        imu.in_range(
+            "accel_noise_mg_per_rthz",
+            self.imu.accel_noise_mg_per_rthz,
+            0.0,
+            10.0,
+            "mg/√Hz",
+        )?;
+        imu.in_range(
+            "gyro_arw_deg_per_rth",
+            self.imu.gyro_arw_deg_per_rth,
+            0.0,
+            10.0,
+            "°/√h",
+        )?;
+        let rate = |t: &Fields, v: f64| t.in_range("rate_hz", v, 0.01, 1000.0, "Hz");
+        if let Some(d) = &self.dvl {
+            let t = f.table("dvl");
+            rate(&t, d.rate_hz)?;
+            t.in_range("noise_mps", d.noise_mps, 1e-6, 1.0, "m/s")?;
+            t.in_range("scale_factor", d.scale_factor, 0.0, 0.1, "")?;
+            t.in_range("min_altitude_m", d.min_altitude_m, 0.0, 1000.0, "m")?;
+            t.in_range(
+                "max_altitude_m",
+                d.max_altitude_m,
+                d.min_altitude_m,
+                6000.0,
+                "m",
+            )?;
+            t.in_range(
+                "water_track_noise_mps",
+                d.water_track_noise_mps,
+                1e-6,
+                5.0,
+                "m/s",
+            )?;
+        }
+        if let Some(u) = &self.usbl {
+            let t = f.table("usbl");
+            t.in_range("refresh_s", u.refresh_s, 0.01, 3600.0, "s")?;
+            for (i, c) in u.transceiver_ned_m.iter().enumerate() {
+                let far = crate::limits::MAX_START_M;
+                t.in_range(&format!("transceiver_ned_m[{i}]"), *c, -far, far, "m")?;
+            }
+            t.in_range("range_fraction", u.range_fraction, 0.0, 0.1, "")?;
+            t.in_range("min_error_m", u.min_error_m, 1e-4, 100.0, "m")?;
+            t.in_range("max_range_m", u.max_range_m, 1.0, 20_000.0, "m")?;
+            t.in_range("sound_speed_mps", u.sound_speed_mps, 1300.0, 1700.0, "m/s")?;
+            t.in_range("dropout", u.dropout, 0.0, 1.0, "")?;
+            let latency_s = 3.0 * u.max_range_m / u.sound_speed_mps;
+            if latency_s > super::MAX_LATENCY_S {
+                return Err(t.invalid(
+                    "max_range_m",
+                    format!(
+                        "a fix from {} m arrives {latency_s:.1} s late, past the {} s the \
+                         filter keeps of its history",
+                        u.max_range_m,
+                        super::MAX_LATENCY_S
+                    ),
+                ));
+            }
+        }
+        if let Some(d) = &self.depth {
+            let t = f.table("depth");
+            rate(&t, d.rate_hz)?;
+            t.in_range("noise_m", d.noise_m, 1e-6, 10.0, "m")?;
+        }
+        if let Some(c) = &self.compass {
+            let t = f.table("compass");
+            rate(&t, c.rate_hz)?;
+            t.in_range("noise_deg", c.noise_deg, 1e-4, 30.0, "°")?;
+        }
+        if let Some(g) = &self.gps {
+            let t = f.table("gps");
+            rate(&t, g.rate_hz)?;
+            t.in_range("noise_m", g.noise_m, 1e-3, 100.0, "m")?;
+            t.in_range("max_depth_m", g.max_depth_m, 0.0, 10.0, "m")?;
+        }
+        let t = f.table("initial");
+        t.in_range("position_m", self.initial.position_m, 0.0, 1000.0, "m")?;
+        t.in_range("velocity_mps", self.initial.velocity_mps, 0.0, 10.0, "m/s")?;
+        t.in_range("attitude_deg", self.initial.attitude_deg, 0.0, 30.0, "°")?;
+        Ok(())
+    }
+
+    /// The sensors in words, for `dynasim check`: "IMU, DVL 5 Hz, USBL every 1 s, depth, compass".
+    pub fn describe(&self) -> String {
+        let mut parts = vec!["IMU".to_string()];
+        if let Some(d) = &self.dvl {
+            parts.push(format!("DVL {} Hz", d.rate_hz));
+        }
+        if let Some(u) = &self.usbl {
+            parts.push(format!("USBL every {} s", u.refresh_s));
+        }
+        if let Some(d) = &self.depth {
+            parts.push(format!("depth {} Hz", d.rate_hz));
+        }
+        if let Some(c) = &self.compass {
+            parts.push(format!("compass {} Hz", c.rate_hz));
+        }
+        if let Some(g) = &self.gps {
+            parts.push(format!("GPS {} Hz at the surface", g.rate_hz));
+        }
+        format!("{} into an error-state Kalman filter", parts.join(", "))
+    }
+}
