@@ -641,3 +641,61 @@ fn the_csv_log_is_bounded_by_what_it_writes_not_by_its_estimate() {
     );
     assert!(rows > 1 && written - header >= rows * 100);
 }
+
+/// `[navigation]`: every sensor's fields checked, each error naming the dotted field and what
+/// was expected.
+#[test]
+fn bad_navigation_fields_are_named() {
+    let base = "vehicle = \"remus100\"\nduration_s = 10.0\n";
+    for (table, expected) in [
+        (
+            "[navigation.usbl]\nrefresh_s = 0.0\n",
+            "navigation.usbl.refresh_s: expected 0.01..=3600 s, got 0",
+        ),
+        (
+            "[navigation.dvl]\nmin_altitude_m = 50.0\nmax_altitude_m = 10.0\n",
+            "navigation.dvl.max_altitude_m: expected 50..=6000 m, got 10",
+        ),
+        (
+            "[navigation.imu]\naccel_bias_mg = -1.0\n",
+            "navigation.imu.accel_bias_mg: expected 0..=100 mg, got -1",
+        ),
+        (
+            "[navigation.usbl]\nmax_range_m = 20000.0\n",
+            "navigation.usbl.max_range_m: a fix from 20000 m arrives 40.0 s late",
+        ),
+        (
+            "[navigation.compass]\nnoise_deg = nan\n",
+            "navigation.compass.noise_deg",
+        ),
+        (
+            "[navigation.gps]\nrate_hz = 1e9\n",
+            "navigation.gps.rate_hz",
+        ),
+        ("[navigation]\nfilter = \"ukf\"\n", "unknown variant `ukf`"),
+        ("[navigation.imu]\nbias = 1.0\n", "unknown field `bias`"),
+    ] {
+        let e = scenario_error(&format!("{base}{table}"));
+        assert!(e.contains(expected), "{table}: {e}");
+    }
+}
+
+/// A study's `[navigation]`: the realistic USBL's fields need the Kalman filter.
+#[test]
+fn a_study_asks_for_the_filter_its_usbl_fields_need() {
+    let text =
+        "name = \"s\"\nvehicle = \"remus100\"\nseed = 1\nruns_per_cell = 1\nrefresh_s = [1.0]\n\
+                platform_speed_kn = [1.0]\nradius_m = [inf]\n[navigation]\nusbl_latency = true\n";
+    let e = dynasim_sim::recovery::study::Study::from_toml(Path::new("s.toml"), text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("navigation.filter") && e.contains("need filter = \"ekf\""),
+        "{e}"
+    );
+    let ok = text.replace(
+        "usbl_latency = true",
+        "usbl_latency = true\nfilter = \"ekf\"",
+    );
+    dynasim_sim::recovery::study::Study::from_toml(Path::new("s.toml"), &ok).unwrap();
+}

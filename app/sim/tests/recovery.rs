@@ -18,7 +18,11 @@ fn reference() -> Study {
 
 /// The 30 outcomes of the reference test with one cell changed.
 fn condition(refresh_s: f64, speed_kn: f64, radius_m: f64) -> Vec<Outcome> {
-    let mut s = reference();
+    condition_of(reference(), refresh_s, speed_kn, radius_m)
+}
+
+/// The same on `s`.
+fn condition_of(mut s: Study, refresh_s: f64, speed_kn: f64, radius_m: f64) -> Vec<Outcome> {
     s.spec.refresh_s = vec![refresh_s];
     s.spec.platform_speed_kn = vec![speed_kn];
     s.spec.radius_m = vec![radius_m];
@@ -133,6 +137,23 @@ fn position_dispersion_grows_with_the_refresh_interval_and_fails_beyond_three_se
     );
     assert_eq!(success(&fast), 1.0);
     assert!(success(&beyond) < 0.5, "{}", describe(&beyond));
+}
+
+/// The refresh study on dynasim's error-state Kalman filter (`[navigation] filter = "ekf"`),
+/// with the study's own sensor figures: the fixes give position only and the IMU keeps the
+/// attitude between them. At least 27 of 30 runs succeed at every refresh up to the study's
+/// 3 s (the study: all); the reset rule (the study's own reading, above) fails most beyond it.
+#[test]
+fn on_the_kalman_filter_the_refresh_study_succeeds_up_to_three_seconds() {
+    use dynasim_sim::recovery::nav::StudyFilter;
+    let mut ekf = reference();
+    ekf.spec.navigation.filter = StudyFilter::Ekf;
+    for refresh_s in [1.0, 3.0] {
+        let o = condition_of(ekf.clone(), refresh_s, 1.0, f64::INFINITY);
+        let ok = o.iter().filter(|o| o.success).count();
+        println!("ekf at {refresh_s} s: {ok} of 30");
+        assert!(ok >= 27, "{refresh_s} s: {ok} of 30: {}", describe(&o));
+    }
 }
 
 /// Runs are functions of their seed: the same run twice is bit-identical.

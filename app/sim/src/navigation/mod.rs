@@ -145,6 +145,9 @@ pub struct Navigation {
     pub innovations: Innovations,
     /// USBL fixes taken (arrived and applied) and lost (out of range or dropped).
     pub usbl_fixes: (u64, u64),
+    /// Where the USBL transceiver is now, when it moves (a platform's); the spec's place when
+    /// none.
+    pub usbl_transceiver_ned_m: Option<DVec3>,
     accel_bias_mps2: DVec3,
     gyro_bias_radps: DVec3,
     dvl_scale: f64,
@@ -237,6 +240,7 @@ impl Navigation {
             filter,
             innovations: Innovations::default(),
             usbl_fixes: (0, 0),
+            usbl_transceiver_ned_m: None,
             accel_bias_mps2,
             gyro_bias_radps,
             dvl_scale,
@@ -358,7 +362,10 @@ impl Navigation {
             }
         }
         if let Some(u) = spec.usbl.filter(|u| self.due(1.0 / u.refresh_s)) {
-            let range = (t.position_ned_m - DVec3::from_array(u.transceiver_ned_m)).length();
+            let transceiver = self
+                .usbl_transceiver_ned_m
+                .unwrap_or(DVec3::from_array(u.transceiver_ned_m));
+            let range = (t.position_ned_m - transceiver).length();
             let lost = self.rng.random::<f64>() < u.dropout;
             if range > u.max_range_m || lost {
                 self.usbl_fixes.1 += 1;
@@ -367,7 +374,10 @@ impl Navigation {
                 let z = t.position_ned_m + normal3(&mut self.rng, sigma);
                 self.in_flight.push(InFlight {
                     measured_step: self.step,
-                    arrives_s: t.t_s + 3.0 * range / u.sound_speed_mps,
+                    arrives_s: match u.latency {
+                        true => t.t_s + 3.0 * range / u.sound_speed_mps,
+                        false => t.t_s,
+                    },
                     meas: Meas::Position {
                         z_ned_m: z,
                         sigma_m: sigma,

@@ -140,6 +140,9 @@ pub struct UsblSpec {
     /// Whether the filter puts a late fix where it was measured (its state history replayed)
     /// or, false, as if measured when it arrived.
     pub compensate_latency: bool,
+    /// Whether fixes arrive late at all; false, at once (an idealised USBL, as the recovery
+    /// study assumes).
+    pub latency: bool,
     /// The chance that a fix is lost (0 to 1), drawn from the run's seed.
     pub dropout: f64,
 }
@@ -154,6 +157,7 @@ impl Default for UsblSpec {
             max_range_m: 2000.0,
             sound_speed_mps: 1500.0,
             compensate_latency: true,
+            latency: true,
             dropout: 0.0,
         }
     }

@@ -11,7 +11,7 @@
 
 use super::control::{Commands, ControlGains, PathErrors};
 use super::fly::{arrival, Drive, Outcome, Pilot};
-use super::nav::{NavErrors, Navigator};
+use super::nav::{Estimator, NavErrors};
 use super::plan::{plan, Plan};
 use super::platform::Platform;
 use super::study::{check_control, check_plan, plan_params, probe_plan, PlanSpec};
@@ -202,7 +202,7 @@ struct Flying {
     /// The bow in the platform's frame and its relative yaw and pitch after the last step.
     prev: (DVec3, (f64, f64)),
     /// The navigation, with `[recovery.navigation]`.
-    nav: Option<Navigator>,
+    nav: Option<Estimator>,
     /// The attitude and velocities before the step being taken (for the IMU's sample).
     before: (glam::DQuat, [f64; 6]),
     /// USBL fixes every this many steps.
@@ -307,7 +307,7 @@ impl Approach {
         let s = &sim.state;
         // What the controllers see: the navigation's estimate, or the truth.
         let seen = match &f.nav {
-            Some(n) => (n.position_ned_m, n.world_from_body, n.velocity_ned_mps),
+            Some(n) => n.seen(),
             None => (
                 s.position_ned_m,
                 s.world_from_body,
@@ -365,14 +365,14 @@ impl Approach {
         let prev = self.bow_in_platform(sim, drive.bow);
         let s = &sim.state;
         let nav = self.spec.navigation.map(|errors| {
-            use rand::SeedableRng;
-            Navigator::new(
+            Estimator::new(
                 errors,
                 model.water.gravity_mps2,
-                s.position_ned_m,
-                s.world_from_body,
-                s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]),
-                rand_chacha::ChaCha8Rng::seed_from_u64(self.seed),
+                sim.dt_s,
+                self.spec.refresh_s,
+                sim.time_s(),
+                (s.position_ned_m, s.world_from_body, s.nu),
+                self.seed,
             )
         });
         self.stage = Stage::Flying(Box::new(Flying {
@@ -395,10 +395,17 @@ impl Approach {
         let s = &sim.state;
         if let Some(nav) = f.nav.as_mut() {
             let after = (s.world_from_body, s.nu);
-            nav.propagate_over(sim.model.water.gravity_mps2, sim.dt_s, f.before, after);
-            if (sim.step_index() - f.start_step) % f.fix_every == 0 {
-                nav.fix(sim.time_s(), s.position_ned_m, s.world_from_body);
-            }
+            let transceiver = self.platform.pose(sim.time_s()).origin_ned_m;
+            nav.step(
+                sim.model.water.gravity_mps2,
+                sim.dt_s,
+                sim.time_s(),
+                f.before,
+                after,
+                s.position_ned_m,
+                transceiver,
+                (sim.step_index() - f.start_step) % f.fix_every == 0,
+            );
         }
         let (drive, prev) = (f.pilot.drive, f.prev);
         let plan_length_m = f.pilot.plan.length_m();

@@ -2,7 +2,7 @@
 //! estimate, and judge the arrival at the recovery point.
 
 use super::control::{Commands, ControlGains, Controller, PathErrors, Tracker};
-use super::nav::{NavErrors, Navigator};
+use super::nav::{Estimator, NavErrors};
 use super::plan::{plan, Plan, PlanParams};
 use super::platform::{Cage, Platform, PlatformPose};
 use crate::dynamics::{ActuatorValues, VehicleState};
@@ -11,8 +11,6 @@ use crate::math::{euler_zyx_from_quat, quat_from_euler_zyx, wrap_pi};
 use crate::vehicle::groups;
 use crate::{Mode, Simulation, VehicleModel};
 use glam::DVec3;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 /// Success bounds of the study (§2.5): ±0.4 m in position, ±10° in orientation.
 pub const POSITION_BOUND_M: f64 = 0.4;
@@ -225,7 +223,7 @@ pub struct Flight {
     pilot: Pilot,
     /// The vehicle.
     pub sim: Simulation,
-    nav: Navigator,
+    nav: Estimator,
     true_tracker: Tracker,
     radius_m: f64,
     control_every: u64,
@@ -403,13 +401,14 @@ impl Flight {
         let rpm0 = (u0 / drive.speed_per_rpm).min(drive.max_rpm);
         sim.start_group_at(groups::MAIN, rpm0);
         let g = model.water.gravity_mps2;
-        let nav = Navigator::new(
+        let nav = Estimator::new(
             setup.nav,
             g,
-            origin0,
-            q0,
-            q0 * DVec3::new(u0, 0.0, 0.0),
-            ChaCha8Rng::seed_from_u64(seed),
+            setup.dt_s,
+            setup.refresh_s,
+            0.0,
+            (origin0, q0, [u0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            seed,
         );
         let period = setup.gains.period_s;
         Ok(Flight {
@@ -440,12 +439,7 @@ impl Flight {
 
     /// What the controllers see: the navigation's estimate.
     fn seen(&self) -> Seen {
-        let nav = &self.nav;
-        (
-            nav.position_ned_m,
-            nav.world_from_body,
-            nav.velocity_ned_mps,
-        )
+        self.nav.seen()
     }
 
     /// The plan being flown.
@@ -571,14 +565,18 @@ impl Flight {
         }
         self.k = k + 1;
         let after = (sim.state.world_from_body, sim.state.nu);
-        self.nav
-            .propagate_over(self.setup.model.water.gravity_mps2, dt, before, after);
         let t1 = (k + 1) as f64 * dt;
-        if (k + 1) % self.fix_every == 0 {
-            self.nav
-                .fix(t1, sim.state.position_ned_m, sim.state.world_from_body);
-        }
         let pose = self.setup.platform.pose(t1);
+        self.nav.step(
+            self.setup.model.water.gravity_mps2,
+            dt,
+            t1,
+            before,
+            after,
+            sim.state.position_ned_m,
+            pose.origin_ned_m,
+            (k + 1) % self.fix_every == 0,
+        );
         let q = sim.state.world_from_body;
         let origin = sim.state.position_ned_m;
         let bow = self.pilot.drive.bow;

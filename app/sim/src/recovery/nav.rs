@@ -41,6 +41,27 @@ pub struct NavErrors {
     pub usbl_attitude_deg: f64,
     /// Time constant of the velocity and bias correction from the fixes (s).
     pub velocity_time_constant_s: f64,
+    /// The estimator: `"reset"`, the rule above (each fix replaces position and attitude), or
+    /// `"ekf"`, dynasim's error-state Kalman filter ([`crate::navigation`]): the fixes give
+    /// position only (as a USBL does) and the IMU keeps the attitude between them.
+    pub filter: StudyFilter,
+    /// With `"ekf"`: the fixes' error per axis also grows by this fraction of the slant range
+    /// from the platform (0.002 is a typical 0.2 %; 0, the study's fixed `usbl_position_m`).
+    pub usbl_range_fraction: f64,
+    /// With `"ekf"`: each fix arrives late by three travel times of sound from the platform
+    /// (1500 m/s) and is put where it was measured; false, at once (the study's reading).
+    pub usbl_latency: bool,
+}
+
+/// A study's estimator (`[navigation] filter`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StudyFilter {
+    /// The study's rule: each USBL fix replaces the position and attitude.
+    #[default]
+    Reset,
+    /// The error-state Kalman filter, position-only fixes.
+    Ekf,
 }
 
 impl Default for NavErrors {
@@ -53,6 +74,9 @@ impl Default for NavErrors {
             usbl_position_m: 0.01,
             usbl_attitude_deg: 0.1,
             velocity_time_constant_s: 1.0,
+            filter: StudyFilter::Reset,
+            usbl_range_fraction: 0.0,
+            usbl_latency: false,
         }
     }
 }
@@ -77,6 +101,22 @@ impl NavErrors {
             1e4,
             "s",
         )?;
+        nv.in_range(
+            "usbl_range_fraction",
+            self.usbl_range_fraction,
+            0.0,
+            0.1,
+            "",
+        )?;
+        if self.filter == StudyFilter::Reset
+            && (self.usbl_range_fraction > 0.0 || self.usbl_latency)
+        {
+            return Err(nv.invalid(
+                "filter",
+                "usbl_range_fraction and usbl_latency need filter = \"ekf\" (the reset rule \
+                 takes every fix as it comes)",
+            ));
+        }
         Ok(())
     }
 
@@ -90,6 +130,138 @@ impl NavErrors {
             usbl_position_m: 0.0,
             usbl_attitude_deg: 0.0,
             velocity_time_constant_s: 1.0,
+            ..NavErrors::default()
+        }
+    }
+
+    /// The `[navigation]` of a scenario that `"ekf"` flies: the IMU's figures, USBL fixes
+    /// every `refresh_s` of position only (the fixed error, or growing with range), no other
+    /// sensor; the estimate starts as a fix leaves it.
+    pub fn ekf_spec(&self, refresh_s: f64) -> crate::navigation::NavigationSpec {
+        use crate::navigation::spec::{ImuSpec, InitialErrorSpec, NavigationSpec, UsblSpec};
+        NavigationSpec {
+            imu: ImuSpec {
+                accel_bias_mg: self.accel_bias_mg,
+                gyro_bias_degph: self.gyro_bias_degph,
+                accel_noise_mg_per_rthz: self.accel_noise_mg_per_rthz,
+                gyro_arw_deg_per_rth: self.gyro_arw_deg_per_rth,
+            },
+            usbl: Some(UsblSpec {
+                refresh_s,
+                range_fraction: self.usbl_range_fraction,
+                min_error_m: self.usbl_position_m.max(1e-4),
+                max_range_m: 2500.0,
+                latency: self.usbl_latency,
+                ..UsblSpec::default()
+            }),
+            initial: InitialErrorSpec {
+                position_m: self.usbl_position_m,
+                velocity_mps: 0.001,
+                attitude_deg: self.usbl_attitude_deg,
+            },
+            ..NavigationSpec::default()
+        }
+    }
+}
+
+/// The navigation of a recovery run: the study's reset rule, or the Kalman filter.
+#[derive(Debug, Clone)]
+pub enum Estimator {
+    /// [`Navigator`]: fixes of position and attitude replace the estimate.
+    Reset(Box<Navigator>),
+    /// [`crate::navigation::Navigation`] with USBL fixes from the platform.
+    Ekf(Box<crate::navigation::Navigation>),
+}
+
+impl Estimator {
+    /// The estimator `errors` asks for, from the true pose and velocity at the start, its draws
+    /// from `seed`; fixes every `refresh_s` and steps of `dt_s`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        errors: NavErrors,
+        gravity_mps2: f64,
+        dt_s: f64,
+        refresh_s: f64,
+        t_s: f64,
+        (position_ned_m, world_from_body, nu): (DVec3, DQuat, [f64; 6]),
+        seed: u64,
+    ) -> Estimator {
+        use rand::SeedableRng;
+        let v = world_from_body * DVec3::new(nu[0], nu[1], nu[2]);
+        match errors.filter {
+            StudyFilter::Reset => Estimator::Reset(Box::new(Navigator::new(
+                errors,
+                gravity_mps2,
+                position_ned_m,
+                world_from_body,
+                v,
+                ChaCha8Rng::seed_from_u64(seed),
+            ))),
+            StudyFilter::Ekf => {
+                let truth = crate::navigation::Truth {
+                    t_s,
+                    position_ned_m,
+                    world_from_body,
+                    nu,
+                    current_ned_mps: DVec3::ZERO,
+                    altitude_m: None,
+                };
+                Estimator::Ekf(Box::new(crate::navigation::Navigation::new(
+                    errors.ekf_spec(refresh_s),
+                    truth,
+                    gravity_mps2,
+                    dt_s,
+                    seed,
+                )))
+            }
+        }
+    }
+
+    /// One physics step of `dt_s` ending at `t_s`, between the true attitudes and body
+    /// velocities `before` and `after`, the vehicle at `position_ned_m` after it and the
+    /// platform's USBL transceiver at `transceiver_ned_m`; `fix_due`: the reset rule's fix.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &mut self,
+        gravity_mps2: f64,
+        dt_s: f64,
+        t_s: f64,
+        before: (DQuat, [f64; 6]),
+        after: (DQuat, [f64; 6]),
+        position_ned_m: DVec3,
+        transceiver_ned_m: DVec3,
+        fix_due: bool,
+    ) {
+        match self {
+            Estimator::Reset(n) => {
+                n.propagate_over(gravity_mps2, dt_s, before, after);
+                if fix_due {
+                    n.fix(t_s, position_ned_m, after.0);
+                }
+            }
+            Estimator::Ekf(n) => {
+                n.usbl_transceiver_ned_m = Some(transceiver_ned_m);
+                n.advance(crate::navigation::Truth {
+                    t_s,
+                    position_ned_m,
+                    world_from_body: after.0,
+                    nu: after.1,
+                    current_ned_mps: DVec3::ZERO,
+                    altitude_m: None,
+                });
+            }
+        }
+    }
+
+    /// The estimate: position (m, NED), attitude, velocity (m/s, NED).
+    pub fn seen(&self) -> (DVec3, DQuat, DVec3) {
+        match self {
+            Estimator::Reset(n) => (n.position_ned_m, n.world_from_body, n.velocity_ned_mps),
+            Estimator::Ekf(n) => (
+                n.filter.position_ned_m,
+                n.filter.world_from_body,
+                n.filter.velocity_ned_mps,
+            ),
         }
     }
 }
