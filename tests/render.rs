@@ -630,3 +630,49 @@ fn the_ghost_is_drawn_see_through() {
         at(&ghost_over_floor)
     );
 }
+
+/// A run on navigation draws where the vehicle thinks it is: the vehicle again at the
+/// estimate, see-through in violet, with the horizontal 3σ ellipse about it. Dead reckoning
+/// in the bay (IMU and DVL, no fixes) for 300 s: the picture of the run has violet pixels near
+/// the vehicle that the same picture without the estimate has not; and the follow camera 12 m
+/// behind in the bay shows the scene, not the inside of a path tube (the terrain's size once
+/// made every line 10 m thick).
+#[test]
+fn a_run_on_navigation_draws_the_estimate_and_its_ellipse() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/nav-survey.toml"),
+    )
+    .unwrap();
+    let start = text.find("[navigation.usbl]").unwrap();
+    let end = text.find("[navigation.depth]").unwrap();
+    let dead_reckoning = format!("{}{}", &text[..start], &text[end..]);
+    let Some((mut r, w, t)) = run_to(&dead_reckoning, 300.0) else {
+        return;
+    };
+    let o = overlay(&w, &t);
+    let (_, ellipse) = o.estimate.clone().expect("the estimate is in the overlay");
+    assert!(ellipse.len() > 40);
+    let view = dynasim_scene::camera::parse_view("dist=12,incl=35", {
+        r.default_view(CameraKind::Follow, 1.33)
+    })
+    .unwrap();
+    let cam = r.camera(CameraKind::Follow, view, &o);
+    let with = r.render(&o, &cam, SIZE.0, SIZE.1).unwrap();
+    let mut bare = o.clone();
+    bare.estimate = None;
+    let without = r.render(&bare, &cam, SIZE.0, SIZE.1).unwrap();
+    let violet = |p: &image::Rgba<u8>| p.0[2] > 200 && p.0[0] > 120 && p.0[1] < 140;
+    let count = |img: &image::RgbaImage| img.pixels().filter(|p| violet(p)).count();
+    let (n_with, n_without) = (count(&with), count(&without));
+    assert!(
+        n_with > 300 && n_without < n_with / 10,
+        "violet pixels: {n_with} with the estimate, {n_without} without"
+    );
+    // Not one flat colour: the lines are thin at 12 m.
+    let path_pink = |p: &image::Rgba<u8>| p.0[0] > 200 && p.0[1] < 80 && p.0[2] > 130;
+    let pink = without.pixels().filter(|p| path_pink(p)).count();
+    assert!(
+        pink < (SIZE.0 * SIZE.1) as usize / 20,
+        "{pink} pixels of path colour: the camera sits inside a path tube"
+    );
+}

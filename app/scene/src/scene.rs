@@ -57,6 +57,31 @@ pub struct Overlay {
     /// The ghost: the vehicle with its base coefficients flying the same commands beside a
     /// tuned one (drawn translucent), and its trail.
     pub ghost: Option<(VehicleView, Vec<DVec3>)>,
+    /// Where the vehicle's navigation thinks it is (a `[navigation]`): the vehicle drawn
+    /// there, see-through in violet, and the horizontal 3σ ellipse of its position about it.
+    pub estimate: Option<(VehicleView, Vec<DVec3>)>,
+}
+
+/// The colour of the navigation estimate and its ellipse.
+pub const ESTIMATE_RGB: (u8, u8, u8) = (170, 90, 255);
+
+/// The closed loop (m, NED) of the 3σ ellipse of a horizontal position covariance
+/// `[[nn, ne], [ne, ee]]` (m²) about `centre`, at its depth, in `n` points.
+pub fn ellipse_3sigma(centre: DVec3, nn: f64, ne: f64, ee: f64, n: usize) -> Vec<DVec3> {
+    // The principal axes of the symmetric 2 × 2 matrix.
+    let mean = 0.5 * (nn + ee);
+    let d = (0.25 * (nn - ee).powi(2) + ne * ne).sqrt();
+    let (l1, l2) = ((mean + d).max(0.0), (mean - d).max(0.0));
+    let angle = 0.5 * (2.0 * ne).atan2(nn - ee);
+    let (a, b) = (3.0 * l1.sqrt(), 3.0 * l2.sqrt());
+    let (s, c) = angle.sin_cos();
+    (0..=n)
+        .map(|i| {
+            let t = std::f64::consts::TAU * i as f64 / n as f64;
+            let (x, y) = (a * t.cos(), b * t.sin());
+            centre + DVec3::new(c * x - s * y, s * x + c * y, 0.0)
+        })
+        .collect()
 }
 
 /// Splits `pts` into runs that keep clear of `hide` (centre, radius).
@@ -469,6 +494,10 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
     if let Some((_, trail)) = &o.ghost {
         m.tube(trail, 0.8 * r, srgb(80, 220, 255), unlit);
     }
+    if let Some((_, ellipse)) = &o.estimate {
+        let (cr, cg, cb) = ESTIMATE_RGB;
+        m.tube(ellipse, 0.6 * r, srgb(cr, cg, cb), unlit);
+    }
     if o.emergency.len() > 1 {
         m.tube(&o.emergency, 0.8 * r, srgb(60, 230, 90), unlit);
         for &w in &o.emergency[1..] {
@@ -507,6 +536,14 @@ pub fn translucent_mesh(o: &Overlay) -> Mesh {
             let c = vert.color;
             let grey = 0.3 * c[0] + 0.6 * c[1] + 0.1 * c[2];
             vert.color = [0.55 + 0.3 * grey, 0.8 + 0.15 * grey, 0.95, GHOST_ALPHA];
+        }
+    }
+    if let Some((v, _)) = &o.estimate {
+        let from = m.vertices.len();
+        vehicle_mesh(&mut m, v);
+        let c = srgb(ESTIMATE_RGB.0, ESTIMATE_RGB.1, ESTIMATE_RGB.2);
+        for vert in &mut m.vertices[from..] {
+            vert.color = [c[0], c[1], c[2], GHOST_ALPHA];
         }
     }
     m

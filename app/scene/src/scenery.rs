@@ -37,6 +37,10 @@ pub struct Scenery {
     pub obstacles: Vec<ObstacleSpec>,
 }
 
+/// The cosine of the angle within which a camera's line of sight counts as aimed at the
+/// vehicle (3°).
+const AIMED_COS: f64 = 0.998_6;
+
 impl std::fmt::Debug for Scenery {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Scenery")
@@ -120,7 +124,14 @@ impl Scenery {
             .as_ref()
             .map_or(self.terrain.centre, |v| v.position_ned_m);
         let cockpit = camera.fov_y_rad > COCKPIT_FOV_MIN_RAD;
-        let dist = match (cockpit, self.terrain.open_water) {
+        // A camera that looks straight at the vehicle (follow) frames the vehicle, not the
+        // terrain: in the bay, 15 km from its centre, the terrain's term made lines 10 m thick
+        // round a vehicle seen from 12 m, and the picture was all path.
+        let aims_at_vehicle = (target - camera.eye)
+            .normalize_or_zero()
+            .dot(camera.forward)
+            > AIMED_COS;
+        let dist = match (cockpit, self.terrain.open_water || aims_at_vehicle) {
             // The cockpit: lines sized for what lies a few lengths ahead.
             (true, _) => 8.0,
             // Open water frames nothing but the vehicle: its patch of surface round the start

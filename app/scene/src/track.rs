@@ -136,6 +136,20 @@ pub fn overlay(w: &WorldRun, tracker: &Tracker) -> Overlay {
             .unwrap_or_default(),
         hide_near: None,
         ghost: None,
+        estimate: w.run.navigation.as_ref().map(|n| {
+            let f = &n.filter;
+            let c = &f.cov;
+            (
+                VehicleView {
+                    spec: sim.model.spec.clone(),
+                    position_ned_m: f.position_ned_m,
+                    world_from_body: f.world_from_body,
+                    fin_rad: Vec::new(),
+                    shaft_rad: Vec::new(),
+                },
+                crate::scene::ellipse_3sigma(f.position_ned_m, c[(0, 0)], c[(0, 1)], c[(1, 1)], 48),
+            )
+        }),
     }
 }
 
