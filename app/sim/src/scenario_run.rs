@@ -173,12 +173,17 @@ impl ScenarioRun {
     /// step, then the sensors due now); nothing when it is there already, or there is none.
     /// The world calls it after each step's contacts; a step calls it first in any case.
     pub fn navigate(&mut self) {
+        self.navigate_over(None);
+    }
+
+    /// As [`ScenarioRun::navigate`], with the terrain's `map` for terrain matching.
+    pub fn navigate_over(&mut self, map: Option<&dyn crate::navigation::terrain::FloorMap>) {
         let truth = self.truth();
         let Some(n) = self.navigation.as_mut() else {
             return;
         };
         if n.truth().t_s + 0.5 * self.sim.dt_s < truth.t_s {
-            n.advance(truth);
+            n.advance_over(truth, map);
         }
     }
 

@@ -393,7 +393,11 @@ impl WorldRun {
                 .terrain
                 .as_ref()
                 .map(|t| t.depth_at_ned(p.x, p.y) - p.z);
-            self.run.navigate();
+            let map = self
+                .terrain
+                .as_ref()
+                .map(|t| t as &dyn dynasim_sim::navigation::terrain::FloorMap);
+            self.run.navigate_over(map);
         }
         if let Some(c) = contact {
             self.note_contact(c);

@@ -93,6 +93,21 @@ impl Terrain {
     }
 }
 
+impl dynasim_sim::navigation::terrain::FloorMap for Terrain {
+    /// The floor's depth where the terrain has water or land (a grid's cells, the pool's
+    /// walls); `None` outside a grid.
+    fn floor_depth_m(&self, north_m: f64, east_m: f64) -> Option<f64> {
+        match self {
+            Terrain::Pool(p) => Some(p.floor_depth_m(north_m, east_m)),
+            Terrain::Grid(g) => {
+                let (x, y) = (east_m - g.x0_m, north_m - g.y0_m);
+                let inside = (0.0..=g.width_m()).contains(&x) && (0.0..=g.height_m()).contains(&y);
+                inside.then(|| g.depth_at_ned(north_m, east_m))
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -16,6 +16,7 @@
 
 pub mod eskf;
 pub mod spec;
+pub mod terrain;
 
 pub use spec::NavigationSpec;
 
@@ -96,6 +97,7 @@ enum Meas {
 enum Source {
     Usbl,
     Gps,
+    Terrain,
     Dvl,
     Depth,
     Compass,
@@ -114,6 +116,8 @@ pub struct Innovations {
     pub compass: Option<(f64, f64)>,
     /// GPS residual (m, north and east) and its NIS.
     pub gps: Option<([f64; 2], f64)>,
+    /// Terrain matching's fix residual (m, north and east) and its NIS.
+    pub terrain: Option<([f64; 2], f64)>,
 }
 
 /// A step of the filter's history: its state after the IMU brought it to the step, the
@@ -148,6 +152,8 @@ pub struct Navigation {
     /// Where the USBL transceiver is now, when it moves (a platform's); the spec's place when
     /// none.
     pub usbl_transceiver_ned_m: Option<DVec3>,
+    /// Terrain-aided navigation, with `[navigation.terrain_matching]`.
+    pub matcher: Option<terrain::TerrainMatcher>,
     accel_bias_mps2: DVec3,
     gyro_bias_radps: DVec3,
     dvl_scale: f64,
@@ -216,7 +222,9 @@ impl Navigation {
         let accel_density = imu.accel_noise_mg_per_rthz * 1e-3 * G0_MPS2;
         let gyro_density = imu.gyro_arw_deg_per_rth.to_radians() / 60.0;
         let filter = Eskf {
-            position_ned_m: truth.position_ned_m + normal3(&mut rng, init.position_m),
+            position_ned_m: truth.position_ned_m
+                + normal3(&mut rng, init.position_m)
+                + DVec3::from_array(init.offset_ned_m),
             velocity_ned_mps: truth.v_ned() + normal3(&mut rng, init.velocity_mps),
             world_from_body: q0,
             accel_bias_mps2: DVec3::ZERO,
@@ -234,6 +242,10 @@ impl Navigation {
                 scale_psd: (0.01 * scale_sigma).powi(2).max(1e-16) / 60.0,
             },
         };
+        let matcher = spec.terrain_matching.map(|m| {
+            let p = filter.position_ned_m;
+            terrain::TerrainMatcher::new(m, (p.x, p.y), truth.t_s, &mut rng)
+        });
         let mut nav = Navigation {
             spec,
             history: VecDeque::new(),
@@ -241,6 +253,7 @@ impl Navigation {
             innovations: Innovations::default(),
             usbl_fixes: (0, 0),
             usbl_transceiver_ned_m: None,
+            matcher,
             accel_bias_mps2,
             gyro_bias_radps,
             dvl_scale,
@@ -269,6 +282,11 @@ impl Navigation {
     /// Moves on to `truth`, one physics step after the last: the IMU's sample of the step
     /// integrated, then every sensor due now measured, then the fixes that arrive now taken.
     pub fn advance(&mut self, truth: Truth) {
+        self.advance_over(truth, None);
+    }
+
+    /// As [`Navigation::advance`], with the terrain's `map` for terrain matching.
+    pub fn advance_over(&mut self, truth: Truth, map: Option<&dyn terrain::FloorMap>) {
         let (f_true, w_true) = true_imu(self.filter.gravity_mps2, self.dt_s, &self.last, &truth);
         let imu = self.spec.imu;
         let accel_sigma = imu.accel_noise_mg_per_rthz * 1e-3 * G0_MPS2 / self.dt_s.sqrt();
@@ -283,7 +301,58 @@ impl Navigation {
         self.last = truth;
         self.push_entry();
         self.measure(&truth);
+        if let Some(map) = map {
+            self.match_terrain(&truth, map);
+        }
         self.deliver(truth.t_s);
+    }
+
+    /// Terrain matching's update when due: the floor depth measured (the depth sensor's
+    /// reading plus the altimeter's range) matched on `map`; its fix, when it gives one, taken.
+    fn match_terrain(&mut self, t: &Truth, map: &dyn terrain::FloorMap) {
+        let Some(spec) = self.spec.terrain_matching else {
+            return;
+        };
+        if !self.due(1.0 / spec.period_s) {
+            return;
+        }
+        let Some(altitude) = t
+            .altitude_m
+            .filter(|a| (0.0..=spec.max_altitude_m).contains(a))
+        else {
+            return;
+        };
+        let depth_sigma = self.spec.depth.map_or(0.02, |d| d.noise_m);
+        let floor = t.position_ned_m.z
+            + normal(&mut self.rng, depth_sigma)
+            + altitude
+            + normal(&mut self.rng, spec.altimeter_noise_m);
+        let sigma = depth_sigma.hypot(spec.altimeter_noise_m);
+        let p = self.filter.position_ned_m;
+        let Some(m) = self.matcher.as_mut() else {
+            return;
+        };
+        let fix = m.update(t.t_s, (p.x, p.y), floor, sigma, map, &mut self.rng);
+        // Only a fix that knows better than the filter: successive fixes share the map and the
+        // particles' history, and taken every time they would make the filter sure of a
+        // position it has only from them.
+        let known_m = self.filter.sigma(idx::P).max(self.filter.sigma(idx::P + 1));
+        if let Some((n, e, s)) = fix.filter(|f| f.2 < known_m) {
+            self.apply_now(
+                Source::Terrain,
+                Meas::Horizontal {
+                    north_m: n,
+                    east_m: e,
+                    sigma_m: s,
+                },
+            );
+            // The fix moved the estimate; the particles stay where they are (the fix came
+            // from them), so the jump is no motion of theirs.
+            let p = self.filter.position_ned_m;
+            if let Some(m) = self.matcher.as_mut() {
+                m.moved_to((p.x, p.y));
+            }
+        }
     }
 
     fn push_entry(&mut self) {
@@ -410,7 +479,11 @@ impl Navigation {
                 sigma_m,
             } => {
                 if let Some(i) = f.update_horizontal(north_m, east_m, sigma_m) {
-                    self.innovations.gps = Some(([i.residual[0], i.residual[1]], i.nis));
+                    let r = Some(([i.residual[0], i.residual[1]], i.nis));
+                    match source {
+                        Source::Terrain => self.innovations.terrain = r,
+                        _ => self.innovations.gps = r,
+                    }
                 }
             }
             Meas::BodyVelocity {
@@ -437,7 +510,7 @@ impl Navigation {
             matches!(
                 (source, m),
                 (Source::Usbl, Meas::Position { .. })
-                    | (Source::Gps, Meas::Horizontal { .. })
+                    | (Source::Gps | Source::Terrain, Meas::Horizontal { .. })
                     | (Source::Dvl, Meas::BodyVelocity { .. })
                     | (Source::Depth, Meas::Depth { .. })
                     | (Source::Compass, Meas::Heading { .. })

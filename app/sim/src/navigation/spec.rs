@@ -45,6 +45,11 @@ pub struct NavigationSpec {
     /// GPS, when the vehicle is at the surface.
     #[serde(default)]
     pub gps: Option<GpsSpec>,
+    /// Terrain-aided navigation: the floor depth measured (depth plus an altimeter's range)
+    /// matched against the terrain grid by a particle filter, whose agreement is a position
+    /// fix.
+    #[serde(default)]
+    pub terrain_matching: Option<TerrainMatchingSpec>,
     /// Where the estimate starts, against the truth at t = 0: per-axis standard deviations.
     #[serde(default)]
     pub initial: InitialErrorSpec,
@@ -223,6 +228,54 @@ impl Default for GpsSpec {
     }
 }
 
+/// Terrain-aided navigation's figures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TerrainMatchingSpec {
+    /// Particles.
+    pub particles: u32,
+    /// Time between updates (s).
+    pub period_s: f64,
+    /// The altimeter's noise, standard deviation (m).
+    pub altimeter_noise_m: f64,
+    /// The altimeter's reach (m): no update farther from the floor.
+    pub max_altitude_m: f64,
+    /// The map's own error, standard deviation (m).
+    pub map_error_m: f64,
+    /// The particles' first spread round the estimate, per axis (m).
+    pub search_m: f64,
+    /// How fast the particles spread between updates (m/√s): the dead reckoning's growth of
+    /// error they allow for.
+    pub drift_mps: f64,
+    /// Spread given to copies at resampling (m).
+    pub roughening_m: f64,
+    /// Time between fixes given to the main filter (s).
+    pub fix_every_s: f64,
+    /// The particles' largest spread (m) for their mean to be a fix.
+    pub fix_spread_m: f64,
+    /// The least standard deviation a fix is given (m): successive fixes share the map's
+    /// errors and the particles' history, so each is worth less than its spread says.
+    pub min_fix_sigma_m: f64,
+}
+
+impl Default for TerrainMatchingSpec {
+    fn default() -> TerrainMatchingSpec {
+        TerrainMatchingSpec {
+            particles: 1000,
+            period_s: 1.0,
+            altimeter_noise_m: 0.5,
+            max_altitude_m: 300.0,
+            map_error_m: 1.0,
+            search_m: 100.0,
+            drift_mps: 0.1,
+            roughening_m: 1.0,
+            fix_every_s: 10.0,
+            fix_spread_m: 30.0,
+            min_fix_sigma_m: 5.0,
+        }
+    }
+}
+
 /// The estimate's error at t = 0, per axis, standard deviations: drawn for the run and the
 /// filter's first covariance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -234,6 +287,9 @@ pub struct InitialErrorSpec {
     pub velocity_mps: f64,
     /// Attitude (°).
     pub attitude_deg: f64,
+    /// A known offset of the position estimate from the truth at t = 0 (m, NED), added to the
+    /// drawn error: a vehicle that starts with its position wrong by this much.
+    pub offset_ned_m: [f64; 3],
 }
 
 impl Default for InitialErrorSpec {
@@ -242,6 +298,7 @@ impl Default for InitialErrorSpec {
             position_m: 0.5,
             velocity_mps: 0.02,
             attitude_deg: 0.2,
+            offset_ned_m: [0.0; 3],
         }
     }
 }
@@ -335,8 +392,25 @@ impl NavigationSpec {
             t.in_range("noise_m", g.noise_m, 1e-3, 100.0, "m")?;
             t.in_range("max_depth_m", g.max_depth_m, 0.0, 10.0, "m")?;
         }
+        if let Some(m) = &self.terrain_matching {
+            let t = f.table("terrain_matching");
+            t.in_range("particles", f64::from(m.particles), 50.0, 20_000.0, "")?;
+            t.in_range("period_s", m.period_s, 0.05, 600.0, "s")?;
+            t.in_range("altimeter_noise_m", m.altimeter_noise_m, 1e-3, 100.0, "m")?;
+            t.in_range("max_altitude_m", m.max_altitude_m, 1.0, 6000.0, "m")?;
+            t.in_range("map_error_m", m.map_error_m, 0.0, 100.0, "m")?;
+            t.in_range("search_m", m.search_m, 0.1, 10_000.0, "m")?;
+            t.in_range("drift_mps", m.drift_mps, 0.0, 10.0, "m/√s")?;
+            t.in_range("roughening_m", m.roughening_m, 0.0, 100.0, "m")?;
+            t.in_range("fix_every_s", m.fix_every_s, 0.05, 3600.0, "s")?;
+            t.in_range("fix_spread_m", m.fix_spread_m, 0.1, 10_000.0, "m")?;
+            t.in_range("min_fix_sigma_m", m.min_fix_sigma_m, 0.01, 1000.0, "m")?;
+        }
         let t = f.table("initial");
         t.in_range("position_m", self.initial.position_m, 0.0, 1000.0, "m")?;
+        for (i, o) in self.initial.offset_ned_m.iter().enumerate() {
+            t.in_range(&format!("offset_ned_m[{i}]"), *o, -10_000.0, 10_000.0, "m")?;
+        }
         t.in_range("velocity_mps", self.initial.velocity_mps, 0.0, 10.0, "m/s")?;
         t.in_range("attitude_deg", self.initial.attitude_deg, 0.0, 30.0, "°")?;
         Ok(())
@@ -359,6 +433,9 @@ impl NavigationSpec {
         }
         if let Some(g) = &self.gps {
             parts.push(format!("GPS {} Hz at the surface", g.rate_hz));
+        }
+        if let Some(m) = &self.terrain_matching {
+            parts.push(format!("terrain matching ({} particles)", m.particles));
         }
         format!("{} into an error-state Kalman filter", parts.join(", "))
     }

@@ -158,6 +158,7 @@ impl NavErrors {
                 position_m: self.usbl_position_m,
                 velocity_mps: 0.001,
                 attitude_deg: self.usbl_attitude_deg,
+                ..InitialErrorSpec::default()
             },
             ..NavigationSpec::default()
         }
