@@ -85,6 +85,14 @@ impl RerunStream {
             let o = pose.origin_ned_m;
             v.extend_from_slice(&[o.x, o.y, o.z, q.x, q.y, q.z, q.w]);
         }
+        if let (true, Some(n)) = (self.layout.navigated, &w.run.navigation) {
+            // Where the vehicle thinks it is, and how far that is from where it is.
+            let f = &n.filter;
+            let (o, q) = (f.position_ned_m, f.world_from_body);
+            v.extend_from_slice(&[o.x, o.y, o.z, q.x, q.y, q.z, q.w]);
+            let three_sigma = 3.0 * f.sigma(0).hypot(f.sigma(1));
+            v.extend_from_slice(&[(s.position_ned_m - o).length(), three_sigma]);
+        }
         debug_assert_eq!(v.len() - start, self.layout.width, "a frame's values");
         self.paths(w, t, tick)?;
         Ok(())

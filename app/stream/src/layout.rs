@@ -23,6 +23,9 @@ pub(crate) struct Layout {
     pub(crate) beams_body: Vec<(DVec3, DVec3)>,
     /// Whether the run has a recovery platform (its pose is fed every frame).
     pub(crate) platform: bool,
+    /// Whether the run navigates (`[navigation]`): the estimate's pose and its error are fed
+    /// every frame.
+    pub(crate) navigated: bool,
 }
 
 impl Layout {
@@ -79,6 +82,11 @@ impl Layout {
         if platform {
             tracks.push(Track::new("world/platform", Kind::Pose, 7));
         }
+        let navigated = w.run.navigation.is_some();
+        if navigated {
+            tracks.push(Track::new("world/estimate", Kind::Pose, 7));
+            tracks.push(Track::scalars("plots/navigation", 2));
+        }
         let feed = Feed { tracks };
         let beams_body = sonars_on
             .iter()
@@ -99,6 +107,7 @@ impl Layout {
             sonars_on,
             beams_body,
             platform,
+            navigated,
         };
         (layout, feed)
     }
@@ -156,6 +165,12 @@ impl RerunStream {
                 "r (rad/s)",
             ]),
         )?;
+        if self.layout.navigated {
+            rec.log_static(
+                "plots/navigation",
+                &pair("error from the truth (m)", "horizontal 3σ (m)"),
+            )?;
+        }
         rec.log_static(
             "plots/acceleration",
             &rerun::SeriesLines::new().with_names([

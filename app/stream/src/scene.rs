@@ -111,6 +111,15 @@ impl RerunStream {
             },
         );
         rec.log_static("world/vehicle", &mesh3d(&body))?;
+        if w.run.navigation.is_some() {
+            // The estimate: the hull again, in the window's violet.
+            let (r, g, b) = dynasim_scene::scene::ESTIMATE_RGB;
+            let mut ghost = body.clone();
+            for v in &mut ghost.vertices {
+                v.color = dynasim_scene::mesh::srgb(r, g, b);
+            }
+            rec.log_static("world/estimate", &mesh3d(&ghost))?;
+        }
         for (i, f) in spec.fins.iter().enumerate() {
             let hinge = DVec3::from_array(f.position_m);
             let mut m = Mesh::default();

@@ -443,3 +443,61 @@ fn a_recording_whose_writes_fail_part_way_is_an_error() {
         "{failed}"
     );
 }
+
+/// A run on navigation sends where the vehicle thinks it is: `world/estimate` (the hull in
+/// violet, its pose every frame) and `plots/navigation` (the estimate's distance from the truth
+/// and its horizontal 3σ), the error equal to the run's own at each frame.
+#[test]
+fn a_run_on_navigation_sends_its_estimate_and_its_error() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/nav-survey.toml"),
+    )
+    .unwrap()
+    .replace("duration_s = 1300.0", "duration_s = 20.0");
+    let mut s = Scenario::from_toml(Path::new("nav-survey.toml"), &text).unwrap();
+    let terrain = prepare(&mut s).unwrap();
+    let file = std::env::temp_dir().join(format!("dynasim-test-nav-{}.rrd", std::process::id()));
+    let mut w = WorldRun::new(&s, terrain);
+    let mut st = RerunStream::new(&Sink::Save(file.clone()), &w, &s.spec.obstacles, 10.0).unwrap();
+    let mut expected = Vec::new();
+    let mut next = 0.0;
+    loop {
+        st.observe(&w).unwrap();
+        let t = w.run.sim.time_s();
+        if t + 0.5 * w.run.sim.dt_s >= next {
+            let n = w.run.navigation.as_ref().unwrap();
+            let e = (w.run.sim.state.position_ned_m - n.filter.position_ned_m).length();
+            expected.push((w.run.sim.step_index() as i64, e));
+            next += 0.1;
+        }
+        if w.finished() {
+            break;
+        }
+        w.step().unwrap();
+    }
+    st.finish().unwrap();
+    let store = read_back(&file);
+    let translation = rerun::Transform3D::descriptor_translation().component;
+    let estimate_rows: usize = store
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/world/estimate" && !c.is_static())
+        .map(|c| c.iter_slices::<[f32; 3]>(translation).count())
+        .sum();
+    assert!(
+        estimate_rows >= 190,
+        "{estimate_rows} estimate poses for 201 frames"
+    );
+    assert!(
+        store
+            .iter()
+            .any(|c| c.entity_path().to_string() == "/world/estimate" && c.is_static()),
+        "the estimate's hull"
+    );
+    let got = series(&store, "/plots/navigation");
+    assert!(got.len() > 10, "{} navigation rows", got.len());
+    for (tick, error, sigma) in &got {
+        let (_, e) = expected.iter().find(|x| x.0 == *tick).unwrap();
+        assert!((error - e).abs() < 1e-9, "tick {tick}: {error} vs {e}");
+        assert!(*sigma > 0.0);
+    }
+}
