@@ -166,6 +166,7 @@ fn cross_track(figs: &mut Figures) -> Result<Vec<(DVec3, f64, f64)>> {
             series: both(cross_track_xy),
             equal_aspect: false,
             outlines: x_axis_outline(),
+            x_ticks: Vec::new(),
         },
         "cross-track from Pc = (0, 1, -1, 0, 0, 0), App. A gains Kx 1.0, K2 5.07, K3 0.75, dt 0.1 s",
     )?;
@@ -178,6 +179,7 @@ fn cross_track(figs: &mut Figures) -> Result<Vec<(DVec3, f64, f64)>> {
             series: both(cross_track_xz),
             equal_aspect: false,
             outlines: x_axis_outline(),
+            x_ticks: Vec::new(),
         },
         "same run; the vertical plane converges slowly (K2 = 5.07 gives ~100 s at 0.5)",
     )?;
@@ -196,6 +198,7 @@ fn spatial_convergence(figs: &mut Figures) -> Result<()> {
             series: vec![Series::new("s0 = 4, speed 2, dt 0.1 s", xy(&run), 0)],
             equal_aspect: false,
             outlines: x_axis_outline(),
+            x_ticks: Vec::new(),
         },
         "spatial tracking from Pc = (0, 1, -1, 0, 0, 0); s0 4 and speed 2 from App. B's header (the text gives none); no limiters (ch. V)",
     )?;
@@ -208,6 +211,7 @@ fn spatial_convergence(figs: &mut Figures) -> Result<()> {
             series: vec![Series::new("s0 = 4", xz(&run), 0)],
             equal_aspect: false,
             outlines: x_axis_outline(),
+            x_ticks: Vec::new(),
         },
         "same run, the x-z plane (Gamma)",
     )
@@ -234,6 +238,7 @@ fn any_heading(figs: &mut Figures) -> Result<()> {
             series,
             equal_aspect: true,
             outlines: vec![vec![(-10.0, 0.0), (40.0, 0.0)]],
+            x_ticks: Vec::new(),
         },
         "from (0, 1), headings every 45 deg (the OCR lost the thesis's step), s0 4",
     )
@@ -260,6 +265,7 @@ fn effect_of_s0(figs: &mut Figures) -> Result<()> {
             series: per_s0(xy),
             equal_aspect: false,
             outlines: x_axis_outline(),
+            x_ticks: Vec::new(),
         },
         "convergence distance grows in proportion to s0 (2.6 s0 to |y| < 0.01)",
     )?;
@@ -272,6 +278,7 @@ fn effect_of_s0(figs: &mut Figures) -> Result<()> {
             series: per_s0(curvature),
             equal_aspect: false,
             outlines: vec![],
+            x_ticks: Vec::new(),
         },
         "peak curvature -2/(s0^2 + 1) falls as s0 grows: the trade-off of space against curvature",
     )
@@ -292,6 +299,7 @@ fn cross_versus_spatial(figs: &mut Figures, cross_track_text: &CrossTrackRun) ->
             ],
             equal_aspect: false,
             outlines: x_axis_outline(),
+            x_ticks: Vec::new(),
         },
         "from (0, 1, -1) at the same speed: spatial tracking regains the path in 10 m, cross-track in 25 m",
     )
@@ -317,6 +325,7 @@ fn limiters(figs: &mut Figures) -> Result<()> {
             ],
             equal_aspect: false,
             outlines: vec![],
+            x_ticks: Vec::new(),
         },
         "s0 1 (inferred: the unlimited jump to -1.0 = -2/(s0^2+1)), |kappa| <= 0.1, rate 0.02 per 0.1 s tick (the text's; App. B's code has 0.01)",
     )
@@ -378,6 +387,7 @@ fn path_switching(figs: &mut Figures) -> Result<()> {
             ],
             equal_aspect: true,
             outlines: vec![corner.iter().map(|p| (p.x, p.y)).collect()],
+            x_ticks: Vec::new(),
         },
         "NPS AUV III limits (kappa 1/10 ft, full range in 1 s), s0 4 m, 0.6 m/s: turning before cuts the corner, turning after overshoots it",
     )
@@ -405,6 +415,7 @@ fn reversing(figs: &mut Figures) -> Result<()> {
             ],
             equal_aspect: true,
             outlines: vec![three.iter().map(|p| (p.x, p.y)).collect()],
+            x_ticks: Vec::new(),
         },
         "the same three waypoints flown both ways with turn-after switching: the two tracks differ",
     )
@@ -481,6 +492,7 @@ fn pool_box(figs: &mut Figures) -> Result<()> {
             series: vec![Series::new("travelled path", xy(&kinematic), 0)],
             equal_aspect: true,
             outlines: vec![pool_walls(), box_outline.clone()],
+            x_ticks: Vec::new(),
         },
         "App. B's box W1 (150, 200) W2 (150, 800) W3 (600, 800) W4 (600, 200) in, s0 150 in, start (200, 200) heading +y (the OCR lost the yaw), 24 in/s, NPS AUV III limiters",
     )?;
@@ -494,6 +506,7 @@ fn pool_box(figs: &mut Figures) -> Result<()> {
             series: vec![Series::new("travelled path", dynamic, 0)],
             equal_aspect: true,
             outlines: vec![pool_walls(), box_outline],
+            x_ticks: Vec::new(),
         },
         "the same box flown by the dynamic NPS AUV III model through its autopilot, 600 rpm",
     )
@@ -526,6 +539,7 @@ fn integral_los(figs: &mut Figures) -> Result<()> {
             series: pick(&["ilos", "ilos-borhaug", "los"]),
             equal_aspect: false,
             outlines: vec![],
+            x_ticks: Vec::new(),
         },
         "NPS AUV III dynamic, 0.6 m/s, 0.2 m/s current across a northbound line, start 5 m off, lookahead 3 m, Ki 0.02, kappa 0.3 (Lekkas & Fossen give no numbers)",
     )?;
@@ -538,6 +552,7 @@ fn integral_los(figs: &mut Figures) -> Result<()> {
             series: pick(&["course-los", "ilos-borhaug"]),
             equal_aspect: false,
             outlines: vec![],
+            x_ticks: Vec::new(),
         },
         "same run: course control needs no integrator",
     )

@@ -63,8 +63,11 @@ pub struct Plot<'a> {
     pub series: Vec<Series>,
     /// Same scale on both axes (tracks).
     pub equal_aspect: bool,
-    /// Extra dark-grey outlines (walls, reference paths) drawn under the series.
+    /// Extra dark-grey outlines (walls, reference paths, bounds) drawn under the series.
     pub outlines: Vec<Vec<(f64, f64)>>,
+    /// A categorical horizontal axis: a label at each of these places instead of numbers
+    /// (empty: a numeric axis).
+    pub x_ticks: Vec<(f64, String)>,
 }
 
 fn register_font() {
@@ -154,15 +157,26 @@ fn draw_into(
         .y_label_area_size(65)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(plot.x_label)
+    let ticks = &plot.x_ticks;
+    let categorical = |x: &f64| {
+        ticks
+            .iter()
+            .find(|(at, _)| (at - x).abs() < 1e-6)
+            .map_or(String::new(), |(_, l)| l.clone())
+    };
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(plot.x_label)
         .y_desc(plot.y_label)
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 18))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|e| err(&e))?;
+        .light_line_style(RGBColor(235, 235, 235));
+    if !ticks.is_empty() {
+        // Places 0, 1, … (the ticks' own): one label a place, no grid between.
+        mesh.x_labels(((x1 - x0).round() as usize + 1).max(2))
+            .x_label_formatter(&categorical)
+            .disable_x_mesh();
+    }
+    mesh.draw().map_err(|e| err(&e))?;
     for o in &plot.outlines {
         chart
             .draw_series(LineSeries::new(

@@ -336,7 +336,3 @@ pub fn save_first_run(study_path: &Path, rrd: &Path) -> Result<()> {
     );
     Ok(())
 }
-
-/// A factor the study varies: file-name part, axis label, its value for a run, how many
-/// values it takes.
-type Factor<'a> = (&'a str, &'a str, &'a dyn Fn(&RunRow) -> f64, usize);

@@ -4,6 +4,10 @@
 #[allow(unused_imports)]
 use super::*;
 
+/// A factor the study varies: file-name part, axis label, its value for a run, the values the
+/// study gives it.
+type Factor<'a> = (&'a str, &'a str, &'a dyn Fn(&RunRow) -> f64, Vec<f64>);
+
 /// The plots: errors along the first run's path (Fig. 6) and final errors against each factor
 /// the study varies (Figs. 7–9).
 pub(super) fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
@@ -50,90 +54,136 @@ pub(super) fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
                 series,
                 equal_aspect: false,
                 outlines: Vec::new(),
+                x_ticks: Vec::new(),
             };
             draw(&p, &plot, 900, 500)?;
             written.push(p);
         }
     }
     // Figs. 7–9: final errors against platform speed, radius and refresh, every arrived run a
-    // dot (spread a little across its column so the dispersion shows).
+    // dot (spread a little across its column so the dispersion shows): the study's values
+    // evenly spaced (a straight path as ∞), the bounds drawn, the runs outside them in orange, the
+    // runs that never arrived counted under the axis by failure.
     let factors: [Factor; 3] = [
         (
             "speed",
             "platform speed (kn)",
             &|r: &RunRow| r.platform_speed_kn,
-            study.spec.platform_speed_kn.len(),
+            study.spec.platform_speed_kn.clone(),
         ),
         (
             "radius",
-            "platform path radius (m; 0 = straight)",
-            &|r: &RunRow| {
-                if r.radius_m.is_finite() {
-                    r.radius_m
-                } else {
-                    0.0
-                }
-            },
-            study.spec.radius_m.len(),
+            "platform path radius (m)",
+            &|r: &RunRow| r.radius_m,
+            study.spec.radius_m.clone(),
         ),
         (
             "refresh",
             "USBL refresh interval (s)",
             &|r: &RunRow| r.refresh_s,
-            study.spec.refresh_s.len(),
+            study.spec.refresh_s.clone(),
         ),
     ];
-    for (name, label, x, count) in factors {
-        if count < 2 {
+    for (name, label, x, mut values) in factors {
+        if values.len() < 2 {
             continue;
         }
-        let xs: Vec<f64> = rows.iter().map(x).collect();
-        let span = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-            - xs.iter().copied().fold(f64::INFINITY, f64::min);
+        values.sort_by(f64::total_cmp);
+        values.dedup();
+        let place = |v: f64| values.iter().position(|&w| w == v).unwrap_or(0) as f64;
+        let ticks: Vec<(f64, String)> = values
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let l = if v.is_infinite() {
+                    "∞ (straight)".to_string()
+                } else {
+                    format!("{v}")
+                };
+                (i as f64, l)
+            })
+            .collect();
         // Each run its own place across a narrow band, horizontal left of the value and
         // vertical right of it, so that the dispersion shows.
         let per_cell = f64::from(study.spec.runs_per_cell.max(2) - 1);
-        let jitter = |r: &RunRow, k: f64| {
-            x(r) + span * (0.02 * k + 0.016 * (f64::from(r.run) / per_cell - 0.5))
+        let jitter =
+            |r: &RunRow, k: f64| place(x(r)) + 0.12 * k + 0.1 * (f64::from(r.run) / per_cell - 0.5);
+        let arrived = |ok: bool| -> Vec<&RunRow> {
+            rows.iter()
+                .filter(|r| r.arrival_time_s.is_finite() && r.success == ok)
+                .collect()
         };
-        let arrived: Vec<&RunRow> = rows
-            .iter()
-            .filter(|r| r.arrival_time_s.is_finite())
-            .collect();
-        let pts = |k: usize, side: f64| -> Vec<(f64, f64)> {
-            arrived
-                .iter()
+        let (inside, outside) = (arrived(true), arrived(false));
+        let pts = |runs: &[&RunRow], k: usize, side: f64| -> Vec<(f64, f64)> {
+            runs.iter()
                 .map(|r| (jitter(r, side), r.errors[k]))
                 .collect()
         };
-        for (what, y_label, a, b, la, lb) in [
+        // The runs that failed before the recovery point's plane, by failure.
+        let mut lost: std::collections::BTreeMap<String, usize> = Default::default();
+        for r in rows.iter().filter(|r| !r.arrival_time_s.is_finite()) {
+            let kind = r.failure.split(':').next().unwrap_or("").to_string();
+            *lost.entry(kind).or_default() += 1;
+        }
+        let lost_text = match lost.is_empty() {
+            true => String::new(),
+            false => format!(
+                "; not arrived: {}",
+                lost.iter()
+                    .map(|(k, n)| format!("{n} {k}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        let x_label = format!("{label}{lost_text}");
+        let span = (-0.5, values.len() as f64 - 0.5);
+        for (what, y_label, a, b, la, lb, bound) in [
             (
                 "position",
-                "final error (m)",
+                "final error (m; + starboard, + deep)",
                 1,
                 2,
                 "horizontal",
                 "vertical",
+                0.4,
             ),
-            ("bearing", "final error (deg)", 3, 4, "yaw", "pitch"),
+            (
+                "bearing",
+                "final error (deg; + to starboard, + nose up)",
+                3,
+                4,
+                "yaw",
+                "pitch",
+                10.0,
+            ),
         ] {
             let p = out.join(format!("final-{what}-errors-by-{name}.png"));
             let title = format!(
-                "Final {what} errors against {}",
+                "Final {what} errors against {} (bounds ±{bound})",
                 label.split(" (").next().unwrap_or(label)
             );
+            let mut missed = pts(&outside, a, -1.0);
+            missed.extend(pts(&outside, b, 1.0));
+            let mut series = vec![
+                Series::dots(la, pts(&inside, a, -1.0), 0),
+                Series::dots(lb, pts(&inside, b, 1.0), 1),
+            ];
+            if !missed.is_empty() {
+                series.push(Series::dots("outside the bounds", missed, 3));
+            }
             draw(
                 &p,
                 &Plot {
                     title: &title,
-                    x_label: label,
+                    x_label: &x_label,
                     y_label,
-                    series: vec![
-                        Series::dots(la, pts(a, -1.0), 0),
-                        Series::dots(lb, pts(b, 1.0), 1),
-                    ],
+                    series,
                     equal_aspect: false,
-                    outlines: Vec::new(),
+                    outlines: vec![
+                        vec![(span.0, bound), (span.1, bound)],
+                        vec![(span.0, -bound), (span.1, -bound)],
+                    ],
+                    x_ticks: ticks.clone(),
                 },
                 900,
                 500,
