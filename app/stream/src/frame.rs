@@ -92,6 +92,12 @@ impl RerunStream {
             v.extend_from_slice(&[o.x, o.y, o.z, q.x, q.y, q.z, q.w]);
             let three_sigma = 3.0 * f.sigma(0).hypot(f.sigma(1));
             v.extend_from_slice(&[(s.position_ned_m - o).length(), three_sigma]);
+            let inn = &n.innovations;
+            let three = |x: Option<([f64; 3], f64)>| x.map_or([f64::NAN; 3], |(r, _)| r);
+            v.extend_from_slice(&three(inn.usbl));
+            v.extend_from_slice(&three(inn.dvl));
+            v.push(inn.depth.map_or(f64::NAN, |d| d.0));
+            v.push(inn.compass.map_or(f64::NAN, |c| c.0));
         }
         debug_assert_eq!(v.len() - start, self.layout.width, "a frame's values");
         self.paths(w, t, tick)?;

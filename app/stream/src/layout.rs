@@ -28,6 +28,19 @@ pub(crate) struct Layout {
     pub(crate) navigated: bool,
 }
 
+/// The series of `plots/innovations`: each aiding sensor's latest residual, measured minus
+/// predicted (held between its readings; NaN before its first).
+pub(crate) const INNOVATIONS: [&str; 8] = [
+    "USBL north (m)",
+    "USBL east (m)",
+    "USBL down (m)",
+    "DVL u (m/s)",
+    "DVL v (m/s)",
+    "DVL w (m/s)",
+    "depth (m)",
+    "compass (rad)",
+];
+
 impl Layout {
     pub(crate) fn of(w: &WorldRun) -> (Layout, Feed) {
         let sim = &w.run.sim;
@@ -86,6 +99,7 @@ impl Layout {
         if navigated {
             tracks.push(Track::new("world/estimate", Kind::Pose, 7));
             tracks.push(Track::scalars("plots/navigation", 2));
+            tracks.push(Track::scalars("plots/innovations", INNOVATIONS.len()));
         }
         let feed = Feed { tracks };
         let beams_body = sonars_on
@@ -169,6 +183,10 @@ impl RerunStream {
             rec.log_static(
                 "plots/navigation",
                 &pair("error from the truth (m)", "horizontal 3σ (m)"),
+            )?;
+            rec.log_static(
+                "plots/innovations",
+                &rerun::SeriesLines::new().with_names(INNOVATIONS),
             )?;
         }
         rec.log_static(

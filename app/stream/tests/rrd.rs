@@ -500,4 +500,13 @@ fn a_run_on_navigation_sends_its_estimate_and_its_error() {
         assert!((error - e).abs() < 1e-9, "tick {tick}: {error} vs {e}");
         assert!(*sigma > 0.0);
     }
+    // The innovations: the USBL's and the DVL's residuals, small beside their readings.
+    let inn = series(&store, "/plots/innovations");
+    assert!(inn.len() > 10, "{} innovation rows", inn.len());
+    let last = inn.last().unwrap();
+    assert!(
+        last.1.is_finite() && last.1.abs() < 2.0,
+        "USBL north residual {}",
+        last.1
+    );
 }
