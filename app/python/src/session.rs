@@ -502,6 +502,25 @@ impl Session {
         self.world.run.mission.is_some()
     }
 
+    /// The navigation estimate (a scenario with `[navigation]`; None without): position (m,
+    /// NED), velocity over ground (m/s, NED), roll, pitch, yaw (rad), the 1σ of position (m,
+    /// NED) and the distance from the truth (m), as the CSV's nav_* columns have them.
+    fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(n) = &self.world.run.navigation else {
+            return Ok(None);
+        };
+        let f = &n.filter;
+        let d = PyDict::new(py);
+        d.set_item("position_ned_m", f.position_ned_m.to_array())?;
+        d.set_item("velocity_ned_mps", f.velocity_ned_mps.to_array())?;
+        let (roll, pitch, yaw) = f.euler_rad();
+        d.set_item("attitude_rad", [roll, pitch, yaw])?;
+        d.set_item("sigma_ned_m", [f.sigma(0), f.sigma(1), f.sigma(2)])?;
+        let truth = self.world.run.sim.state.position_ned_m;
+        d.set_item("error_m", (truth - f.position_ned_m).length())?;
+        Ok(Some(d))
+    }
+
     /// The sensors' latest readings: sonar ranges by name (None without an echo), altitude,
     /// measured depth and floor depth (m).
     fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

@@ -220,3 +220,19 @@ def test_a_run_and_a_session_save_rerun_recordings_like_the_cli(repo, dynasim_bi
         assert 0.8 * size < len(data) < 1.25 * size, (f, len(data), size)
     with pytest.raises(dynasim.InputError):
         dynasim.run(str(path), rerun=tmp_path / "x.rrd", rerun_hz=0.0)
+
+
+def test_a_session_on_navigation_gives_its_estimate(repo):
+    # nav-survey: the estimate is where guidance flies, near the truth, and the CSV's nav
+    # columns are the same numbers.
+    s = dynasim.Scenario.from_file(str(repo / "assets/scenarios/nav-survey.toml"))
+    sim = dynasim.Session(s)
+    sim.step(2000)
+    e = sim.estimate
+    assert e is not None and set(e) >= {"position_ned_m", "sigma_ned_m", "error_m"}
+    truth = sim.state.position_ned_m
+    assert abs(np.linalg.norm(truth - e["position_ned_m"]) - e["error_m"]) < 1e-9
+    assert e["error_m"] < 1.0 and (e["sigma_ned_m"] > 0).all()
+    row = sim.row()
+    assert row["nav_x_m"] == e["position_ned_m"][0]
+    assert dynasim.Session(dynasim.Scenario.build(vehicle="remus100", duration_s=5.0)).estimate is None

@@ -356,6 +356,17 @@ class Session:
         return self._s.sensors()
 
     @property
+    def estimate(self) -> Optional[Dict[str, Any]]:
+        """Where the vehicle's navigation thinks it is, for a scenario with `[navigation]`
+        (None without): `position_ned_m`, `velocity_ned_mps`, `attitude_rad` (roll, pitch,
+        yaw), `sigma_ned_m` (1σ of position), `error_m` (its distance from the truth). Guidance
+        flies on this; `state` is the truth."""
+        e = self._s.estimate()
+        if e is None:
+            return None
+        return {k: (np.array(v) if isinstance(v, list) else v) for k, v in e.items()}
+
+    @property
     def contacts(self) -> List[Dict[str, Any]]:
         """Every collision so far."""
         return [
