@@ -288,3 +288,56 @@ fn a_mission_on_the_estimate_differs_from_the_truth_by_the_navigation_error() {
         "flying on the estimate costs something"
     );
 }
+
+/// A vertical gyro (Magrino 1991's navigator has one) holds the estimate's roll and pitch: over
+/// 300 s of the box on the IMU and a DVL, its tilt error stays within a few tenths of a degree,
+/// with a NIS averaging its two degrees of freedom, where without it the gyro biases tilt the
+/// estimate further (2 °/h for 300 s).
+#[test]
+fn a_vertical_gyro_holds_roll_and_pitch() {
+    let tilt_error = |nav: &str, seed: u64| {
+        let mut run = ScenarioRun::new(&scenario(nav, seed, 300.0));
+        let (mut worst, mut nis, mut n, mut last) = (0.0_f64, 0.0, 0usize, None);
+        fly(&mut run, true, |r| {
+            let est = r.navigation.as_ref().unwrap();
+            let (er, ep, _) = est.filter.euler_rad();
+            let (tr, tp, _) = r.sim.euler_rad();
+            worst = worst.max((er - tr).abs().max((ep - tp).abs()));
+            if est.innovations.tilt != last {
+                last = est.innovations.tilt;
+                nis += last.unwrap().1;
+                n += 1;
+            }
+        });
+        (
+            worst.to_degrees(),
+            if n > 0 { nis / n as f64 } else { f64::NAN },
+        )
+    };
+    let with = "[navigation.imu]\n[navigation.dvl]\n[navigation.vertical_gyro]\nrate_hz = 1.0\n\
+                noise_deg = 0.1\n[navigation.initial]\nattitude_deg = 0.5\n";
+    let without = "[navigation.imu]\n[navigation.dvl]\n[navigation.initial]\nattitude_deg = 0.5\n";
+    let (mut nis_sum, mut worst_with, mut worst_without) = (0.0, 0.0_f64, 0.0_f64);
+    for seed in 0..6 {
+        let (w, nis) = tilt_error(with, seed);
+        let (wo, _) = tilt_error(without, seed);
+        eprintln!("seed {seed}: worst tilt error {w:.3}° with the vertical gyro, {wo:.3}° without; NIS {nis:.2}");
+        nis_sum += nis;
+        // From the first readings on: the 0.5° start error is corrected within seconds.
+        worst_with = worst_with.max(w);
+        worst_without = worst_without.max(wo);
+    }
+    let nis = nis_sum / 6.0;
+    assert!(
+        (1.6..=2.4).contains(&nis),
+        "average NIS {nis} for 2 degrees of freedom"
+    );
+    assert!(
+        worst_without > worst_with,
+        "{worst_without} vs {worst_with}"
+    );
+    assert!(
+        worst_with < 0.5,
+        "tilt error {worst_with}° with the vertical gyro"
+    );
+}

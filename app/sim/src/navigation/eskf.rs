@@ -254,6 +254,28 @@ impl Eskf {
         self.update(SVector::<f64, 1>::new(y), h, r)
     }
 
+    /// Roll and pitch (rad, ZYX; a vertical gyro's), standard deviation `sigma_rad` each.
+    pub fn update_tilt(
+        &mut self,
+        roll_rad: f64,
+        pitch_rad: f64,
+        sigma_rad: f64,
+    ) -> Option<Innovation<2>> {
+        let (roll, pitch, _) = self.euler_rad();
+        // The Euler rates of a body-axes rotation: φ̇ = p + (q sin φ + r cos φ) tan θ,
+        // θ̇ = q cos φ − r sin φ.
+        let (s, c, t) = (roll.sin(), roll.cos(), pitch.tan().clamp(-1e3, 1e3));
+        let mut h = SMatrix::<f64, 2, N>::zeros();
+        h[(0, idx::TH)] = 1.0;
+        h[(0, idx::TH + 1)] = s * t;
+        h[(0, idx::TH + 2)] = c * t;
+        h[(1, idx::TH + 1)] = c;
+        h[(1, idx::TH + 2)] = -s;
+        let r = SMatrix::<f64, 2, 2>::identity() * sigma_rad * sigma_rad;
+        let y = SVector::<f64, 2>::new(crate::math::wrap_pi(roll_rad - roll), pitch_rad - pitch);
+        self.update(y, h, r)
+    }
+
     /// Roll, pitch, yaw (rad, ZYX) of the estimate.
     pub fn euler_rad(&self) -> (f64, f64, f64) {
         crate::math::euler_zyx_from_quat(self.world_from_body)

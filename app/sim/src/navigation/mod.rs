@@ -90,6 +90,11 @@ enum Meas {
         z_rad: f64,
         sigma_rad: f64,
     },
+    Tilt {
+        roll_rad: f64,
+        pitch_rad: f64,
+        sigma_rad: f64,
+    },
 }
 
 /// Which sensor a measurement came from, for its innovation.
@@ -101,6 +106,7 @@ enum Source {
     Dvl,
     Depth,
     Compass,
+    VerticalGyro,
 }
 
 /// The latest innovation of each aided sensor (residual components and NIS), for the log.
@@ -118,6 +124,8 @@ pub struct Innovations {
     pub gps: Option<([f64; 2], f64)>,
     /// Terrain matching's fix residual (m, north and east) and its NIS.
     pub terrain: Option<([f64; 2], f64)>,
+    /// The vertical gyro's residual (roll, pitch; rad) and its NIS.
+    pub tilt: Option<([f64; 2], f64)>,
 }
 
 /// A step of the filter's history: its state after the IMU brought it to the step, the
@@ -416,6 +424,16 @@ impl Navigation {
                 },
             );
         }
+        if let Some(v) = spec.vertical_gyro.filter(|v| self.due(v.rate_hz)) {
+            let sigma = v.noise_deg.to_radians();
+            let (roll, pitch, _) = crate::math::euler_zyx_from_quat(t.world_from_body);
+            let m = Meas::Tilt {
+                roll_rad: roll + normal(&mut self.rng, sigma),
+                pitch_rad: pitch + normal(&mut self.rng, sigma),
+                sigma_rad: sigma,
+            };
+            self.apply_now(Source::VerticalGyro, m);
+        }
         if let Some(g) = spec.gps.filter(|g| self.due(g.rate_hz)) {
             if t.position_ned_m.z <= g.max_depth_m {
                 let n = t.position_ned_m.x + normal(&mut self.rng, g.noise_m);
@@ -505,6 +523,15 @@ impl Navigation {
                     self.innovations.compass = Some((i.residual[0], i.nis));
                 }
             }
+            Meas::Tilt {
+                roll_rad,
+                pitch_rad,
+                sigma_rad,
+            } => {
+                if let Some(i) = f.update_tilt(roll_rad, pitch_rad, sigma_rad) {
+                    self.innovations.tilt = Some(([i.residual[0], i.residual[1]], i.nis));
+                }
+            }
         }
         debug_assert!(
             matches!(
@@ -514,6 +541,7 @@ impl Navigation {
                     | (Source::Dvl, Meas::BodyVelocity { .. })
                     | (Source::Depth, Meas::Depth { .. })
                     | (Source::Compass, Meas::Heading { .. })
+                    | (Source::VerticalGyro, Meas::Tilt { .. })
             ),
             "a measurement from the wrong sensor"
         );

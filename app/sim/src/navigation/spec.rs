@@ -42,6 +42,9 @@ pub struct NavigationSpec {
     /// A magnetic compass (heading).
     #[serde(default)]
     pub compass: Option<CompassSpec>,
+    /// A vertical gyro (roll and pitch: Magrino 1991's navigator suite has one).
+    #[serde(default)]
+    pub vertical_gyro: Option<CompassSpec>,
     /// GPS, when the vehicle is at the surface.
     #[serde(default)]
     pub gps: Option<GpsSpec>,
@@ -381,10 +384,15 @@ impl NavigationSpec {
             rate(&t, d.rate_hz)?;
             t.in_range("noise_m", d.noise_m, 1e-6, 10.0, "m")?;
         }
-        if let Some(c) = &self.compass {
-            let t = f.table("compass");
-            rate(&t, c.rate_hz)?;
-            t.in_range("noise_deg", c.noise_deg, 1e-4, 30.0, "°")?;
+        for (name, sensor) in [
+            ("compass", &self.compass),
+            ("vertical_gyro", &self.vertical_gyro),
+        ] {
+            if let Some(c) = sensor {
+                let t = f.table(name);
+                rate(&t, c.rate_hz)?;
+                t.in_range("noise_deg", c.noise_deg, 1e-4, 30.0, "°")?;
+            }
         }
         if let Some(g) = &self.gps {
             let t = f.table("gps");
@@ -430,6 +438,9 @@ impl NavigationSpec {
         }
         if let Some(c) = &self.compass {
             parts.push(format!("compass {} Hz", c.rate_hz));
+        }
+        if let Some(c) = &self.vertical_gyro {
+            parts.push(format!("vertical gyro {} Hz", c.rate_hz));
         }
         if let Some(g) = &self.gps {
             parts.push(format!("GPS {} Hz at the surface", g.rate_hz));
