@@ -146,7 +146,7 @@ impl ScenarioRun {
         if let Some(n) = &spec.navigation {
             let truth = run.truth();
             run.navigation = Some(crate::navigation::Navigation::new(
-                n.clone(),
+                *n,
                 truth,
                 scenario.model.water.gravity_mps2,
                 spec.dt_s,

@@ -347,9 +347,12 @@ impl WorldRun {
         };
         self.sensors
             .update(sim.time_s(), sim.dt_s, &sim.state, &world);
-        // The avoider flies where the vehicle thinks it is.
-        let p = self.run.nav_state().position_ned_m;
         if let (Some(a), Some(m)) = (self.avoider.as_mut(), self.run.mission.as_mut()) {
+            // The avoider flies where the vehicle thinks it is.
+            let p = match &self.run.navigation {
+                Some(n) => n.filter.position_ned_m,
+                None => self.run.sim.state.position_ned_m,
+            };
             if let Some(event) = a.update(
                 p,
                 &self.sensors.readings,

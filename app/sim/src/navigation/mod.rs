@@ -29,7 +29,7 @@ use rand_distr::{Distribution, StandardNormal};
 use std::collections::VecDeque;
 
 /// Standard gravity for the mg unit (m/s²).
-const G0_MPS2: f64 = 9.806_65;
+pub(crate) const G0_MPS2: f64 = 9.806_65;
 
 /// How late a fix may arrive (s): the filter keeps this much history to put it in its place.
 pub const MAX_LATENCY_S: f64 = 5.0;
@@ -173,7 +173,8 @@ pub struct Navigation {
     in_flight: Vec<InFlight>,
 }
 
-fn normal3(rng: &mut ChaCha8Rng, sigma: f64) -> DVec3 {
+/// A draw of three independent Gaussians of `sigma` (none drawn for a `sigma` of 0).
+pub(crate) fn normal3(rng: &mut ChaCha8Rng, sigma: f64) -> DVec3 {
     DVec3::new(normal(rng, sigma), normal(rng, sigma), normal(rng, sigma))
 }
 
@@ -188,10 +189,26 @@ fn normal(rng: &mut ChaCha8Rng, sigma: f64) -> f64 {
 /// The IMU's measurement over a step from the truth before and after it: the mean specific
 /// force (m/s², body) and angular rate (rad/s, body).
 pub fn true_imu(gravity_mps2: f64, dt_s: f64, before: &Truth, after: &Truth) -> (DVec3, DVec3) {
-    let a_ned = (after.v_ned() - before.v_ned()) / dt_s;
-    let mid = before.world_from_body.slerp(after.world_from_body, 0.5);
+    imu_over_step(
+        gravity_mps2,
+        dt_s,
+        (before.world_from_body, before.v_body(), before.w_body()),
+        (after.world_from_body, after.v_body(), after.w_body()),
+    )
+}
+
+/// The same from the attitude, body velocity and body rate at each end of the step (the
+/// recovery study's navigator takes its samples here too).
+pub fn imu_over_step(
+    gravity_mps2: f64,
+    dt_s: f64,
+    before: (DQuat, DVec3, DVec3),
+    after: (DQuat, DVec3, DVec3),
+) -> (DVec3, DVec3) {
+    let a_ned = (after.0 * after.1 - before.0 * before.1) / dt_s;
+    let mid = before.0.slerp(after.0, 0.5);
     let f = mid.conjugate() * (a_ned - DVec3::new(0.0, 0.0, gravity_mps2));
-    (f, 0.5 * (before.w_body() + after.w_body()))
+    (f, 0.5 * (before.2 + after.2))
 }
 
 impl Navigation {
@@ -382,7 +399,7 @@ impl Navigation {
 
     /// The measurements due at this step, taken now (the USBL's put in flight).
     fn measure(&mut self, t: &Truth) {
-        let spec = self.spec.clone();
+        let spec = self.spec;
         if let Some(d) = spec.dvl.filter(|d| self.due(d.rate_hz)) {
             let bottom = t
                 .altitude_m

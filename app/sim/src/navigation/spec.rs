@@ -20,7 +20,7 @@ use crate::error::{Fields, InputError};
 use serde::{Deserialize, Serialize};
 
 /// `[navigation]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct NavigationSpec {
     /// The estimator: `"ekf"`.

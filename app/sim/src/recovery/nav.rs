@@ -18,10 +18,8 @@
 
 use glam::{DQuat, DVec3};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 
-/// Standard gravity for the mg unit (m/s²).
-const G0_MPS2: f64 = 9.806_65;
+use crate::navigation::{normal3, G0_MPS2};
 
 /// The IMU's and the USBL's errors (a study file's `[navigation]`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -298,14 +296,6 @@ pub struct Navigator {
     last_fix_s: f64,
 }
 
-fn normal3(rng: &mut ChaCha8Rng, sigma: f64) -> DVec3 {
-    if sigma == 0.0 {
-        return DVec3::ZERO;
-    }
-    let mut n = || -> f64 { StandardNormal.sample(rng) };
-    DVec3::new(n(), n(), n()) * sigma
-}
-
 impl Navigator {
     /// Starts from a first USBL fix of the true pose with the true velocity (the vehicle
     /// waited in the start area, its estimate settled), drawing the run's biases from `rng`.
@@ -345,13 +335,15 @@ impl Navigator {
         after: (&DQuat, DVec3, DVec3),
     ) -> ImuSample {
         // (attitude, body velocity, body rate) at each end.
-        let v0 = *before.0 * before.1;
-        let v1 = *after.0 * after.1;
-        let a_ned = (v1 - v0) / dt_s;
-        let mid = before.0.slerp(*after.0, 0.5);
+        let (specific_force_mps2, rate_radps) = crate::navigation::imu_over_step(
+            gravity_mps2,
+            dt_s,
+            (*before.0, before.1, before.2),
+            (*after.0, after.1, after.2),
+        );
         ImuSample {
-            specific_force_mps2: mid.conjugate() * (a_ned - DVec3::new(0.0, 0.0, gravity_mps2)),
-            rate_radps: 0.5 * (before.2 + after.2),
+            specific_force_mps2,
+            rate_radps,
         }
     }
 
