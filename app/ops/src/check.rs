@@ -19,7 +19,12 @@ pub fn scenario_check_line(s: &Scenario, terrain: Option<&dynasim_world::Terrain
         format!(", recovery into the platform's cage from t = {} s", r.at_s)
     });
     let navigation = s.spec.navigation.as_ref().map_or(String::new(), |n| {
-        format!(", guidance on navigation: {}", n.describe())
+        use dynasim_sim::navigation::spec::FilterKind;
+        match n.filter {
+            FilterKind::Ekf => format!(", guidance on navigation: {}", n.describe()),
+            // The rule starts with the approach; before it, the truth.
+            FilterKind::Reset => format!(", the approach on navigation: {}", n.describe()),
+        }
     });
     format!(
         "{}: ok: scenario, vehicle {} ({}), {} s at dt {} s, {} command steps, {} casualties{mission}{recovery}{navigation}{world}",
@@ -58,13 +63,14 @@ pub fn check_file(path: &Path) -> Result<String> {
             format!("{planned} of them")
         };
         Ok(format!(
-            "{}: ok: recovery study \"{}\", vehicle {}, {} cells x {} runs = {} runs, {of} plannable from their starts",
+            "{}: ok: recovery study \"{}\", vehicle {}, {} cells x {} runs = {} runs, {of} plannable from their starts, navigation: {}",
             path.display(),
             study.spec.name,
             study.model.spec.name,
             study.cells().len(),
             study.spec.runs_per_cell,
             runs.len(),
+            study.spec.navigation.describe_in_study(),
         ))
     } else if table.contains_key("vehicle") {
         let mut s = Scenario::from_toml(path, &text)?;

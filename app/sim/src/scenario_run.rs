@@ -65,6 +65,8 @@ pub struct ScenarioRun {
     /// The navigation sensors and estimator, if the scenario has a `[navigation]`: guidance
     /// then flies on the estimate.
     pub navigation: Option<crate::navigation::Navigation>,
+    /// The platform carrying the USBL's transceiver, when there is one.
+    usbl_platform: Option<crate::recovery::platform::Platform>,
     /// The floor's height under the vehicle (m), where the world knows a terrain: the DVL's
     /// bottom lock. The world sets it after each step.
     pub bottom_altitude_m: Option<f64>,
@@ -118,13 +120,21 @@ impl ScenarioRun {
             .spec
             .autopilot
             .and_then(|g| Autopilot::for_vehicle(&scenario.model, g));
+        use crate::navigation::spec::FilterKind;
+        let reset = spec.navigation.filter(|n| n.filter == FilterKind::Reset);
         let approach = match (&spec.recovery, &scenario.platform) {
             (Some(r), Some((platform, _))) => Some(crate::recovery::approach::Approach::new(
                 r.clone(),
                 *platform,
                 spec.dt_s,
                 spec.seed,
+                reset,
             )),
+            _ => None,
+        };
+        // The USBL's transceiver rides on the platform unless the file places it.
+        let usbl_platform = match (&scenario.platform, spec.navigation.and_then(|n| n.usbl)) {
+            (Some((platform, _)), Some(u)) if u.transceiver_ned_m.is_none() => Some(*platform),
             _ => None,
         };
         let mut run = ScenarioRun {
@@ -141,12 +151,13 @@ impl ScenarioRun {
             pending_sonars: Vec::new(),
             refused: Vec::new(),
             navigation: None,
+            usbl_platform,
             bottom_altitude_m: None,
         };
-        if let Some(n) = &spec.navigation {
+        if let Some(n) = spec.navigation.filter(|n| n.filter == FilterKind::Ekf) {
             let truth = run.truth();
             run.navigation = Some(crate::navigation::Navigation::new(
-                *n,
+                n,
                 truth,
                 scenario.model.water.gravity_mps2,
                 spec.dt_s,
@@ -182,6 +193,9 @@ impl ScenarioRun {
         let Some(n) = self.navigation.as_mut() else {
             return;
         };
+        if let Some(p) = &self.usbl_platform {
+            n.usbl_transceiver_ned_m = Some(p.pose(truth.t_s).origin_ned_m);
+        }
         if n.truth().t_s + 0.5 * self.sim.dt_s < truth.t_s {
             n.advance_over(truth, map);
         }
@@ -291,7 +305,11 @@ impl ScenarioRun {
                 if a.flying() && (self.mission.is_some() || self.holds.any()) {
                     a.hand_over(now, "a mission or a hold");
                 }
-                if a.control(&mut self.sim) {
+                let estimate = self.navigation.as_ref().map(|n| {
+                    let f = &n.filter;
+                    (f.position_ned_m, f.world_from_body, f.velocity_ned_mps)
+                });
+                if a.control(&mut self.sim, estimate) {
                     // The approach takes the vehicle: the mission and the holds end.
                     self.mission = None;
                     self.holds = Holds::default();

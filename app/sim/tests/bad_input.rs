@@ -680,22 +680,83 @@ fn bad_navigation_fields_are_named() {
     }
 }
 
-/// A study's `[navigation]`: the realistic USBL's fields need the Kalman filter.
+/// A study's `[navigation]` is a scenario's table: the realistic USBL's fields need the
+/// Kalman filter, the refresh and the transceiver are the study's, it has no terrain; a
+/// scenario asks for a `[recovery]` before the reset rule, the reset table for the rule.
 #[test]
-fn a_study_asks_for_the_filter_its_usbl_fields_need() {
+fn a_study_and_a_scenario_share_the_navigation_table_and_its_rules() {
+    use dynasim_sim::recovery::study::Study;
     let text =
         "name = \"s\"\nvehicle = \"remus100\"\nseed = 1\nruns_per_cell = 1\nrefresh_s = [1.0]\n\
-                platform_speed_kn = [1.0]\nradius_m = [inf]\n[navigation]\nusbl_latency = true\n";
-    let e = dynasim_sim::recovery::study::Study::from_toml(Path::new("s.toml"), text)
-        .unwrap_err()
-        .to_string();
+                platform_speed_kn = [1.0]\nradius_m = [inf]\n[navigation]\n";
+    let study_error = |extra: &str| {
+        Study::from_toml(Path::new("s.toml"), &format!("{text}{extra}"))
+            .unwrap_err()
+            .to_string()
+    };
+    for (extra, expected) in [
+        (
+            "[navigation.usbl]\nlatency = true\n",
+            "navigation.usbl.latency",
+        ),
+        (
+            "[navigation.usbl]\nrange_fraction = 0.01\n",
+            "need filter = \"ekf\"",
+        ),
+        (
+            "filter = \"ekf\"\n[navigation.usbl]\nrefresh_s = 2.0\n",
+            "refresh_s list sets it",
+        ),
+        (
+            "filter = \"ekf\"\n[navigation.usbl]\ntransceiver_ned_m = [0.0, 0.0, 0.0]\n",
+            "rides on the platform",
+        ),
+        (
+            "filter = \"ekf\"\n[navigation.terrain_matching]\n",
+            "no terrain",
+        ),
+        ("[navigation.dvl]\n", "the IMU and the USBL's fixes only"),
+        (
+            "filter = \"ekf\"\n[navigation.reset]\n",
+            "it needs filter = \"reset\"",
+        ),
+        (
+            "[navigation.reset]\nattitude_deg = -1.0\n",
+            "navigation.reset.attitude_deg",
+        ),
+        (
+            "[navigation.usbl]\nlatency = 3\n",
+            "navigation.usbl.latency: invalid type",
+        ),
+    ] {
+        let e = study_error(extra);
+        assert!(e.contains(expected), "{extra}: {e}");
+    }
+    // The realistic USBL and any other sensor on the Kalman filter; the study's figures
+    // where left out.
+    let ok = Study::from_toml(
+        Path::new("s.toml"),
+        &format!(
+            "{text}filter = \"ekf\"\n[navigation.usbl]\nlatency = true\nrange_fraction = 0.002\n\
+             [navigation.dvl]\n[navigation.depth]\n"
+        ),
+    )
+    .unwrap();
+    let n = ok.spec.navigation;
+    let u = n.usbl.unwrap();
+    assert!(u.latency && u.range_fraction == 0.002);
+    assert_eq!(
+        u.min_error_m, 0.01,
+        "the study's figure, not a scenario's 0.05 m"
+    );
+    assert!(n.dvl.is_some() && n.depth.is_some() && n.reset.is_none());
+    // A scenario: the reset rule needs a [recovery]; its table needs the rule.
+    let base = "vehicle = \"remus100\"\nduration_s = 10.0\n[navigation]\n";
+    let e = scenario_error(&format!("{base}filter = \"reset\"\n"));
     assert!(
-        e.contains("navigation.filter") && e.contains("need filter = \"ekf\""),
+        e.contains("navigation.filter") && e.contains("[recovery]"),
         "{e}"
     );
-    let ok = text.replace(
-        "usbl_latency = true",
-        "usbl_latency = true\nfilter = \"ekf\"",
-    );
-    dynasim_sim::recovery::study::Study::from_toml(Path::new("s.toml"), &ok).unwrap();
+    let e = scenario_error(&format!("{base}[navigation.reset]\n"));
+    assert!(e.contains("navigation.reset"), "{e}");
 }

@@ -145,9 +145,10 @@ fn position_dispersion_grows_with_the_refresh_interval_and_fails_beyond_three_se
 /// 3 s (the study: all); the reset rule (the study's own reading, above) fails most beyond it.
 #[test]
 fn on_the_kalman_filter_the_refresh_study_succeeds_up_to_three_seconds() {
-    use dynasim_sim::recovery::nav::StudyFilter;
+    use dynasim_sim::navigation::spec::FilterKind;
     let mut ekf = reference();
-    ekf.spec.navigation.filter = StudyFilter::Ekf;
+    ekf.spec.navigation.filter = FilterKind::Ekf;
+    ekf.spec.navigation.reset = None;
     for refresh_s in [1.0, 3.0] {
         let o = condition_of(ekf.clone(), refresh_s, 1.0, f64::INFINITY);
         let ok = o.iter().filter(|o| o.success).count();

@@ -19,6 +19,8 @@ pub(crate) enum Kind {
     Beams,
     /// A point (3).
     Point,
+    /// An ellipsoid: centre (3), half sizes (3), quaternion xyzw (4).
+    Ellipsoid,
 }
 
 /// Frames as the simulation's thread writes them: times, and `width` values a frame, the
@@ -194,6 +196,17 @@ impl Track {
             Kind::Point => {
                 let cols = rerun::Points3D::update_fields()
                     .with_positions((0..n).map(|r| v3(r, 0)))
+                    .columns(ones())?;
+                rec.send_columns(path, times, cols)?;
+            }
+            Kind::Ellipsoid => {
+                let cols = rerun::Ellipsoids3D::update_fields()
+                    .with_centers((0..n).map(|r| v3(r, 0)))
+                    .with_half_sizes((0..n).map(|r| v3(r, 3)))
+                    .with_quaternions((0..n).map(|r| {
+                        let i = r * 10 + 6;
+                        rerun::Quaternion::from_xyzw([f(i), f(i + 1), f(i + 2), f(i + 3)])
+                    }))
                     .columns(ones())?;
                 rec.send_columns(path, times, cols)?;
             }

@@ -90,6 +90,9 @@ impl RerunStream {
             let f = &n.filter;
             let (o, q) = (f.position_ned_m, f.world_from_body);
             v.extend_from_slice(&[o.x, o.y, o.z, q.x, q.y, q.z, q.w]);
+            let (half, axes) = f.position_ellipsoid_3sigma();
+            v.extend_from_slice(&[o.x, o.y, o.z, half.x, half.y, half.z]);
+            v.extend_from_slice(&[axes.x, axes.y, axes.z, axes.w]);
             let three_sigma = 3.0 * f.sigma(0).hypot(f.sigma(1));
             v.extend_from_slice(&[(s.position_ned_m - o).length(), three_sigma]);
             let inn = &n.innovations;

@@ -23,8 +23,8 @@ pub(crate) struct Layout {
     pub(crate) beams_body: Vec<(DVec3, DVec3)>,
     /// Whether the run has a recovery platform (its pose is fed every frame).
     pub(crate) platform: bool,
-    /// Whether the run navigates (`[navigation]`): the estimate's pose and its error are fed
-    /// every frame.
+    /// Whether the run navigates (`[navigation]`): the estimate's pose, its position's 3σ
+    /// ellipsoid and its error are fed every frame.
     pub(crate) navigated: bool,
 }
 
@@ -98,6 +98,7 @@ impl Layout {
         let navigated = w.run.navigation.is_some();
         if navigated {
             tracks.push(Track::new("world/estimate", Kind::Pose, 7));
+            tracks.push(Track::new("world/estimate_3sigma", Kind::Ellipsoid, 10));
             tracks.push(Track::scalars("plots/navigation", 2));
             tracks.push(Track::scalars("plots/innovations", INNOVATIONS.len()));
         }

@@ -6,5 +6,5 @@
 pub use re_sdk::log::TimeColumn;
 pub use re_sdk::*;
 pub use re_sdk_types::archetypes::*;
-pub use re_sdk_types::components::{Color, Text, TextLogLevel, TriangleIndices};
+pub use re_sdk_types::components::{Color, FillMode, Text, TextLogLevel, TriangleIndices};
 pub use re_sdk_types::datatypes::{Angle, Quaternion, RotationAxisAngle};

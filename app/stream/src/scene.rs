@@ -119,6 +119,14 @@ impl RerunStream {
                 v.color = dynasim_scene::mesh::srgb(r, g, b);
             }
             rec.log_static("world/estimate", &mesh3d(&ghost))?;
+            // Its position's 3σ ellipsoid (centre, size and axes every frame), as a wire cage.
+            rec.log_static(
+                "world/estimate_3sigma",
+                &rerun::Ellipsoids3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(r, g, b)])
+                    .with_fill_mode(rerun::FillMode::MajorWireframe)
+                    .with_line_radii([0.02]),
+            )?;
         }
         for (i, f) in spec.fins.iter().enumerate() {
             let hinge = DVec3::from_array(f.position_m);

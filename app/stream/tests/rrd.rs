@@ -445,8 +445,9 @@ fn a_recording_whose_writes_fail_part_way_is_an_error() {
 }
 
 /// A run on navigation sends where the vehicle thinks it is: `world/estimate` (the hull in
-/// violet, its pose every frame) and `plots/navigation` (the estimate's distance from the truth
-/// and its horizontal 3σ), the error equal to the run's own at each frame.
+/// violet, its pose every frame), `world/estimate_3sigma` (its position's 3σ ellipsoid) and
+/// `plots/navigation` (the estimate's distance from the truth and its horizontal 3σ), the
+/// error equal to the run's own at each frame.
 #[test]
 fn a_run_on_navigation_sends_its_estimate_and_its_error() {
     let text = std::fs::read_to_string(
@@ -476,7 +477,35 @@ fn a_run_on_navigation_sends_its_estimate_and_its_error() {
         w.step().unwrap();
     }
     st.finish().unwrap();
+    let (last_half, _) = w
+        .run
+        .navigation
+        .as_ref()
+        .unwrap()
+        .filter
+        .position_ellipsoid_3sigma();
     let store = read_back(&file);
+    // The 3σ ellipsoid of the estimate's position, every frame: its half axes longest first,
+    // the last one sent the filter's at the end.
+    let half_sizes = rerun::Ellipsoids3D::descriptor_half_sizes().component;
+    let halves: Vec<[f32; 3]> = store
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/world/estimate_3sigma" && !c.is_static())
+        .flat_map(|c| {
+            c.iter_slices::<[f32; 3]>(half_sizes)
+                .flat_map(|s| s.to_vec())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert!(halves.len() >= 100, "{} ellipsoids", halves.len());
+    for h in &halves {
+        assert!(h[0] >= h[1] && h[1] >= h[2] && h[2] > 0.0, "{h:?}");
+    }
+    let want = [last_half.x as f32, last_half.y as f32, last_half.z as f32];
+    assert!(
+        halves.iter().any(|h| h == &want),
+        "the last ellipsoid {want:?} among those sent"
+    );
     let translation = rerun::Transform3D::descriptor_translation().component;
     let estimate_rows: usize = store
         .iter()

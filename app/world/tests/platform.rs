@@ -286,11 +286,11 @@ fn a_mission_started_during_the_approach_takes_the_vehicle() {
         .contains("a mission or a hold took the vehicle")));
 }
 
-/// `platform-recovery.toml`, `extra` in its `[recovery]` table, run to its end.
+/// `platform-recovery.toml` with `extra` tables at its end, run to its end.
 fn flown_recovery(extra: &str) -> WorldRun {
-    let text = std::fs::read_to_string("../../assets/scenarios/platform-recovery.toml")
-        .unwrap()
-        .replace("at_s = 0.0 ", &format!("{extra}\nat_s = 0.0 "));
+    let text = std::fs::read_to_string("../../assets/scenarios/platform-recovery.toml").unwrap()
+        + "\n"
+        + extra;
     let mut s = Scenario::from_toml(Path::new("platform-recovery.toml"), &text).unwrap();
     let terrain = prepare(&mut s).unwrap();
     let mut w = WorldRun::new(&s, terrain);
@@ -315,27 +315,60 @@ fn arrival_of(w: &WorldRun) -> dynasim_sim::recovery::fly::Outcome {
 }
 
 #[test]
-fn the_approach_flies_on_the_studys_navigation_when_asked() {
+fn the_approach_flies_on_the_scenarios_navigation() {
     let truth = arrival_of(&flown_recovery(""));
-    // The study's IMU and USBL errors: another arrival, still within the bounds, as in the
-    // study at this refresh.
-    let noisy = arrival_of(&flown_recovery("refresh_s = 0.5\nnavigation = {}"));
+    // The study's reset rule (its IMU and USBL figures, fixes every 0.5 s): another arrival,
+    // still within the bounds, as in the study at this refresh.
+    let reset = "[navigation]\nfilter = \"reset\"\n[navigation.usbl]\nrefresh_s = 0.5\n";
+    let noisy = arrival_of(&flown_recovery(reset));
     assert!(noisy.success, "{noisy:?}");
     assert!((noisy.position_error_h_m - truth.position_error_h_m).abs() > 0.01);
     // Perfect sensors: the estimate is the truth but for the integration's rounding.
     let perfect = arrival_of(&flown_recovery(
-        "navigation = { accel_bias_mg = 0.0, gyro_bias_degph = 0.0, accel_noise_mg_per_rthz = 0.0, \
-         gyro_arw_deg_per_rth = 0.0, usbl_position_m = 0.0, usbl_attitude_deg = 0.0 }",
+        "[navigation]\nfilter = \"reset\"\n[navigation.imu]\naccel_bias_mg = 0.0\n\
+         gyro_bias_degph = 0.0\naccel_noise_mg_per_rthz = 0.0\ngyro_arw_deg_per_rth = 0.0\n\
+         [navigation.usbl]\nmin_error_m = 0.0001\n[navigation.reset]\nattitude_deg = 0.0\n",
     ));
     assert!((perfect.position_error_m() - truth.position_error_m()).abs() < 0.01);
+    // The Kalman filter with a scenario's defaults: fixes every second from the platform's
+    // transceiver (their error growing with range, late by the travel time), the depth sensor
+    // and a compass. The approach flies on the estimate the run has kept from its start.
+    let ekf = flown_recovery(
+        "[navigation]\n[navigation.usbl]\nrefresh_s = 1.0\n[navigation.depth]\n[navigation.compass]\n",
+    );
+    let on_ekf = arrival_of(&ekf);
+    assert!(on_ekf.success, "{on_ekf:?}");
+    assert!((on_ekf.position_error_h_m - truth.position_error_h_m).abs() > 0.01);
+    let n = ekf
+        .run
+        .navigation
+        .as_ref()
+        .expect("the scenario's navigation");
+    assert!(n.innovations.usbl.is_some());
+    let platform = ekf.platform.as_ref().expect("a platform").platform;
+    let at = n.usbl_transceiver_ned_m.expect("the transceiver moves");
+    let t = ekf.run.sim.time_s();
+    assert!((at - platform.pose(t).origin_ned_m).length() < 1e-9, "{at}");
+    // One definition: the scenario's table, with the field named in its errors.
+    let text = "vehicle = \"remus100\"\nduration_s = 100.0\n[initial]\nx_m = -150.0\nz_m = 50.0\n\
+         [platform]\nspeed_kn = 1.0\ndepth_m = 50.0\n[recovery]\n";
     let e = Scenario::from_toml(
         Path::new("r.toml"),
-        "vehicle = \"remus100\"\nduration_s = 100.0\n[initial]\nx_m = -150.0\nz_m = 50.0\n\
-         [platform]\nspeed_kn = 1.0\ndepth_m = 50.0\n[recovery.navigation]\naccel_bias_mg = -1.0\n",
+        &format!(
+            "{text}[navigation]\nfilter = \"reset\"\n[navigation.imu]\naccel_bias_mg = -1.0\n"
+        ),
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("recovery.navigation.accel_bias_mg"), "{e}");
+    assert!(e.contains("navigation.imu.accel_bias_mg"), "{e}");
+    // The old place is gone, and says so.
+    let e = Scenario::from_toml(
+        Path::new("r.toml"),
+        &format!("{text}[recovery.navigation]\naccel_bias_mg = 1.0\n"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("unknown field `navigation`"), "{e}");
 }
 
 #[test]

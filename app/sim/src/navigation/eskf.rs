@@ -286,6 +286,26 @@ impl Eskf {
         self.cov[(i, i)].max(0.0).sqrt()
     }
 
+    /// The 3σ ellipsoid of the position's error about the estimate: its half axes (m, longest
+    /// first) and the rotation taking its axes to NED (the covariance's eigenvectors).
+    pub fn position_ellipsoid_3sigma(&self) -> (DVec3, DQuat) {
+        let block = self.cov.fixed_view::<3, 3>(idx::P, idx::P).into_owned();
+        let sym = 0.5 * (block + block.transpose());
+        let eig = nalgebra::SymmetricEigen::new(sym);
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+        let half = |k: usize| 3.0 * eig.eigenvalues[order[k]].max(0.0).sqrt();
+        let axis = |k: usize| {
+            let c = eig.eigenvectors.column(order[k]);
+            DVec3::new(c[0], c[1], c[2])
+        };
+        let (x, y) = (axis(0), axis(1));
+        // A right-handed frame, whatever the eigenvectors' signs.
+        let z = x.cross(y);
+        let q = DQuat::from_mat3(&DMat3::from_cols(x, y, z)).normalize();
+        (DVec3::new(half(0), half(1), half(2)), q)
+    }
+
     /// The error state of the estimate against the truth (position, velocity, attitude; the
     /// biases and the DVL's scale against `true_errors`), in the filter's convention.
     pub fn error_against(
@@ -312,5 +332,53 @@ impl Eskf {
         put(idx::BG, true_biases.1 - self.gyro_bias_radps);
         e[idx::SF] = true_errors.2 - self.dvl_scale;
         e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ellipsoid_has_the_covariances_axes_and_three_sigmas() {
+        // A covariance with σ = 4, 2, 1 m along axes turned 30° about down, then 10° about the
+        // new north.
+        let r = DQuat::from_rotation_z(30f64.to_radians()) * DQuat::from_rotation_x(0.17);
+        let m = mat3(DMat3::from_quat(r));
+        let d = SMatrix::<f64, 3, 3>::from_diagonal(&nalgebra::Vector3::new(16.0, 4.0, 1.0));
+        let mut cov = Cov::identity() * 1e-6;
+        cov.fixed_view_mut::<3, 3>(idx::P, idx::P)
+            .copy_from(&(m * d * m.transpose()));
+        let f = Eskf {
+            position_ned_m: DVec3::ZERO,
+            velocity_ned_mps: DVec3::ZERO,
+            world_from_body: DQuat::IDENTITY,
+            accel_bias_mps2: DVec3::ZERO,
+            gyro_bias_radps: DVec3::ZERO,
+            dvl_scale: 0.0,
+            cov,
+            gravity_mps2: 9.81,
+            noise: ProcessNoise {
+                accel_psd: 0.0,
+                gyro_psd: 0.0,
+                accel_bias_psd: 0.0,
+                gyro_bias_psd: 0.0,
+                scale_psd: 0.0,
+            },
+        };
+        let (half, q) = f.position_ellipsoid_3sigma();
+        assert!(
+            (half - DVec3::new(12.0, 6.0, 3.0)).length() < 1e-9,
+            "{half}"
+        );
+        // Each axis is the covariance's (up to its sign); the frame is right-handed.
+        for (k, want) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
+            let got = q * want;
+            assert!(
+                (got.dot(r * want).abs() - 1.0).abs() < 1e-9,
+                "axis {k}: {got}"
+            );
+        }
+        assert!(((q * DVec3::X).cross(q * DVec3::Y) - q * DVec3::Z).length() < 1e-9);
     }
 }

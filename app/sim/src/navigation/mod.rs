@@ -468,7 +468,7 @@ impl Navigation {
         if let Some(u) = spec.usbl.filter(|u| self.due(1.0 / u.refresh_s)) {
             let transceiver = self
                 .usbl_transceiver_ned_m
-                .unwrap_or(DVec3::from_array(u.transceiver_ned_m));
+                .unwrap_or(DVec3::from_array(u.transceiver_ned_m.unwrap_or([0.0; 3])));
             let range = (t.position_ned_m - transceiver).length();
             let lost = self.rng.random::<f64>() < u.dropout;
             if range > u.max_range_m || lost {

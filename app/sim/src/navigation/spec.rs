@@ -2,9 +2,14 @@
 //! bias and limits, and the estimator that fuses them. Off when the table is absent: guidance
 //! then reads the true state, as it always did.
 //!
+//! A recovery study's file has the same table: its `refresh_s` list sets the USBL's refresh
+//! and the platform carries the transceiver. There, and wherever `filter = "reset"` (the
+//! recovery study's rule), a field left out takes the study's figure
+//! ([`NavigationSpec::recovery_study`]) instead of the scenario default.
+//!
 //! ```toml
 //! [navigation]
-//! filter = "ekf"                  # the error-state Kalman filter (the only one for scenarios)
+//! filter = "ekf"                  # the error-state Kalman filter; "reset", the study's rule
 //! [navigation.imu]                # every physics step; the KVH 1750 class by default
 //! accel_bias_mg = 2.0
 //! [navigation.dvl]                # bottom track within its altitudes, else water track
@@ -23,9 +28,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct NavigationSpec {
-    /// The estimator: `"ekf"`.
+    /// The estimator: `"ekf"` or the recovery study's `"reset"`.
     #[serde(default)]
     pub filter: FilterKind,
+    /// The reset rule's figures (`filter = "reset"` only).
+    #[serde(default)]
+    pub reset: Option<ResetSpec>,
     /// The inertial measurement unit (every physics step). Its figures by default when the
     /// table is omitted: a navigation suite always has one.
     #[serde(default)]
@@ -66,6 +74,30 @@ pub enum FilterKind {
     /// both IMU biases.
     #[default]
     Ekf,
+    /// The recovery study's rule (§2.3 I): the IMU integrated between USBL fixes, each fix
+    /// of position *and attitude* replacing the estimate, the velocity and the accelerometers'
+    /// bias corrected from the position's innovation. A real USBL measures no attitude: kept
+    /// to reproduce the study's reading ([`crate::recovery::nav::Navigator`]).
+    Reset,
+}
+
+/// The reset rule's own figures (`[navigation.reset]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ResetSpec {
+    /// Each fix's attitude error per axis, standard deviation (°; the study's ±0.1°).
+    pub attitude_deg: f64,
+    /// Time constant of the velocity and bias correction from the fixes (s).
+    pub velocity_time_constant_s: f64,
+}
+
+impl Default for ResetSpec {
+    fn default() -> ResetSpec {
+        ResetSpec {
+            attitude_deg: 0.1,
+            velocity_time_constant_s: 1.0,
+        }
+    }
 }
 
 /// The IMU's errors (the recovery study's KVH 1750 class figures by default).
@@ -133,10 +165,11 @@ impl Default for DvlSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct UsblSpec {
-    /// Time between fixes (s).
+    /// Time between fixes (s). A study's `refresh_s` list sets it.
     pub refresh_s: f64,
-    /// The transceiver's position (m, NED; at the surface by default).
-    pub transceiver_ned_m: [f64; 3],
+    /// The transceiver's position (m, NED). Left out: on the platform when the scenario has
+    /// one (and always in a study), else at the surface above the origin.
+    pub transceiver_ned_m: Option<[f64; 3]>,
     /// Error per axis as a fraction of the slant range (0.002 is 0.2 %, typical).
     pub range_fraction: f64,
     /// The least error per axis, whatever the range (m).
@@ -159,7 +192,7 @@ impl Default for UsblSpec {
     fn default() -> UsblSpec {
         UsblSpec {
             refresh_s: 1.0,
-            transceiver_ned_m: [0.0, 0.0, 0.0],
+            transceiver_ned_m: None,
             range_fraction: 0.002,
             min_error_m: 0.05,
             max_range_m: 2000.0,
@@ -306,9 +339,95 @@ impl Default for InitialErrorSpec {
     }
 }
 
+/// Where a `[navigation]` table is read: the rules differ a little.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    /// A scenario file; `recovery`: it has a `[recovery]` approach (into a platform's cage).
+    Scenario {
+        /// Whether the scenario has a `[recovery]`.
+        recovery: bool,
+    },
+    /// A recovery study's file.
+    Study,
+}
+
 impl NavigationSpec {
-    /// Checks every field (`f` names `[navigation]`'s table in errors).
-    pub fn check(&self, f: &Fields) -> Result<(), InputError> {
+    /// The recovery study's figures (§2.3 I): the KVH 1750 class IMU (2 mg, 2 °/h), USBL fixes
+    /// of ±0.01 m (and, for the reset rule, ±0.1°) with no error growing with range and no
+    /// latency, the estimate starting as a fix leaves it; the reset rule. A study file's
+    /// `[navigation]`, and a scenario's with `filter = "reset"`, start from these.
+    pub fn recovery_study() -> NavigationSpec {
+        NavigationSpec {
+            filter: FilterKind::Reset,
+            reset: Some(ResetSpec::default()),
+            imu: ImuSpec::default(),
+            usbl: Some(UsblSpec {
+                refresh_s: 0.1,
+                transceiver_ned_m: None,
+                range_fraction: 0.0,
+                min_error_m: 0.01,
+                max_range_m: 2500.0,
+                sound_speed_mps: 1500.0,
+                compensate_latency: true,
+                latency: false,
+                dropout: 0.0,
+            }),
+            initial: InitialErrorSpec {
+                position_m: 0.01,
+                velocity_mps: 0.001,
+                attitude_deg: 0.1,
+                offset_ned_m: [0.0; 3],
+            },
+            ..NavigationSpec::default()
+        }
+    }
+
+    /// A `[navigation]` table read in `place`: in a study, or with `filter = "reset"`, the
+    /// fields it leaves out take [`NavigationSpec::recovery_study`]'s figures; else the
+    /// defaults. The error names the field.
+    pub fn from_table(table: toml::Table, place: Place) -> Result<NavigationSpec, String> {
+        let reset = table.get("filter").and_then(toml::Value::as_str) == Some("reset");
+        if place == Place::Study {
+            if let Some(u) = table.get("usbl").and_then(toml::Value::as_table) {
+                for (key, why) in [
+                    ("refresh_s", "the study's refresh_s list sets it"),
+                    (
+                        "transceiver_ned_m",
+                        "in a study the transceiver rides on the platform",
+                    ),
+                ] {
+                    if u.contains_key(key) {
+                        return Err(format!("navigation.usbl.{key}: {why}"));
+                    }
+                }
+            }
+        }
+        if place != Place::Study && !reset {
+            return toml::Value::Table(table).try_into().map_err(field_error);
+        }
+        let toml::Value::Table(mut base) = toml::Value::try_from(Self::recovery_study())
+            .map_err(|e| format!("the study's figures: {e}"))?
+        else {
+            return Err("the study's figures are not a table".into());
+        };
+        if !reset {
+            // The study's conditions with the Kalman filter: no reset figures.
+            base.remove("reset");
+        }
+        for (key, value) in table {
+            match (base.get_mut(&key), value) {
+                (Some(toml::Value::Table(b)), toml::Value::Table(v)) => b.extend(v),
+                (_, value) => {
+                    base.insert(key, value);
+                }
+            }
+        }
+        toml::Value::Table(base).try_into().map_err(field_error)
+    }
+
+    /// Checks every field (`f` names `[navigation]`'s table in errors) for `place`.
+    pub fn check(&self, f: &Fields, place: Place) -> Result<(), InputError> {
+        self.check_filter(f, place)?;
         let imu = f.table("imu");
         imu.in_range("accel_bias_mg", self.imu.accel_bias_mg, 0.0, 100.0, "mg")?;
         imu.in_range(
@@ -357,7 +476,7 @@ impl NavigationSpec {
         if let Some(u) = &self.usbl {
             let t = f.table("usbl");
             t.in_range("refresh_s", u.refresh_s, 0.01, 3600.0, "s")?;
-            for (i, c) in u.transceiver_ned_m.iter().enumerate() {
+            for (i, c) in u.transceiver_ned_m.iter().flatten().enumerate() {
                 let far = crate::limits::MAX_START_M;
                 t.in_range(&format!("transceiver_ned_m[{i}]"), *c, -far, far, "m")?;
             }
@@ -424,14 +543,109 @@ impl NavigationSpec {
         Ok(())
     }
 
+    /// The rules of the filter and the place.
+    fn check_filter(&self, f: &Fields, place: Place) -> Result<(), InputError> {
+        match self.filter {
+            FilterKind::Ekf => {
+                if self.reset.is_some() {
+                    return Err(f.invalid(
+                        "reset",
+                        "[navigation.reset] is the reset rule's: it needs filter = \"reset\"",
+                    ));
+                }
+            }
+            FilterKind::Reset => {
+                if place == (Place::Scenario { recovery: false }) {
+                    return Err(f.invalid(
+                        "filter",
+                        "\"reset\" is the recovery study's rule, whose fixes come from the \
+                         platform: it needs a [recovery] approach (or \"ekf\")",
+                    ));
+                }
+                for (name, given) in [
+                    ("dvl", self.dvl.is_some()),
+                    ("depth", self.depth.is_some()),
+                    ("compass", self.compass.is_some()),
+                    ("vertical_gyro", self.vertical_gyro.is_some()),
+                    ("gps", self.gps.is_some()),
+                    ("terrain_matching", self.terrain_matching.is_some()),
+                ] {
+                    if given {
+                        return Err(f.invalid(
+                            name,
+                            "the reset rule takes the IMU and the USBL's fixes only: \
+                             filter = \"ekf\" fuses other sensors",
+                        ));
+                    }
+                }
+                let Some(u) = &self.usbl else {
+                    return Err(f.invalid("usbl", "the reset rule needs the USBL's fixes"));
+                };
+                if u.range_fraction > 0.0 || u.latency || u.dropout > 0.0 {
+                    return Err(f.table("usbl").invalid(
+                        "latency",
+                        "range_fraction, latency and dropout need filter = \"ekf\" (the reset \
+                         rule takes every fix as it comes, with the fixed min_error_m)",
+                    ));
+                }
+                let r = self.reset.unwrap_or_default();
+                let t = f.table("reset");
+                t.in_range("attitude_deg", r.attitude_deg, 0.0, 30.0, "°")?;
+                t.in_range(
+                    "velocity_time_constant_s",
+                    r.velocity_time_constant_s,
+                    0.01,
+                    1e4,
+                    "s",
+                )?;
+            }
+        }
+        if place == Place::Study {
+            if self.terrain_matching.is_some() {
+                return Err(f.invalid(
+                    "terrain_matching",
+                    "a recovery study has no terrain to match against",
+                ));
+            }
+            if self.usbl.is_none() {
+                return Err(f.invalid("usbl", "a recovery study's runs need the USBL's fixes"));
+            }
+        }
+        Ok(())
+    }
+
     /// The sensors in words, for `dynasim check`: "IMU, DVL 5 Hz, USBL every 1 s, depth, compass".
     pub fn describe(&self) -> String {
+        self.describe_usbl(|u| format!("USBL every {} s", u.refresh_s))
+    }
+
+    /// As [`NavigationSpec::describe`], for a study (whose cells set the USBL's refresh).
+    pub fn describe_in_study(&self) -> String {
+        self.describe_usbl(|u| {
+            let error = if u.range_fraction > 0.0 {
+                format!(
+                    "{} of the range, at least {} m",
+                    u.range_fraction, u.min_error_m
+                )
+            } else {
+                format!("{} m", u.min_error_m)
+            };
+            let late = if u.latency {
+                ", late by travel time"
+            } else {
+                ""
+            };
+            format!("USBL at each cell's refresh ({error}{late})")
+        })
+    }
+
+    fn describe_usbl(&self, usbl: impl Fn(&UsblSpec) -> String) -> String {
         let mut parts = vec!["IMU".to_string()];
         if let Some(d) = &self.dvl {
             parts.push(format!("DVL {} Hz", d.rate_hz));
         }
         if let Some(u) = &self.usbl {
-            parts.push(format!("USBL every {} s", u.refresh_s));
+            parts.push(usbl(u));
         }
         if let Some(d) = &self.depth {
             parts.push(format!("depth {} Hz", d.rate_hz));
@@ -448,6 +662,45 @@ impl NavigationSpec {
         if let Some(m) = &self.terrain_matching {
             parts.push(format!("terrain matching ({} particles)", m.particles));
         }
-        format!("{} into an error-state Kalman filter", parts.join(", "))
+        match self.filter {
+            FilterKind::Ekf => format!("{} into an error-state Kalman filter", parts.join(", ")),
+            FilterKind::Reset => format!(
+                "{} by the recovery study's reset rule (fixes of position and attitude)",
+                parts.join(", ")
+            ),
+        }
     }
+}
+
+/// A table's error with the field it is about: "navigation.usbl.latency: invalid type ...".
+fn field_error(e: toml::de::Error) -> String {
+    // The error names its keys only in its text ("…\nin `usbl.latency`").
+    let text = e.to_string();
+    let keys = text
+        .lines()
+        .find_map(|l| l.strip_prefix("in `").and_then(|k| k.strip_suffix('`')));
+    let message = e.message().trim();
+    match keys {
+        Some(k) => format!("navigation.{k}: {message}"),
+        None => format!("navigation: {message}"),
+    }
+}
+
+/// `deserialize_with` for a scenario's `[navigation]` ([`NavigationSpec::from_table`]; whether
+/// the scenario has a `[recovery]` matters only to the check).
+pub fn scenario_navigation<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<NavigationSpec>, D::Error> {
+    let table = toml::Table::deserialize(d)?;
+    NavigationSpec::from_table(table, Place::Scenario { recovery: false })
+        .map(Some)
+        .map_err(serde::de::Error::custom)
+}
+
+/// `deserialize_with` for a study's `[navigation]`.
+pub fn study_navigation<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<NavigationSpec, D::Error> {
+    let table = toml::Table::deserialize(d)?;
+    NavigationSpec::from_table(table, Place::Study).map_err(serde::de::Error::custom)
 }

@@ -5,18 +5,21 @@
 //! with the screw's feed-forward; the arrival at the recovery point's plane is judged as the
 //! study judges it. Then the fins centre and the screw turns for the platform's speed and
 //! [`HOLD_PRESS_MPS`] more, so the vehicle presses against the cage's front and is carried
-//! with it (the captured vehicle). The controllers see the true state, or with a
-//! `[recovery.navigation]` the study's IMU + USBL estimate; the judge sees the truth, and the
-//! cage's walls are met by the world's collisions, not judged here.
+//! with it (the captured vehicle). The controllers see what the scenario's `[navigation]`
+//! gives, as every other guidance does: the Kalman filter's estimate (the USBL's transceiver
+//! on the platform), or with `filter = "reset"` the study's rule started with the approach;
+//! the true state without a `[navigation]`. The judge sees the truth, and the cage's walls are
+//! met by the world's collisions, not judged here.
 
 use super::control::{Commands, ControlGains, PathErrors};
 use super::fly::{arrival, Drive, Outcome, Pilot};
-use super::nav::{Estimator, NavErrors};
+use super::nav::Estimator;
 use super::plan::{plan, Plan};
 use super::platform::Platform;
 use super::study::{check_control, check_plan, plan_params, probe_plan, PlanSpec};
 use crate::error::{Fields, InputError};
 use crate::math::{euler_zyx_from_quat, wrap_pi};
+use crate::navigation::NavigationSpec;
 use crate::vehicle::groups;
 use crate::{Simulation, VehicleModel};
 use glam::DVec3;
@@ -37,13 +40,6 @@ pub struct ApproachSpec {
     /// The approach is given up when the bow is farther than this from the plan (m).
     #[serde(default = "default_lost")]
     pub lost_m: f64,
-    /// The study's IMU and USBL errors (`[recovery.navigation]`): the controllers then fly on
-    /// the navigation's estimate, seeded by the scenario's seed; the true state when omitted.
-    #[serde(default)]
-    pub navigation: Option<NavErrors>,
-    /// USBL fixes this often with a `[recovery.navigation]` (s).
-    #[serde(default = "default_refresh")]
-    pub refresh_s: f64,
     /// The planner (the study's `[plan]`; its defaults).
     #[serde(default)]
     pub plan: PlanSpec,
@@ -60,10 +56,6 @@ fn default_lost() -> f64 {
     30.0
 }
 
-fn default_refresh() -> f64 {
-    0.1
-}
-
 impl ApproachSpec {
     /// Checks the table (`f`: the scenario's top level) for `model` (already ballasted if
     /// asked) and a run of `duration_s` at `dt_s`.
@@ -77,10 +69,6 @@ impl ApproachSpec {
         let r = f.table("recovery");
         r.in_range("at_s", self.at_s, 0.0, duration_s, "s")?;
         r.positive("lost_m", self.lost_m)?;
-        r.in_range("refresh_s", self.refresh_s, dt_s, 60.0, "s")?;
-        if let Some(n) = &self.navigation {
-            n.check(&r.table("navigation"))?;
-        }
         check_plan(&r.table("plan"), &self.plan)?;
         check_control(&r.table("control"), &self.control, dt_s)?;
         if let Err(why) = Drive::of(model) {
@@ -201,7 +189,7 @@ struct Flying {
     start_step: u64,
     /// The bow in the platform's frame and its relative yaw and pitch after the last step.
     prev: (DVec3, (f64, f64)),
-    /// The navigation, with `[recovery.navigation]`.
+    /// The reset rule's navigation, with the scenario's `filter = "reset"`.
     nav: Option<Estimator>,
     /// The attitude and velocities before the step being taken (for the IMU's sample).
     before: (glam::DQuat, [f64; 6]),
@@ -219,6 +207,8 @@ pub struct Approach {
     control_every: u64,
     /// The scenario's seed (the navigation's noise).
     seed: u64,
+    /// The scenario's `[navigation]` when it asks for the reset rule.
+    reset: Option<NavigationSpec>,
     /// When it starts (s): `at_s`, or when the Recover button was pressed.
     due_s: f64,
     /// The errors and commands of the last control step while flying the plan (none before
@@ -230,11 +220,19 @@ pub struct Approach {
 
 impl Approach {
     /// `spec` into `platform`'s cage, at physics steps of `dt_s`; `seed` seeds the
-    /// navigation's noise.
-    pub fn new(spec: ApproachSpec, platform: Platform, dt_s: f64, seed: u64) -> Approach {
+    /// navigation's noise; `reset`: the scenario's `[navigation]` when its filter is the reset
+    /// rule, which the approach then runs from its start.
+    pub fn new(
+        spec: ApproachSpec,
+        platform: Platform,
+        dt_s: f64,
+        seed: u64,
+        reset: Option<NavigationSpec>,
+    ) -> Approach {
         Approach {
             control_every: crate::steps::period_steps(spec.control.period_s, dt_s),
             seed,
+            reset,
             due_s: spec.at_s,
             spec,
             platform,
@@ -284,7 +282,13 @@ impl Approach {
 
     /// Before a step: starts the approach when it is due (returns `true` then: the caller
     /// ends its mission and holds) and, on a control step, commands the fins and the screw.
-    pub fn control(&mut self, sim: &mut Simulation) -> bool {
+    /// `estimate`: the scenario's navigation estimate (position (m, NED), attitude, velocity
+    /// (m/s, NED)) when it has one; the reset rule's, or the truth, otherwise.
+    pub fn control(
+        &mut self,
+        sim: &mut Simulation,
+        estimate: Option<(DVec3, glam::DQuat, DVec3)>,
+    ) -> bool {
         let (t, dt, step) = (sim.time_s(), sim.dt_s, sim.step_index());
         let mut started = false;
         if matches!(self.stage, Stage::Waiting) && crate::steps::is_due(self.due_s, t, dt) {
@@ -306,9 +310,10 @@ impl Approach {
         let pose = self.platform.pose(t);
         let s = &sim.state;
         // What the controllers see: the navigation's estimate, or the truth.
-        let seen = match &f.nav {
-            Some(n) => n.seen(),
-            None => (
+        let seen = match (&f.nav, estimate) {
+            (Some(n), _) => n.seen(),
+            (None, Some(e)) => e,
+            (None, None) => (
                 s.position_ned_m,
                 s.world_from_body,
                 s.world_from_body * DVec3::new(s.nu[0], s.nu[1], s.nu[2]),
@@ -364,12 +369,13 @@ impl Approach {
         });
         let prev = self.bow_in_platform(sim, drive.bow);
         let s = &sim.state;
-        let nav = self.spec.navigation.map(|errors| {
+        let refresh_s = self.reset.and_then(|n| n.usbl).map_or(1.0, |u| u.refresh_s);
+        let nav = self.reset.map(|spec| {
             Estimator::new(
-                errors,
+                &spec,
                 model.water.gravity_mps2,
                 sim.dt_s,
-                self.spec.refresh_s,
+                refresh_s,
                 sim.time_s(),
                 (s.position_ned_m, s.world_from_body, s.nu),
                 self.seed,
@@ -378,7 +384,7 @@ impl Approach {
         self.stage = Stage::Flying(Box::new(Flying {
             nav,
             before: (s.world_from_body, s.nu),
-            fix_every: crate::steps::period_steps(self.spec.refresh_s, sim.dt_s),
+            fix_every: crate::steps::period_steps(refresh_s, sim.dt_s),
             pilot: Pilot::new(drive, plan, self.spec.control, rpm0),
             start_step: sim.step_index(),
             prev,

@@ -2,12 +2,13 @@
 //! estimate, and judge the arrival at the recovery point.
 
 use super::control::{Commands, ControlGains, Controller, PathErrors, Tracker};
-use super::nav::{Estimator, NavErrors};
+use super::nav::Estimator;
 use super::plan::{plan, Plan, PlanParams};
 use super::platform::{Cage, Platform, PlatformPose};
 use crate::dynamics::{ActuatorValues, VehicleState};
 use crate::environment::Current;
 use crate::math::{euler_zyx_from_quat, quat_from_euler_zyx, wrap_pi};
+use crate::navigation::NavigationSpec;
 use crate::vehicle::groups;
 use crate::{Mode, Simulation, VehicleModel};
 use glam::DVec3;
@@ -29,7 +30,7 @@ pub struct Setup {
     /// The planner's parameters.
     pub plan: PlanParams,
     /// Sensor errors.
-    pub nav: NavErrors,
+    pub nav: NavigationSpec,
     /// USBL refresh interval (s).
     pub refresh_s: f64,
     /// Controller.
@@ -402,7 +403,7 @@ impl Flight {
         sim.start_group_at(groups::MAIN, rpm0);
         let g = model.water.gravity_mps2;
         let nav = Estimator::new(
-            setup.nav,
+            &setup.nav,
             g,
             setup.dt_s,
             setup.refresh_s,

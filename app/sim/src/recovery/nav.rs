@@ -19,11 +19,12 @@
 use glam::{DQuat, DVec3};
 use rand_chacha::ChaCha8Rng;
 
-use crate::navigation::{normal3, G0_MPS2};
+use crate::navigation::spec::FilterKind;
+use crate::navigation::{normal3, NavigationSpec, G0_MPS2};
 
-/// The IMU's and the USBL's errors (a study file's `[navigation]`).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// The reset rule's figures: the IMU's and the USBL's errors, from a `[navigation]` with
+/// `filter = "reset"` ([`NavErrors::from_spec`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavErrors {
     /// Accelerometer bias, per axis, standard deviation (mg).
     pub accel_bias_mg: f64,
@@ -39,83 +40,28 @@ pub struct NavErrors {
     pub usbl_attitude_deg: f64,
     /// Time constant of the velocity and bias correction from the fixes (s).
     pub velocity_time_constant_s: f64,
-    /// The estimator: `"reset"`, the rule above (each fix replaces position and attitude), or
-    /// `"ekf"`, dynasim's error-state Kalman filter ([`crate::navigation`]): the fixes give
-    /// position only (as a USBL does) and the IMU keeps the attitude between them.
-    pub filter: StudyFilter,
-    /// With `"ekf"`: the fixes' error per axis also grows by this fraction of the slant range
-    /// from the platform (0.002 is a typical 0.2 %; 0, the study's fixed `usbl_position_m`).
-    pub usbl_range_fraction: f64,
-    /// With `"ekf"`: each fix arrives late by three travel times of sound from the platform
-    /// (1500 m/s) and is put where it was measured; false, at once (the study's reading).
-    pub usbl_latency: bool,
-}
-
-/// A study's estimator (`[navigation] filter`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum StudyFilter {
-    /// The study's rule: each USBL fix replaces the position and attitude.
-    #[default]
-    Reset,
-    /// The error-state Kalman filter, position-only fixes.
-    Ekf,
 }
 
 impl Default for NavErrors {
     fn default() -> NavErrors {
-        NavErrors {
-            accel_bias_mg: 2.0,
-            gyro_bias_degph: 2.0,
-            accel_noise_mg_per_rthz: 0.12,
-            gyro_arw_deg_per_rth: 0.012,
-            usbl_position_m: 0.01,
-            usbl_attitude_deg: 0.1,
-            velocity_time_constant_s: 1.0,
-            filter: StudyFilter::Reset,
-            usbl_range_fraction: 0.0,
-            usbl_latency: false,
-        }
+        NavErrors::from_spec(&NavigationSpec::recovery_study())
     }
 }
 
 impl NavErrors {
-    /// Checks a `[navigation]` table (`nv` names it in errors).
-    pub fn check(&self, nv: &crate::error::Fields) -> Result<(), crate::InputError> {
-        for (name, v) in [
-            ("accel_bias_mg", self.accel_bias_mg),
-            ("gyro_bias_degph", self.gyro_bias_degph),
-            ("accel_noise_mg_per_rthz", self.accel_noise_mg_per_rthz),
-            ("gyro_arw_deg_per_rth", self.gyro_arw_deg_per_rth),
-            ("usbl_position_m", self.usbl_position_m),
-            ("usbl_attitude_deg", self.usbl_attitude_deg),
-        ] {
-            nv.in_range(name, v, 0.0, 1e3, "")?;
+    /// The reset rule's figures in `spec`: its IMU, its USBL's `min_error_m` and its
+    /// `[navigation.reset]`.
+    pub fn from_spec(spec: &NavigationSpec) -> NavErrors {
+        let reset = spec.reset.unwrap_or_default();
+        NavErrors {
+            accel_bias_mg: spec.imu.accel_bias_mg,
+            gyro_bias_degph: spec.imu.gyro_bias_degph,
+            accel_noise_mg_per_rthz: spec.imu.accel_noise_mg_per_rthz,
+            gyro_arw_deg_per_rth: spec.imu.gyro_arw_deg_per_rth,
+            usbl_position_m: spec.usbl.map_or(0.0, |u| u.min_error_m),
+            usbl_attitude_deg: reset.attitude_deg,
+            velocity_time_constant_s: reset.velocity_time_constant_s,
         }
-        nv.in_range(
-            "velocity_time_constant_s",
-            self.velocity_time_constant_s,
-            0.01,
-            1e4,
-            "s",
-        )?;
-        nv.in_range(
-            "usbl_range_fraction",
-            self.usbl_range_fraction,
-            0.0,
-            0.1,
-            "",
-        )?;
-        if self.filter == StudyFilter::Reset
-            && (self.usbl_range_fraction > 0.0 || self.usbl_latency)
-        {
-            return Err(nv.invalid(
-                "filter",
-                "usbl_range_fraction and usbl_latency need filter = \"ekf\" (the reset rule \
-                 takes every fix as it comes)",
-            ));
-        }
-        Ok(())
     }
 
     /// No errors at all: the estimate is the truth (to the integration's rounding).
@@ -128,37 +74,6 @@ impl NavErrors {
             usbl_position_m: 0.0,
             usbl_attitude_deg: 0.0,
             velocity_time_constant_s: 1.0,
-            ..NavErrors::default()
-        }
-    }
-
-    /// The `[navigation]` of a scenario that `"ekf"` flies: the IMU's figures, USBL fixes
-    /// every `refresh_s` of position only (the fixed error, or growing with range), no other
-    /// sensor; the estimate starts as a fix leaves it.
-    pub fn ekf_spec(&self, refresh_s: f64) -> crate::navigation::NavigationSpec {
-        use crate::navigation::spec::{ImuSpec, InitialErrorSpec, NavigationSpec, UsblSpec};
-        NavigationSpec {
-            imu: ImuSpec {
-                accel_bias_mg: self.accel_bias_mg,
-                gyro_bias_degph: self.gyro_bias_degph,
-                accel_noise_mg_per_rthz: self.accel_noise_mg_per_rthz,
-                gyro_arw_deg_per_rth: self.gyro_arw_deg_per_rth,
-            },
-            usbl: Some(UsblSpec {
-                refresh_s,
-                range_fraction: self.usbl_range_fraction,
-                min_error_m: self.usbl_position_m.max(1e-4),
-                max_range_m: 2500.0,
-                latency: self.usbl_latency,
-                ..UsblSpec::default()
-            }),
-            initial: InitialErrorSpec {
-                position_m: self.usbl_position_m,
-                velocity_mps: 0.001,
-                attitude_deg: self.usbl_attitude_deg,
-                ..InitialErrorSpec::default()
-            },
-            ..NavigationSpec::default()
         }
     }
 }
@@ -173,11 +88,12 @@ pub enum Estimator {
 }
 
 impl Estimator {
-    /// The estimator `errors` asks for, from the true pose and velocity at the start, its draws
-    /// from `seed`; fixes every `refresh_s` and steps of `dt_s`.
+    /// The estimator `spec` asks for, from the true pose and velocity at the start, its draws
+    /// from `seed`; USBL fixes every `refresh_s` (the spec's own refresh is not read) and steps
+    /// of `dt_s`.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        errors: NavErrors,
+        spec: &NavigationSpec,
         gravity_mps2: f64,
         dt_s: f64,
         refresh_s: f64,
@@ -187,16 +103,16 @@ impl Estimator {
     ) -> Estimator {
         use rand::SeedableRng;
         let v = world_from_body * DVec3::new(nu[0], nu[1], nu[2]);
-        match errors.filter {
-            StudyFilter::Reset => Estimator::Reset(Box::new(Navigator::new(
-                errors,
+        match spec.filter {
+            FilterKind::Reset => Estimator::Reset(Box::new(Navigator::new(
+                NavErrors::from_spec(spec),
                 gravity_mps2,
                 position_ned_m,
                 world_from_body,
                 v,
                 ChaCha8Rng::seed_from_u64(seed),
             ))),
-            StudyFilter::Ekf => {
+            FilterKind::Ekf => {
                 let truth = crate::navigation::Truth {
                     t_s,
                     position_ned_m,
@@ -206,7 +122,12 @@ impl Estimator {
                     altitude_m: None,
                 };
                 Estimator::Ekf(Box::new(crate::navigation::Navigation::new(
-                    errors.ekf_spec(refresh_s),
+                    NavigationSpec {
+                        usbl: spec
+                            .usbl
+                            .map(|u| crate::navigation::spec::UsblSpec { refresh_s, ..u }),
+                        ..*spec
+                    },
                     truth,
                     gravity_mps2,
                     dt_s,

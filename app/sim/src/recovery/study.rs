@@ -22,12 +22,13 @@
 
 use super::control::ControlGains;
 use super::fly::Setup;
-use super::nav::NavErrors;
 use super::plan::PlanParams;
 use super::platform::{Cage, Platform, KNOT_MPS};
 use crate::catalog;
 use crate::environment::Water;
 use crate::error::{parse_toml, Fields, InputError};
+use crate::navigation::spec::Place;
+use crate::navigation::NavigationSpec;
 use crate::vehicle::groups;
 use crate::VehicleModel;
 use glam::DVec3;
@@ -226,9 +227,14 @@ pub struct StudySpec {
     /// Planner.
     #[serde(default)]
     pub plan: PlanSpec,
-    /// Navigation errors.
-    #[serde(default)]
-    pub navigation: NavErrors,
+    /// The navigation: a scenario's `[navigation]` table, the USBL's refresh from
+    /// `refresh_s`, its transceiver on the platform, the fields left out the study's figures
+    /// ([`NavigationSpec::recovery_study`]).
+    #[serde(
+        default = "NavigationSpec::recovery_study",
+        deserialize_with = "crate::navigation::spec::study_navigation"
+    )]
+    pub navigation: NavigationSpec,
     /// Controller gains.
     #[serde(default)]
     pub control: ControlGains,
@@ -388,7 +394,8 @@ impl Study {
             ));
         }
         check_plan(&f.table("plan"), &spec.plan)?;
-        spec.navigation.check(&f.table("navigation"))?;
+        spec.navigation
+            .check(&f.table("navigation"), Place::Study)?;
         check_control(&f.table("control"), &spec.control, spec.dt_s)?;
         let (mut model, _) = catalog::resolve(path, &spec.vehicle, Water::default())?;
         if spec.neutral_buoyancy {

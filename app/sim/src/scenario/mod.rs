@@ -195,7 +195,10 @@ impl Scenario {
         }
         check_world(&f, &spec)?;
         if let Some(n) = &spec.navigation {
-            n.check(&f.table("navigation"))?;
+            let place = crate::navigation::spec::Place::Scenario {
+                recovery: spec.recovery.is_some(),
+            };
+            n.check(&f.table("navigation"), place)?;
         }
         let mut casualties = Vec::new();
         for (k, c) in spec.casualties.iter().enumerate() {

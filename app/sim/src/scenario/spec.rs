@@ -69,7 +69,11 @@ pub struct ScenarioSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub recovery: Option<crate::recovery::approach::ApproachSpec>,
     /// The vehicle's navigation sensors and estimator: guidance flies on the estimate.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::navigation::spec::scenario_navigation"
+    )]
     pub navigation: Option<crate::navigation::NavigationSpec>,
 }
 
