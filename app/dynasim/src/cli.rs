@@ -189,6 +189,10 @@ pub struct ManoeuvresArgs {
     /// `--set mass.mass_kg=180`.
     #[arg(long, value_name = "TABLE.COEF=VALUE")]
     pub set: Vec<String>,
+    /// Hold the turning circle's starting depth with the vehicle's depth autopilot (its stern
+    /// planes) instead of leaving the planes at the trim's angle.
+    #[arg(long)]
+    pub hold_depth: bool,
     /// Print one JSON object (turning_circle, zigzag, dive).
     #[arg(long)]
     pub json: bool,
@@ -317,7 +321,14 @@ pub fn execute(cli: Cli) -> Result<()> {
         }
         Command::Manoeuvres(a) => match a.keys {
             true => crate::manoeuvres::keys(&a.vehicle),
-            false => crate::manoeuvres::print(&a.vehicle, a.rudder_deg, a.rpm, &a.set, a.json),
+            false => crate::manoeuvres::print(
+                &a.vehicle,
+                a.rudder_deg,
+                a.rpm,
+                &a.set,
+                a.hold_depth,
+                a.json,
+            ),
         },
         Command::PathReport(a) => crate::path_report::print(&a.scenario, a.all),
         Command::Sweep(a) => sweep(a),

@@ -4,7 +4,7 @@
 use anyhow::{anyhow, bail, Context, Result};
 use dynasim_sim::catalog;
 use dynasim_sim::environment::Water;
-use dynasim_sim::manoeuvres::{standard_figures, StandardFigures};
+use dynasim_sim::manoeuvres::{standard_figures_for, FigureRequest, StandardFigures};
 use dynasim_sim::tuning::Tuning;
 use dynasim_sim::vehicle::groups;
 use std::path::Path;
@@ -76,12 +76,14 @@ pub fn keys(vehicle: &str) -> Result<()> {
 }
 
 /// The figures of `vehicle` at `rudder_deg` and `rpm` (default [`DEFAULT_RPM`], or the screws'
-/// limit if lower) after the `set` changes (`TABLE.COEF=VALUE`), and the vehicle's name.
+/// limit if lower) after the `set` changes (`TABLE.COEF=VALUE`), and the vehicle's name; with
+/// `hold_depth` the depth autopilot holds the turning circle's depth.
 pub fn figures(
     vehicle: &str,
     rudder_deg: f64,
     rpm: Option<f64>,
     set: &[String],
+    hold_depth: bool,
 ) -> Result<(String, StandardFigures)> {
     if !(rudder_deg.is_finite() && rudder_deg > 0.0) {
         bail!("--rudder-deg: expected an angle above 0, got {rudder_deg}");
@@ -100,7 +102,11 @@ pub fn figures(
             .map(|&i| model.actuators[i].limit.min(DEFAULT_RPM))
             .ok_or_else(|| anyhow!("vehicle `{}` has no main screws", model.spec.name))?,
     };
-    let f = standard_figures(model, rudder_deg, rpm).map_err(|e| anyhow!("{vehicle}: {e}"))?;
+    let request = FigureRequest {
+        hold_depth,
+        ..FigureRequest::new(rudder_deg, rpm)
+    };
+    let f = standard_figures_for(model, &request).map_err(|e| anyhow!("{vehicle}: {e}"))?;
     Ok((model.spec.name.clone(), f))
 }
 
@@ -110,9 +116,10 @@ pub fn print(
     rudder_deg: f64,
     rpm: Option<f64>,
     set: &[String],
+    hold_depth: bool,
     json: bool,
 ) -> Result<()> {
-    let (name, f) = figures(vehicle, rudder_deg, rpm, set)?;
+    let (name, f) = figures(vehicle, rudder_deg, rpm, set, hold_depth)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&f)?);
     } else {
@@ -136,9 +143,38 @@ pub fn text(name: &str, set: &[String], f: &StandardFigures) -> String {
         .iter()
         .map(|o| format!("{o:.2}°"))
         .collect();
+    let vertical = if tc.level() {
+        format!(
+            "level: depth {:+.2} m after {:.0} s",
+            tc.depth_change_m, tc.duration_s
+        )
+    } else {
+        format!(
+            "NOT LEVEL: {} {:.1} m in {:.0} s ({:+.3} m/s at the end, pitch {:.1}°){}",
+            if tc.depth_change_m > 0.0 {
+                "sank"
+            } else {
+                "rose"
+            },
+            tc.depth_change_m.abs(),
+            tc.duration_s,
+            tc.depth_rate_mps,
+            tc.pitch_deg,
+            if tc.depth_held {
+                ""
+            } else {
+                "; --hold-depth holds it with the depth autopilot"
+            }
+        )
+    };
+    let planes = if tc.depth_held {
+        "depth held by the autopilot"
+    } else {
+        "planes at trim"
+    };
     format!(
         "vehicle   {name}{changes}\n\
-         turning   {:.1}° rudder at {:.0} rpm: advance {}, transfer {}, tactical diameter {}, steady diameter {} at {}\n\
+         turning   {:.1}° rudder at {:.0} rpm ({planes}): advance {}, transfer {}, tactical diameter {}, steady diameter {} at {}; roll {:.1}°; {vertical}\n\
          zig-zag   {:.1}°/20° at {:.0} rpm: overshoots {}\n\
          dive      {:.1}° stern planes at {:.0} rpm: {:.2} m deeper, pitch {:.2}° after 60 s\n",
         tc.rudder_deg,
@@ -148,6 +184,7 @@ pub fn text(name: &str, set: &[String], f: &StandardFigures) -> String {
         m(tc.tactical_diameter_m),
         m(tc.steady_diameter_m),
         tc.steady_speed_mps.map_or("—".into(), |v| format!("{v:.3} m/s")),
+        tc.roll_deg,
         f.zigzag.rudder_deg,
         f.zigzag.rpm,
         if overshoots.is_empty() { "none".into() } else { overshoots.join(", ") },

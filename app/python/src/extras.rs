@@ -27,20 +27,22 @@ pub fn group_keys() -> Vec<(&'static str, &'static str)> {
     dynasim_sim::scenario::GROUP_KEYS.to_vec()
 }
 
-/// `dynasim manoeuvres VEHICLE --json` (with `--rudder-deg`, `--rpm`, `--set`): the figures
+/// `dynasim manoeuvres VEHICLE --json` (with `--rudder-deg`, `--rpm`, `--set`, `--hold-depth`): the figures
 /// as the CLI's JSON text, and its text report. Every failure here comes of the arguments (a
 /// vehicle, a coefficient, an angle or speed it cannot fly), so each is an `InputError`.
 #[pyfunction]
-#[pyo3(signature = (vehicle, rudder_deg = 20.0, rpm = None, set = Vec::new()))]
+#[pyo3(signature = (vehicle, rudder_deg = 20.0, rpm = None, set = Vec::new(), hold_depth = false))]
 pub fn manoeuvres_json(
     py: Python<'_>,
     vehicle: String,
     rudder_deg: f64,
     rpm: Option<f64>,
     set: Vec<String>,
+    hold_depth: bool,
 ) -> PyResult<(String, String)> {
     py.detach(|| -> anyhow::Result<(String, String)> {
-        let (name, f) = dynasim_ops::manoeuvres::figures(&vehicle, rudder_deg, rpm, &set)?;
+        let (name, f) =
+            dynasim_ops::manoeuvres::figures(&vehicle, rudder_deg, rpm, &set, hold_depth)?;
         Ok((
             serde_json::to_string_pretty(&f)?,
             dynasim_ops::manoeuvres::text(&name, &set, &f),

@@ -26,6 +26,25 @@ def test_manoeuvres_are_the_cli_json(dynasim_bin):
     assert "turning" in text and "zig-zag" in text
 
 
+def test_manoeuvres_hold_depth_is_the_cli_flag(dynasim_bin):
+    cli = json.loads(
+        subprocess.run(
+            [dynasim_bin, "manoeuvres", "remus100", "--hold-depth", "--json"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
+    )
+    got = dynasim.manoeuvres("remus100", hold_depth=True)
+    text = got.pop("text")
+    assert got == cli
+    tc = got["turning_circle"]
+    assert tc["depth_held"] and abs(tc["depth_change_m"]) < 1.0
+    assert "level: depth" in text and "NOT LEVEL" not in text
+    fixed = dynasim.manoeuvres("remus100")["turning_circle"]
+    assert not fixed["depth_held"] and fixed["depth_change_m"] > 5.0
+
+
 def test_sweep_writes_the_cli_tables(repo, dynasim_bin, tmp_path):
     study = repo / "assets" / "studies" / "recovery-reference.toml"
     subprocess.run(

@@ -234,3 +234,51 @@ fn a_coefficients_command_swaps_the_model_at_its_step() {
     assert_eq!(run.sim.state, by_hand.sim.state);
     assert_eq!(run.sim.model.spec, tuned.spec);
 }
+
+/// A turning circle at fixed planes says when it did not stay level: the REMUS 100 (7 N light,
+/// its trim's planes holding it only in straight flight) spirals down as it turns, which the
+/// figures report as a depth change, a sink rate and a pitch; with the depth autopilot holding
+/// the planes it stays within the level tolerance and turns faster through the water.
+#[test]
+fn a_turning_circle_reports_its_depth_change_and_holds_depth_when_asked() {
+    use dynasim_sim::manoeuvres::{standard_figures_for, LEVEL_TOLERANCE_M};
+    let model = vehicle("remus100");
+    let fixed = standard_figures_for(&model, &FigureRequest::new(20.0, 1500.0)).unwrap();
+    let tc = &fixed.turning_circle;
+    assert!(!tc.level() && !tc.depth_held, "{tc:?}");
+    assert!(
+        tc.depth_change_m > 5.0 && tc.depth_rate_mps > 0.05,
+        "{tc:?}"
+    );
+    assert!(tc.pitch_deg < -5.0, "nose down as it sinks: {tc:?}");
+    let held = standard_figures_for(
+        &model,
+        &FigureRequest {
+            hold_depth: true,
+            ..FigureRequest::new(20.0, 1500.0)
+        },
+    )
+    .unwrap();
+    let th = &held.turning_circle;
+    assert!(th.level() && th.depth_held, "{th:?}");
+    assert!(th.depth_change_m.abs() < LEVEL_TOLERANCE_M / 2.0, "{th:?}");
+    assert!(th.depth_rate_mps.abs() < 0.01, "{th:?}");
+    // The same turn in the horizontal, within a tenth of its diameter.
+    let (d_fixed, d_held) = (tc.steady_diameter_m.unwrap(), th.steady_diameter_m.unwrap());
+    assert!(
+        (d_fixed - d_held).abs() < 0.1 * d_fixed,
+        "{d_fixed} vs {d_held}"
+    );
+    // A vehicle without an autopilot cannot hold depth, and says so.
+    let mut bare = model.clone();
+    bare.spec.autopilot = None;
+    let e = standard_figures_for(
+        &bare,
+        &FigureRequest {
+            hold_depth: true,
+            ..FigureRequest::new(20.0, 1500.0)
+        },
+    )
+    .unwrap_err();
+    assert!(e.contains("no [autopilot]"), "{e}");
+}

@@ -294,7 +294,7 @@ fn figures_ui(ui: &mut Ui, tuned: &Tuned) {
     };
     let busy = tuned.base.busy() || tuned.edited.busy();
     let m = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.2}"));
-    let rows: [(&str, Figure); 8] = [
+    let rows: [(&str, Figure); 9] = [
         ("advance (m)", |f| f.turning_circle.advance_m),
         ("transfer (m)", |f| f.turning_circle.transfer_m),
         ("tactical diameter (m)", |f| {
@@ -304,6 +304,10 @@ fn figures_ui(ui: &mut Ui, tuned: &Tuned) {
             f.turning_circle.steady_diameter_m
         }),
         ("steady speed (m/s)", |f| f.turning_circle.steady_speed_mps),
+        // A turn at fixed planes may spiral down or up: how far it went.
+        ("turn's depth change (m)", |f| {
+            Some(f.turning_circle.depth_change_m)
+        }),
         ("first overshoot (°)", |f| {
             f.zigzag.overshoots_deg.first().copied()
         }),

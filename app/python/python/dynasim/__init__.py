@@ -427,12 +427,14 @@ def manoeuvres(
     rudder_deg: float = 20.0,
     rpm: Optional[float] = None,
     set: Optional[Dict[str, float]] = None,  # noqa: A002 - the CLI's flag
+    hold_depth: bool = False,
 ) -> Dict[str, Any]:
     """`dynasim manoeuvres VEHICLE --json`: the turning circle, the 20/20 zig-zag and the dive
     from the vehicle's trim (ITTC definitions), after the coefficient changes in `set`
-    (`{'hydro.N."u*r"': -0.006}`). The dict the CLI's JSON holds, plus `text` (its report)."""
+    (`{'hydro.N."u*r"': -0.006}`); `hold_depth`: the depth autopilot holds the turning
+    circle's depth (`--hold-depth`). The dict the CLI's JSON holds, plus `text` (its report)."""
     changes = [f"{k}={v!r}" for k, v in (set or {}).items()]
-    js, text = _dynasim.manoeuvres_json(vehicle, float(rudder_deg), rpm, changes)
+    js, text = _dynasim.manoeuvres_json(vehicle, float(rudder_deg), rpm, changes, bool(hold_depth))
     out = _json.loads(js)
     out["text"] = text
     return out

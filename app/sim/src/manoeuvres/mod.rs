@@ -14,7 +14,7 @@ mod standard;
 pub use standard::{
     standard_figures, standard_figures_for, DiveFigures, FigureRequest, FiguresJob,
     StandardFigures, TurningFigures, ZigZagFigures, DIVE_STERN_PLANE_DEG, DIVE_TIME_S,
-    ZIGZAG_SWITCH_DEG,
+    LEVEL_TOLERANCE_M, ZIGZAG_SWITCH_DEG,
 };
 
 use crate::dynamics::VehicleState;

@@ -60,6 +60,30 @@ pub struct TurningFigures {
     pub steady_diameter_m: Option<f64>,
     /// Speed through the water `|(u, v, w)|` once the turn is steady (m/s).
     pub steady_speed_mps: Option<f64>,
+    /// How long the turn was flown (s).
+    pub duration_s: f64,
+    /// Depth at the end below the start (m, positive deeper): a turn that did not stay level
+    /// (at fixed planes a turning vehicle may spiral down or up) says so here.
+    pub depth_change_m: f64,
+    /// Depth rate at the end (m/s, positive descending).
+    pub depth_rate_mps: f64,
+    /// Pitch at the end (deg, nose up positive).
+    pub pitch_deg: f64,
+    /// Roll at the end (deg, starboard down positive).
+    pub roll_deg: f64,
+    /// Whether the depth autopilot held the starting depth with the stern planes (else the
+    /// planes stayed at the trim's angle).
+    pub depth_held: bool,
+}
+
+/// A turn that ends farther than this from its starting depth did not stay level (m).
+pub const LEVEL_TOLERANCE_M: f64 = 1.0;
+
+impl TurningFigures {
+    /// Whether the turn stayed within [`LEVEL_TOLERANCE_M`] of its starting depth.
+    pub fn level(&self) -> bool {
+        self.depth_change_m.abs() <= LEVEL_TOLERANCE_M
+    }
 }
 
 /// Zig-zag figures: the rudder to `rudder_deg` (a turn to port), reversed each time the heading
@@ -109,15 +133,19 @@ pub struct FigureRequest {
     pub stern_plane_deg: f64,
     /// Main-screw speed (rpm).
     pub rpm: f64,
+    /// Hold the starting depth with the vehicle's depth autopilot during the turning circle
+    /// (its stern planes); false, the planes at the trim's angle.
+    pub hold_depth: bool,
 }
 
 impl FigureRequest {
-    /// `rudder_deg` at `rpm`, the dive at [`DIVE_STERN_PLANE_DEG`].
+    /// `rudder_deg` at `rpm`, the dive at [`DIVE_STERN_PLANE_DEG`], the planes fixed.
     pub fn new(rudder_deg: f64, rpm: f64) -> FigureRequest {
         FigureRequest {
             rudder_deg,
             stern_plane_deg: DIVE_STERN_PLANE_DEG,
             rpm,
+            hold_depth: false,
         }
     }
 }
@@ -151,7 +179,25 @@ fn compute(
     let stop = || cancel.load(Ordering::Relaxed);
     let (start, tr) = trimmed_start(model, req.rpm)?;
     let rudder = group(model, groups::RUDDER)?;
-    let turn = fly_turn(&start, &tr, req.rudder_deg.to_radians(), &stop)?;
+    let depth_pilot = if req.hold_depth {
+        let gains = model.spec.autopilot.ok_or_else(|| {
+            format!(
+                "vehicle `{}` has no [autopilot] to hold depth with",
+                model.spec.name
+            )
+        })?;
+        Some(
+            crate::autopilot::Autopilot::for_vehicle(model, gains).ok_or_else(|| {
+                format!(
+                    "vehicle `{}`: its depth autopilot needs rudder, stern-plane and main groups and a [kinematic] table",
+                    model.spec.name
+                )
+            })?,
+        )
+    } else {
+        None
+    };
+    let turn = fly_turn(&start, &tr, req.rudder_deg.to_radians(), depth_pilot, &stop)?;
     let switch_rad = ZIGZAG_SWITCH_DEG.to_radians();
     // The zig-zag's first leg is the turning circle's start: if the turn would not reach the
     // switch heading within the zig-zag's time, neither would the zig-zag.
@@ -186,6 +232,12 @@ fn compute(
             tactical_diameter_m: turn.tracker.tactical_diameter_m(),
             steady_diameter_m: turn.steady.and_then(|s| s.0),
             steady_speed_mps: turn.steady.map(|s| s.1),
+            duration_s: turn.end.duration_s,
+            depth_change_m: turn.end.depth_change_m,
+            depth_rate_mps: turn.end.depth_rate_mps,
+            pitch_deg: turn.end.pitch_rad.to_degrees(),
+            roll_deg: turn.end.roll_rad.to_degrees(),
+            depth_held: req.hold_depth,
         },
         zigzag: ZigZagFigures {
             rudder_deg: req.rudder_deg,
@@ -240,8 +292,18 @@ fn trimmed_start(model: &VehicleModel, rpm: f64) -> Result<(Simulation, Trim), S
     Ok((sim, tr))
 }
 
+/// Where a turn ended, in the vertical.
+struct TurnEnd {
+    duration_s: f64,
+    depth_change_m: f64,
+    depth_rate_mps: f64,
+    pitch_rad: f64,
+    roll_rad: f64,
+}
+
 /// A turning circle flown until steady (and past 180°).
 struct Turn {
+    end: TurnEnd,
     tracker: TurnTracker,
     /// Once steady: the diameter (m; `None` when it goes straight on) and the speed (m/s).
     steady: Option<(Option<f64>, f64)>,
@@ -250,15 +312,22 @@ struct Turn {
 }
 
 /// Flies the turning circle with the rudder at `trim + rudder_rad` until the turn is steady and
-/// has passed 180° (or cannot get there in the time left), at most [`TURN_MAX_S`].
+/// has passed 180° (or cannot get there in the time left), at most [`TURN_MAX_S`]; with
+/// `depth_pilot`, its depth loop holds the starting depth on the stern planes every step.
 fn fly_turn(
     start: &Simulation,
     tr: &Trim,
     rudder_rad: f64,
+    mut depth_pilot: Option<crate::autopilot::Autopilot>,
     stop: &dyn Fn() -> bool,
 ) -> Result<Turn, String> {
     let mut sim = start.clone();
     command_group(&mut sim, groups::RUDDER, tr.rudder_rad + rudder_rad)?;
+    let z0 = sim.state.position_ned_m.z;
+    let depth_rate = |sim: &Simulation| {
+        let nu = sim.state.nu;
+        (sim.state.world_from_body * glam::DVec3::new(nu[0], nu[1], nu[2])).z
+    };
     let mut tracker = TurnTracker::new(track_point(&sim));
     let mut steadiness = Steadiness::new(STEADY_WINDOW_S, STEADY_TOLERANCE);
     let mut track: VecDeque<(f64, f64, f64)> = VecDeque::new();
@@ -269,6 +338,35 @@ fn fly_turn(
     // Over the last whole second (rad/s).
     let mut heading_rate = 0.0;
     for k in 1..=steps {
+        if let Some(ap) = depth_pilot.as_mut() {
+            let (_, pitch, yaw) = sim.euler_rad();
+            let nu = sim.state.nu;
+            let m = crate::autopilot::Measured {
+                yaw_rad: yaw,
+                pitch_rad: pitch,
+                depth_m: sim.state.position_ned_m.z,
+                u_mps: nu[0],
+                w_mps: nu[2],
+                q_radps: nu[4],
+                r_radps: nu[5],
+                depth_rate_mps: depth_rate(&sim),
+            };
+            let sp = crate::autopilot::Setpoints {
+                heading_rad: None,
+                curvature_per_m: None,
+                pitch_rad: None,
+                depth_m: Some(z0),
+                speed_mps: None,
+            };
+            let hold = crate::autopilot::AutopilotOutput {
+                rudder_rad: tr.rudder_rad + rudder_rad,
+                stern_plane_rad: tr.stern_plane_rad,
+                rpm: 0.0,
+                pitch_cmd_rad: None,
+            };
+            let out = ap.update(&m, &sp, &hold, sim.dt_s);
+            command_group(&mut sim, groups::STERN_PLANE, out.stern_plane_rad)?;
+        }
         sim.step().map_err(|e| e.to_string())?;
         tracker.push(track_point(&sim));
         if k % 10 == 0 {
@@ -302,7 +400,16 @@ fn fly_turn(
         let turning = d.is_finite() && heading_rate.abs() > 1e-6;
         (turning.then_some(d), speed(&sim))
     });
+    let (roll_rad, pitch_rad, _) = sim.euler_rad();
+    let end = TurnEnd {
+        duration_s: sim.time_s(),
+        depth_change_m: sim.state.position_ned_m.z - z0,
+        depth_rate_mps: depth_rate(&sim),
+        pitch_rad,
+        roll_rad,
+    };
     Ok(Turn {
+        end,
         heading_change_rad: tracker.heading_change_rad(),
         heading_rate_radps: heading_rate,
         tracker,
@@ -523,6 +630,12 @@ mod tests {
                 tactical_diameter_m: Some(33.0),
                 steady_diameter_m: None,
                 steady_speed_mps: Some(1.3),
+                duration_s: 84.0,
+                depth_change_m: 11.0,
+                depth_rate_mps: 0.125,
+                pitch_deg: -18.0,
+                roll_deg: -6.5,
+                depth_held: false,
             },
             zigzag: ZigZagFigures {
                 rudder_deg: 20.0,
@@ -540,7 +653,9 @@ mod tests {
         let expect = serde_json::json!({
             "turning_circle": {
                 "rudder_deg": 20.0, "rpm": 1500.0, "advance_m": 23.0, "transfer_m": 14.0,
-                "tactical_diameter_m": 33.0, "steady_diameter_m": null, "steady_speed_mps": 1.3
+                "tactical_diameter_m": 33.0, "steady_diameter_m": null, "steady_speed_mps": 1.3,
+                "duration_s": 84.0, "depth_change_m": 11.0, "depth_rate_mps": 0.125,
+                "pitch_deg": -18.0, "roll_deg": -6.5, "depth_held": false
             },
             "zigzag": {"rudder_deg": 20.0, "rpm": 1500.0, "overshoots_deg": [4.2, 4.8]},
             "dive": {"stern_plane_deg": 5.0, "rpm": 1500.0, "depth_at_60s_m": 31.0, "pitch_at_60s_deg": -25.0}
