@@ -520,6 +520,162 @@ fn manoeuvres_prints_the_ittc_figures_as_json_and_a_set_coefficient_changes_them
     assert!(e.contains("hydro.N.zz") && e.contains("--keys"), "{e}");
 }
 
+/// `dynasim linearize`: the text report names the trim, the modes, the stability criteria and
+/// each loop's margins; `--json` holds A and B with their names and the same margins; a
+/// coefficient edit that removes the yaw damping shows as directional instability and an
+/// unstable sway–yaw mode; `--bode` writes one two-panel PNG a loop; bad arguments get one line.
+#[test]
+fn linearize_reports_the_linear_model_its_modes_and_the_loop_margins() {
+    let out = dynasim(&["linearize", "nps-auv", "--speed", "1.5"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    for needle in [
+        "vehicle   nps-auv",
+        "trim      1.500 m/s",
+        "sway–yaw",
+        "heave–pitch",
+        "straight-line stable",
+        "closed loop stable",
+        "heading  gain crossover",
+        "depth    gain crossover",
+        "A = ∂ẋ/∂x, x = [u v w p q r roll pitch yaw depth]",
+    ] {
+        assert!(report.contains(needle), "{needle:?} in\n{report}");
+    }
+    let out = dynasim(&["linearize", "nps-auv", "--speed", "1.5", "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let lin = &js["linear"];
+    let a = lin["a"].as_array().unwrap();
+    assert_eq!(a.len(), 10);
+    assert!(a.iter().all(|r| r.as_array().unwrap().len() == 10));
+    let inputs: Vec<&str> = lin["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        inputs.contains(&"group:rudder") && inputs.contains(&"group:stern_plane"),
+        "{inputs:?}"
+    );
+    assert!(lin["b"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|r| r.as_array().unwrap().len() == inputs.len()));
+    // ∂ẏaw/∂r = 1/cos θ at the trim: the kinematics are in A.
+    let pitch = lin["point"]["pitch_rad"].as_f64().unwrap();
+    let yaw_r = a[8][5].as_f64().unwrap();
+    assert!((yaw_r * pitch.cos() - 1.0).abs() < 1e-6, "{yaw_r}");
+    // The text's depth margin is the JSON's.
+    let loops = js["closed_loop"]["loops"].as_array().unwrap();
+    let depth = loops.iter().find(|l| l["name"] == "depth").unwrap();
+    let gm = depth["gain_margin"].as_f64().unwrap();
+    assert!(report.contains(&format!("{gm:.2} (")), "{gm} in\n{report}");
+    // Yaw damping removed: turns away from a disturbance.
+    let out = dynasim(&[
+        "linearize",
+        "nps-auv",
+        "--speed",
+        "1.5",
+        "--set",
+        "hydro.N.u*r=0.016",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let edited = text(&out.stdout);
+    assert!(edited.contains("NOT straight-line stable"), "{edited}");
+    assert!(
+        edited
+            .lines()
+            .any(|l| l.contains("sway–yaw") && l.ends_with("UNSTABLE")),
+        "{edited}"
+    );
+    // The depth PID's gains raised past the depth margin: the closed loop goes unstable.
+    let raised: Vec<String> = ["depth_kp", "depth_ki", "depth_kd"]
+        .iter()
+        .map(|k| format!("{k}={}", 1.5 * gm * js["gains"][k].as_f64().unwrap()))
+        .collect();
+    let mut args = vec!["linearize", "nps-auv", "--speed", "1.5", "--json"];
+    for g in &raised {
+        args.extend(["--gain", g.as_str()]);
+    }
+    let out = dynasim(&args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(js["gain_changes"][0], raised[0].as_str());
+    assert_eq!(js["closed_loop"]["stable"], false, "{raised:?}");
+    // Bode plots.
+    let dir = tmp("bode");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dynasim(&[
+        "linearize",
+        "remus100",
+        "--speed",
+        "1.5",
+        "--bode",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    for name in ["heading", "planes", "depth", "speed"] {
+        let png = dir.join(format!("bode-{name}.png"));
+        let img = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        assert_eq!((img.width(), img.height()), (900, 900));
+        assert!(text(&out.stdout).contains(&png.display().to_string()));
+    }
+    // Bad arguments: one line naming what was wrong.
+    for (args, needle) in [
+        (vec!["linearize", "nps-auv", "--speed", "0"], "above 0 m/s"),
+        (
+            vec!["linearize", "nps-auv", "--speed", "40"],
+            "does not trim at 40 m/s",
+        ),
+        (
+            vec![
+                "linearize",
+                "nps-auv",
+                "--speed",
+                "1.5",
+                "--gain",
+                "heading_kq=1",
+            ],
+            "heading_kd",
+        ),
+        (
+            vec![
+                "linearize",
+                "nps-auv",
+                "--speed",
+                "1.5",
+                "--gain",
+                "heading_kd=inf",
+            ],
+            "finite",
+        ),
+        (
+            vec![
+                "linearize",
+                "nps-auv",
+                "--speed",
+                "1.5",
+                "--set",
+                "hydro.N.zz=1",
+            ],
+            "hydro.N.zz",
+        ),
+        (
+            vec!["linearize", "no-such-vehicle", "--speed", "1.5"],
+            "no-such-vehicle",
+        ),
+    ] {
+        let out = dynasim(&args);
+        assert!(!out.status.success(), "{args:?}");
+        let e = text(&out.stderr);
+        assert_eq!(e.trim_end().lines().count(), 1, "{args:?}: {e}");
+        assert!(e.contains(needle), "{args:?}: {needle:?} in {e}");
+    }
+}
+
 /// A scenario whose model diverges: the NPS AUV III with its hull drag `X u|u|` tuned
 /// positive, as a Coefficients-panel edit in a recording does it.
 const DIVERGING: &str =

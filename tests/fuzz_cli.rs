@@ -1,6 +1,7 @@
 //! Fuzzed command lines: argument vectors built from the CLI's own subcommands and flags (read
 //! from clap's description of it) with awkward values, parsed as `dynasim` parses them, and
-//! the quick commands (`check`, `vehicles`, `path-report`, a capped number of `manoeuvres`)
+//! the quick commands (`check`, `vehicles`, `path-report`, `linearize` without plots, a capped
+//! number of `manoeuvres`)
 //! carried out; plus the value parsers (`--size`, `--at`/`--every`/`--exit-after`, `--view`,
 //! `--camera`) on any string. Every case ends in a parse, a run or a one-line error; never a
 //! panic.
@@ -111,6 +112,8 @@ fn argv(flags: Vec<String>, values: Vec<String>) -> impl Strategy<Value = Vec<St
         "path-report",
         "manoeuvres",
         "manoeuvres",
+        "linearize",
+        "linearize",
         "figures",
         "help",
         "--help",
@@ -154,6 +157,8 @@ fn fuzzed_command_lines_end_in_a_parse_a_run_or_a_one_line_error() {
         };
         let quick = match &cli.command {
             Some(Command::Check { .. } | Command::Vehicles | Command::PathReport { .. }) => true,
+            // Not with --bode: it would write plots into the package.
+            Some(Command::Linearize(a)) => a.bode.is_none(),
             Some(Command::Manoeuvres { .. }) => {
                 manoeuvres.fetch_add(1, Ordering::Relaxed) < MANOEUVRES_RUNS
             }

@@ -1,5 +1,5 @@
 //! The command line: `dynasim` (the window, or the embedded default headless where there is
-//! no display), `window`, `run`, `render`, `check`, `vehicles`, `manoeuvres`, `path-report`,
+//! no display), `window`, `run`, `render`, `check`, `vehicles`, `manoeuvres`, `linearize`, `path-report`,
 //! `sweep`, `figures`: each an args struct (clap derive) and one function over `dynasim-ops`.
 
 use crate::headless::{run, run_with, RunOptions};
@@ -49,6 +49,14 @@ pub enum Command {
     /// ±20° after a reversal, first reversal first) and the dive (stern planes at 5°: depth
     /// gained and pitch after 60 s).
     Manoeuvres(ManoeuvresArgs),
+    /// A vehicle's linear model at straight, level flight at a surge speed: the trim there,
+    /// the Jacobians A = ∂ẋ/∂x and B = ∂ẋ/∂u (x = [u v w p q r roll pitch yaw depth], u = every
+    /// actuator and group) by central differences, the modes (eigenvalues named by the states
+    /// that take part, time constants, damping ratios), the stability derivatives that decide
+    /// straight-line and depth stability, and the vehicle's autopilot closed on it: each
+    /// loop's (heading, planes, depth, speed) gain and phase crossovers and margins, with Bode
+    /// plots on request.
+    Linearize(LinearizeArgs),
     /// Report on a waypoint mission's path by Lekkas & Fossen's criteria (§3.2): length, G0/G1/G2 at
     /// each joint, curvature against the vehicle's limit, interpolating or approximating,
     /// local or global control.
@@ -198,6 +206,35 @@ pub struct ManoeuvresArgs {
     pub json: bool,
 }
 
+/// `dynasim linearize`'s arguments ([`Command::Linearize`] says what it does).
+#[derive(Debug, clap::Args)]
+pub struct LinearizeArgs {
+    /// A vehicle name (`dynasim vehicles`) or a vehicle file.
+    pub vehicle: String,
+    /// Surge speed of the operating point (m/s).
+    #[arg(long)]
+    pub speed: f64,
+    /// Depth of the operating point (m).
+    #[arg(long, default_value_t = 10.0)]
+    pub depth: f64,
+    /// A coefficient changed first, by its key in the vehicle file (repeatable), as for
+    /// `dynasim manoeuvres`: `--set 'hydro.N."u*r"=-0.006'`.
+    #[arg(long, value_name = "TABLE.COEF=VALUE")]
+    pub set: Vec<String>,
+    /// An autopilot gain changed for the loops, by its name in the vehicle's [autopilot]
+    /// (repeatable): `--gain heading_kd=2`.
+    #[arg(long, value_name = "NAME=VALUE")]
+    pub gain: Vec<String>,
+    /// Print one JSON object instead (the linear model, the modes, the stability derivatives,
+    /// the gains and each loop's response and margins).
+    #[arg(long)]
+    pub json: bool,
+    /// Write a Bode plot of each loop into this directory (bode-heading.png, bode-planes.png,
+    /// bode-depth.png, bode-speed.png).
+    #[arg(long, value_name = "DIR")]
+    pub bode: Option<PathBuf>,
+}
+
 /// `dynasim path-report`'s arguments ([`Command::PathReport`] says what it does).
 #[derive(Debug, clap::Args)]
 pub struct PathReportArgs {
@@ -330,6 +367,15 @@ pub fn execute(cli: Cli) -> Result<()> {
                 a.json,
             ),
         },
+        Command::Linearize(a) => crate::linearize::print(
+            &a.vehicle,
+            a.speed,
+            a.depth,
+            &a.set,
+            &a.gain,
+            a.json,
+            a.bode.as_deref(),
+        ),
         Command::PathReport(a) => crate::path_report::print(&a.scenario, a.all),
         Command::Sweep(a) => sweep(a),
         Command::Figures(a) => {

@@ -10,7 +10,7 @@ use dynasim_sim::vehicle::groups;
 use std::path::Path;
 
 /// The vehicle `vehicle` (a name or a file) as a tuning base.
-fn tuning(vehicle: &str) -> Result<Tuning> {
+pub(crate) fn tuning(vehicle: &str) -> Result<Tuning> {
     let water = Water::default();
     let as_file = Path::new(vehicle);
     if vehicle.ends_with(".toml") || as_file.is_file() {
@@ -29,7 +29,7 @@ fn tuning(vehicle: &str) -> Result<Tuning> {
 
 /// `KEY=VALUE`, the key as the vehicle file names it; a polynomial term may be written
 /// without its quotes (`hydro.N.u*r`).
-fn apply(t: &mut Tuning, assignment: &str) -> Result<()> {
+pub(crate) fn apply(t: &mut Tuning, assignment: &str) -> Result<()> {
     let (key, value) = assignment
         .rsplit_once('=')
         .ok_or_else(|| anyhow!("--set `{assignment}`: expected TABLE.COEF=VALUE"))?;

@@ -143,14 +143,45 @@ pub fn draw(path: &Path, plot: &Plot, width: u32, height: u32) -> Result<()> {
 fn draw_into(
     rgb: &mut [u8],
     plot: &Plot,
-    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    ranges: (f64, f64, f64, f64),
     width: u32,
     height: u32,
 ) -> Result<(), String> {
     let root = BitMapBackend::with_buffer(rgb, (width, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    draw_on(&root, plot, ranges)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Draws `plots` one above the other, each over its own ranges, into a PNG of
+/// `width × height` pixels at `path` (a Bode plot: magnitude above, phase below).
+pub fn draw_stack(path: &Path, plots: &[Plot], width: u32, height: u32) -> Result<()> {
+    register_font();
+    let mut rgb = vec![0u8; 3 * width as usize * height as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        let drawn = root.fill(&WHITE).map_err(|e| e.to_string()).and_then(|()| {
+            for (area, plot) in root.split_evenly((plots.len().max(1), 1)).iter().zip(plots) {
+                draw_on(area, plot, bounds(plot))?;
+            }
+            root.present().map_err(|e| e.to_string())
+        });
+        drawn.map_err(|e| anyhow!("{}: drawing the plot: {e}", path.display()))?;
+    }
+    image::RgbImage::from_raw(width, height, rgb)
+        .ok_or_else(|| anyhow!("{}: the plot's buffer is short", path.display()))?
+        .save(path)
+        .map_err(|e| anyhow!("{}: writing the plot: {e}", path.display()))
+}
+
+/// Draws `plot` over the ranges `(x0, x1, y0, y1)` on `root`.
+fn draw_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    plot: &Plot,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(plot.title, ("sans-serif", 24))
         .margin(15)
         .x_label_area_size(45)
@@ -219,6 +250,5 @@ fn draw_into(
         .position(SeriesLabelPosition::UpperRight)
         .draw()
         .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! The vehicle list, the manoeuvre figures and the recovery sweep.
+//! The vehicle list, the manoeuvre figures, the linear model and the recovery sweep.
 
 use crate::errors::OrPy;
 use pyo3::prelude::*;
@@ -46,6 +46,32 @@ pub fn manoeuvres_json(
         Ok((
             serde_json::to_string_pretty(&f)?,
             dynasim_ops::manoeuvres::text(&name, &set, &f),
+        ))
+    })
+    .map_err(|e| match e.downcast_ref::<dynasim_sim::InputError>() {
+        Some(i) => crate::errors::input(py, i),
+        None => crate::errors::input_at(py, format!("{e:#}"), None, None, None, None),
+    })
+}
+
+/// `dynasim linearize VEHICLE --speed U --json` (with `--depth`, `--set`, `--gain`): the report
+/// as the CLI's JSON text, and its text report. Every failure comes of the arguments (a
+/// vehicle, a coefficient or gain, a speed it does not trim at), so each is an `InputError`.
+#[pyfunction]
+#[pyo3(signature = (vehicle, speed_mps, depth_m = 10.0, set = Vec::new(), gain = Vec::new()))]
+pub fn linearize_json(
+    py: Python<'_>,
+    vehicle: String,
+    speed_mps: f64,
+    depth_m: f64,
+    set: Vec<String>,
+    gain: Vec<String>,
+) -> PyResult<(String, String)> {
+    py.detach(|| -> anyhow::Result<(String, String)> {
+        let r = dynasim_ops::linearize::report(&vehicle, speed_mps, depth_m, &set, &gain)?;
+        Ok((
+            serde_json::to_string_pretty(&r)?,
+            dynasim_ops::linearize::text(&r),
         ))
     })
     .map_err(|e| match e.downcast_ref::<dynasim_sim::InputError>() {

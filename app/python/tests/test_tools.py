@@ -1,4 +1,4 @@
-"""dynasim.manoeuvres and dynasim.sweep give the CLI's figures and tables; RecoveryFlight left to
+"""dynasim.manoeuvres, dynasim.linearize and dynasim.sweep give the CLI's figures and tables; RecoveryFlight left to
 the study's controllers flies the sweep's run."""
 
 import json
@@ -43,6 +43,38 @@ def test_manoeuvres_hold_depth_is_the_cli_flag(dynasim_bin):
     assert "level: depth" in text and "NOT LEVEL" not in text
     fixed = dynasim.manoeuvres("remus100")["turning_circle"]
     assert not fixed["depth_held"] and fixed["depth_change_m"] > 5.0
+
+
+def test_linearize_is_the_cli_json_with_numpy_matrices(dynasim_bin):
+    args = ["nps-auv", "--speed", "1.5", "--set", 'hydro.N."u*r"=-0.02', "--gain", "heading_kd=0.8", "--json"]
+    cli = json.loads(
+        subprocess.run([dynasim_bin, "linearize", *args], check=True, capture_output=True, text=True).stdout
+    )
+    got = dynasim.linearize("nps-auv", 1.5, set={'hydro.N."u*r"': -0.02}, gains={"heading_kd": 0.8})
+    A, B = got.pop("A"), got.pop("B")
+    assert A.shape == (10, 10) and A.dtype == np.float64
+    assert B.shape == (10, len(got["inputs"]))
+    # The arrays are the CLI's numbers bit for bit.
+    assert np.array_equal(A, np.array(cli["linear"]["a"]))
+    assert np.array_equal(B, np.array(cli["linear"]["b"]))
+    assert got.pop("states") == ["u", "v", "w", "p", "q", "r", "roll", "pitch", "yaw", "depth"]
+    assert got.pop("inputs") == [i["name"] for i in cli["linear"]["inputs"]]
+    text = got.pop("text")
+    assert "gain margin" in text and "heading_kd=0.8" in text
+    for loop in got["closed_loop"]["loops"]:
+        for k in ("frequency_radps", "magnitude_db", "phase_deg"):
+            assert isinstance(loop[k], np.ndarray)
+            loop[k] = loop[k].tolist()
+    assert got == cli
+    # The eigenvalues of A's dynamic block are the modes the report names.
+    eig = np.linalg.eigvals(A[:8, :8])
+    for m in got["linear"]["modes"]:
+        if not m["name"].endswith("(integrator)"):
+            assert np.min(np.abs(eig - complex(m["re"], m["im"]))) < 1e-9 * max(1.0, abs(m["re"]))
+    with pytest.raises(dynasim.InputError, match="does not trim"):
+        dynasim.linearize("nps-auv", 40.0)
+    with pytest.raises(dynasim.InputError, match="not an autopilot gain"):
+        dynasim.linearize("nps-auv", 1.5, gains={"rudder_kp": 1.0})
 
 
 def test_sweep_writes_the_cli_tables(repo, dynasim_bin, tmp_path):

@@ -27,6 +27,7 @@ pub mod guard;
 pub mod guidance;
 pub mod holds;
 pub mod limits;
+pub mod linear;
 pub mod manoeuvres;
 pub mod math;
 pub mod mission;

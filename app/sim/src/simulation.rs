@@ -2,6 +2,7 @@
 //! kinematic) step. [`ScenarioRun`] adds a scenario's command and casualty schedule.
 
 use crate::actuators::ActuatorBank;
+use crate::autopilot::Measured;
 use crate::dynamics::{kinematic_step, ActuatorValues, VehicleState};
 use crate::environment::Current;
 use crate::guard::{self, Phase, StepError};
@@ -340,5 +341,22 @@ impl Simulation {
     /// Roll, pitch, yaw (rad).
     pub fn euler_rad(&self) -> (f64, f64, f64) {
         euler_zyx_from_quat(self.state.world_from_body)
+    }
+
+    /// The true state as the autopilot reads it (no navigation: what a perfect sensor suite
+    /// would measure), for autopilots flown on the truth (manoeuvres, tests).
+    pub fn measured_truth(&self) -> Measured {
+        let (_, pitch, yaw) = self.euler_rad();
+        let nu = self.state.nu;
+        Measured {
+            yaw_rad: yaw,
+            pitch_rad: pitch,
+            depth_m: self.state.position_ned_m.z,
+            u_mps: nu[0],
+            w_mps: nu[2],
+            q_radps: nu[4],
+            r_radps: nu[5],
+            depth_rate_mps: (self.state.world_from_body * DVec3::new(nu[0], nu[1], nu[2])).z,
+        }
     }
 }

@@ -48,6 +48,7 @@ __all__ = [
     "run",
     "vehicles",
     "manoeuvres",
+    "linearize",
     "sweep",
     "__version__",
 ]
@@ -436,6 +437,40 @@ def manoeuvres(
     changes = [f"{k}={v!r}" for k, v in (set or {}).items()]
     js, text = _dynasim.manoeuvres_json(vehicle, float(rudder_deg), rpm, changes, bool(hold_depth))
     out = _json.loads(js)
+    out["text"] = text
+    return out
+
+
+def linearize(
+    vehicle: str,
+    speed_mps: float,
+    depth_m: float = 10.0,
+    set: Optional[Dict[str, float]] = None,  # noqa: A002 - the CLI's flag
+    gains: Optional[Dict[str, float]] = None,
+) -> Dict[str, Any]:
+    """`dynasim linearize VEHICLE --speed U --json`: the vehicle's linear model at straight,
+    level flight at `speed_mps` (the trim there), after the coefficient changes in `set`, with
+    its autopilot closed with the gain changes in `gains` (`{"heading_kd": 2.0}`).
+
+    The dict the CLI's JSON holds (`linear`, `gains`, `closed_loop`), plus numpy arrays: `A`
+    (10 x 10, `dx/dt = A x + B u` about the trim), `B` (10 x inputs), `states` and `inputs`
+    (their names: `u v w p q r roll pitch yaw depth`; every actuator, then `group:NAME`), and
+    `text` (the CLI's report). Each loop in `closed_loop["loops"]` has `frequency_radps`,
+    `magnitude_db` and `phase_deg` as numpy arrays too."""
+    changes = [f"{k}={v!r}" for k, v in (set or {}).items()]
+    gain_changes = [f"{k}={float(v)!r}" for k, v in (gains or {}).items()]
+    js, text = _dynasim.linearize_json(
+        vehicle, float(speed_mps), float(depth_m), changes, gain_changes
+    )
+    out = _json.loads(js)
+    lin = out["linear"]
+    out["A"] = np.array(lin["a"], dtype=np.float64)
+    out["B"] = np.array(lin["b"], dtype=np.float64)
+    out["states"] = list(lin["states"])
+    out["inputs"] = [i["name"] for i in lin["inputs"]]
+    for loop in (out["closed_loop"] or {}).get("loops", []):
+        for k in ("frequency_radps", "magnitude_db", "phase_deg"):
+            loop[k] = np.array(loop[k], dtype=np.float64)
     out["text"] = text
     return out
 

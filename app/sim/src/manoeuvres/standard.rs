@@ -324,10 +324,6 @@ fn fly_turn(
     let mut sim = start.clone();
     command_group(&mut sim, groups::RUDDER, tr.rudder_rad + rudder_rad)?;
     let z0 = sim.state.position_ned_m.z;
-    let depth_rate = |sim: &Simulation| {
-        let nu = sim.state.nu;
-        (sim.state.world_from_body * glam::DVec3::new(nu[0], nu[1], nu[2])).z
-    };
     let mut tracker = TurnTracker::new(track_point(&sim));
     let mut steadiness = Steadiness::new(STEADY_WINDOW_S, STEADY_TOLERANCE);
     let mut track: VecDeque<(f64, f64, f64)> = VecDeque::new();
@@ -339,18 +335,7 @@ fn fly_turn(
     let mut heading_rate = 0.0;
     for k in 1..=steps {
         if let Some(ap) = depth_pilot.as_mut() {
-            let (_, pitch, yaw) = sim.euler_rad();
-            let nu = sim.state.nu;
-            let m = crate::autopilot::Measured {
-                yaw_rad: yaw,
-                pitch_rad: pitch,
-                depth_m: sim.state.position_ned_m.z,
-                u_mps: nu[0],
-                w_mps: nu[2],
-                q_radps: nu[4],
-                r_radps: nu[5],
-                depth_rate_mps: depth_rate(&sim),
-            };
+            let m = sim.measured_truth();
             let sp = crate::autopilot::Setpoints {
                 heading_rad: None,
                 curvature_per_m: None,
@@ -404,7 +389,7 @@ fn fly_turn(
     let end = TurnEnd {
         duration_s: sim.time_s(),
         depth_change_m: sim.state.position_ned_m.z - z0,
-        depth_rate_mps: depth_rate(&sim),
+        depth_rate_mps: sim.measured_truth().depth_rate_mps,
         pitch_rad,
         roll_rad,
     };
