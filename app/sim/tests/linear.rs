@@ -411,3 +411,30 @@ fn the_reported_crossovers_lie_on_the_response() {
     // together lag by more than 180°, so the loop is stable only with enough gain).
     assert!(margins_checked >= 4, "{margins_checked}");
 }
+
+/// Every built-in vehicle's own autopilot is stable on its linear model at its cruise speeds,
+/// with at least 35° of phase margin in every loop and a gain margin of at least 2 where it
+/// has one (the REMUS 100's first gains, with 0.5 s of rate damping, failed this: heading
+/// −5°, planes −16°, and its heading hold limit-cycled at ±7° of rudder).
+#[test]
+fn every_built_in_autopilot_is_stable_with_margins() {
+    for (name, speeds) in [
+        ("remus100", &[1.3, 1.5][..]),
+        ("nps-auv", &[1.0, 1.5, 1.8][..]),
+        ("nps-auv-iii", &[0.6, 0.8][..]),
+    ] {
+        let model = vehicle(name);
+        for &speed in speeds {
+            let lin = linearize(&model, speed, 10.0).unwrap();
+            let cl = closed_loop(&model, &lin).unwrap();
+            assert!(cl.stable, "{name} at {speed} m/s: {:?}", cl.eigenvalues);
+            for l in &cl.loops {
+                let pm = l.phase_margin_deg.unwrap();
+                assert!(pm >= 35.0, "{name} at {speed} m/s, {}: PM {pm}°", l.name);
+                if let Some(gm) = l.gain_margin {
+                    assert!(gm >= 2.0, "{name} at {speed} m/s, {}: GM {gm}", l.name);
+                }
+            }
+        }
+    }
+}

@@ -71,10 +71,13 @@ fn the_vehicle_enters_the_moving_cage_strikes_its_front_and_is_carried_with_it()
         assert_eq!(c[0].contact.surface, Surface::Platform(4), "{kn} kn: {c:?}");
         assert_eq!(c[0].contact.surface.to_string(), "platform-cage-front");
         assert!(deepest <= 0.02, "{kn} kn: {deepest} m through the front");
-        // At the strike, the speed relative to the platform drops (no energy from the wall).
+        // At the strike, the speed relative to the platform drops (no energy from the wall):
+        // over the step that ends at the contact's time (each entry is the speed after the
+        // step that starts at its time).
+        let dt = w.run.sim.dt_s;
         let k = relative_ke
             .iter()
-            .position(|(t, _)| *t >= c[0].t_s - 1e-9)
+            .position(|(t, _)| *t >= c[0].t_s - dt - 1e-9)
             .unwrap();
         assert!(
             relative_ke[k].1 < relative_ke[k.saturating_sub(1)].1,
