@@ -676,6 +676,178 @@ fn linearize_reports_the_linear_model_its_modes_and_the_loop_margins() {
     }
 }
 
+/// `dynasim compare`: a scenario's own CSV, logged every step, replayed with the scenario is
+/// the run bit for bit (the text says so, the JSON's figures are all 0); on the vehicle alone
+/// with its yaw damping halved it differs, with overlay plots; bad arguments and bad logs get
+/// one line naming what was wrong.
+#[test]
+fn compare_replays_a_log_on_the_model_and_says_how_far_apart_they_are() {
+    let scenario = tmp("compare.toml");
+    std::fs::write(
+        &scenario,
+        "vehicle = \"nps-auv\"\nduration_s = 30.0\ndt_s = 0.02\nseed = 3\n[initial]\nz_m = 10.0\n\
+         u_mps = 1.5\nrpm = 1200.0\n[current]\nspeed_mps = 0.2\ndirection_deg = 45.0\n\
+         speed_sigma_mps = 0.05\ndirection_sigma_deg = 10.0\ntime_constant_s = 20.0\n\
+         [[commands]]\nat_s = 2.0\nrudder_deg = 10.0\n[[commands]]\nat_s = 15.0\nrudder_deg = -5.0\n\
+         stern_plane_deg = 3.0\n",
+    )
+    .unwrap();
+    let log = tmp("compare.csv");
+    let (s, l) = (scenario.to_str().unwrap(), log.to_str().unwrap());
+    let out = dynasim(&["run", s, "--csv", l, "--log-hz", "50"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = dynasim(&["compare", l, s]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    assert!(report.contains("from the scenario's start"), "{report}");
+    assert!(report.contains("identical every channel"), "{report}");
+    let out = dynasim(&["compare", l, s, "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let channels = js["comparison"]["channels"].as_array().unwrap();
+    assert_eq!(channels.len(), 12);
+    assert!(
+        channels
+            .iter()
+            .all(|c| c["rms"] == 0.0 && c["max_abs"] == 0.0),
+        "{channels:?}"
+    );
+    assert_eq!(js["comparison"]["rows"], 1501);
+    // The vehicle alone, its yaw damping halved: the turn differs.
+    let dir = tmp("compare-plots");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dynasim(&[
+        "compare",
+        l,
+        "--vehicle",
+        "nps-auv",
+        "--dt",
+        "0.02",
+        "--set",
+        "hydro.N.u*r=-0.008",
+        "--json",
+        "--plots",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(js["start"], "the log's first row");
+    let yaw = js["comparison"]["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "yaw_rad")
+        .unwrap();
+    assert!(yaw["rms"].as_f64().unwrap() > 0.05, "{yaw}");
+    for name in ["track", "position", "attitude", "velocity", "rates"] {
+        let png = dir.join(format!("compare-{name}.png"));
+        image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+    }
+    // The same log as Parquet (numbers of several widths): the same replay. A null cell is
+    // named by its row and column.
+    let parquet = |name: &str, null_at: Option<usize>| {
+        use arrow_array::{ArrayRef, Float32Array, Float64Array, RecordBatch};
+        use std::sync::Arc;
+        let csv = std::fs::read_to_string(&log).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        let cols: Vec<(String, ArrayRef)> = header
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| rows.iter().all(|r| !r[*k].is_empty()))
+            .map(|(k, h)| {
+                let v: Vec<Option<f64>> = rows
+                    .iter()
+                    .enumerate()
+                    .map(|(j, r)| {
+                        (null_at != Some(j) || h != "u_mps").then(|| r[k].parse().unwrap())
+                    })
+                    .collect();
+                // The current as 32-bit floats: a foreign writer's choice.
+                let a: ArrayRef = if h.starts_with("current_") {
+                    Arc::new(
+                        v.iter()
+                            .map(|x| x.map(|x| x as f32))
+                            .collect::<Float32Array>(),
+                    )
+                } else {
+                    Arc::new(v.into_iter().collect::<Float64Array>())
+                };
+                (h.clone(), a)
+            })
+            .collect();
+        let batch = RecordBatch::try_from_iter(cols).unwrap();
+        let path = tmp(name);
+        let mut w = parquet::arrow::ArrowWriter::try_new(
+            std::fs::File::create(&path).unwrap(),
+            batch.schema(),
+            None,
+        )
+        .unwrap();
+        w.write(&batch).unwrap();
+        w.close().unwrap();
+        path
+    };
+    let pq = parquet("compare.parquet", None);
+    let out = dynasim(&["compare", pq.to_str().unwrap(), s, "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let x = &js["comparison"]["channels"][0];
+    assert_eq!(
+        (x["name"].as_str(), x["rms"].as_f64()),
+        (Some("x_m"), Some(0.0)),
+        "{js}"
+    );
+    // Bad input: one line each.
+    let null = parquet("compare-null.parquet", Some(7));
+    let bad = tmp("compare-bad.csv");
+    let mut t = std::fs::read_to_string(&log).unwrap();
+    let third = t.lines().take(3).map(str::len).sum::<usize>() + 3;
+    t.insert_str(third, "nan");
+    let cut = t[third..].find(',').unwrap() + third;
+    t.replace_range(third + 3..cut, "");
+    std::fs::write(&bad, &t).unwrap();
+    let map = tmp("compare-map.toml");
+    std::fs::write(&map, "time = { column = \"t_s\", unit = \"fortnight\" }\n").unwrap();
+    let m = map.to_str().unwrap();
+    for (args, needles) in [
+        (vec!["compare", l], vec!["give the scenario", "--vehicle"]),
+        (
+            vec!["compare", bad.to_str().unwrap(), s],
+            vec!["compare-bad.csv:4", "column `t_s`", "not a number"],
+        ),
+        (
+            vec!["compare", l, "--vehicle", "remus100"],
+            vec!["column `fin_rudder_top_rad`", "no such column"],
+        ),
+        (
+            vec!["compare", l, "--vehicle", "nps-auv", "--map", m],
+            vec!["compare-map.toml", "time.unit", "`fortnight`"],
+        ),
+        (
+            vec!["compare", l, "--vehicle", "nps-auv", "--dt", "0"],
+            vec!["--dt", "above 0"],
+        ),
+        (
+            vec!["compare", "/no/such.csv", s],
+            vec!["/no/such.csv", "cannot read"],
+        ),
+        (
+            vec!["compare", null.to_str().unwrap(), s],
+            vec!["compare-null.parquet", "row 8, column `u_mps`", "null"],
+        ),
+    ] {
+        let out = dynasim(&args);
+        assert!(!out.status.success(), "{args:?}");
+        let e = text(&out.stderr);
+        assert_eq!(e.trim_end().lines().count(), 1, "{args:?}: {e}");
+        for n in needles {
+            assert!(e.contains(n), "{args:?}: {n:?} in {e}");
+        }
+    }
+}
+
 /// A scenario whose model diverges: the NPS AUV III with its hull drag `X u|u|` tuned
 /// positive, as a Coefficients-panel edit in a recording does it.
 const DIVERGING: &str =

@@ -114,6 +114,7 @@ fn argv(flags: Vec<String>, values: Vec<String>) -> impl Strategy<Value = Vec<St
         "manoeuvres",
         "linearize",
         "linearize",
+        "compare",
         "figures",
         "help",
         "--help",

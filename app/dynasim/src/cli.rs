@@ -1,5 +1,5 @@
 //! The command line: `dynasim` (the window, or the embedded default headless where there is
-//! no display), `window`, `run`, `render`, `check`, `vehicles`, `manoeuvres`, `linearize`, `path-report`,
+//! no display), `window`, `run`, `render`, `check`, `vehicles`, `manoeuvres`, `linearize`, `compare`, `path-report`,
 //! `sweep`, `figures`: each an args struct (clap derive) and one function over `dynasim-ops`.
 
 use crate::headless::{run, run_with, RunOptions};
@@ -57,6 +57,12 @@ pub enum Command {
     /// loop's (heading, planes, depth, speed) gain and phase crossovers and margins, with Bode
     /// plots on request.
     Linearize(LinearizeArgs),
+    /// Replay a measured run on the model and say how far apart they are: the log's initial
+    /// state and actuator commands (dynasim's own CSV, or any CSV or Parquet log through a map
+    /// file naming its columns, units and frame) flown by the scenario's or the named vehicle,
+    /// and per channel (position, attitude, the six velocities) the RMS and the worst
+    /// difference, with overlay plots on request.
+    Compare(CompareArgs),
     /// Report on a waypoint mission's path by Lekkas & Fossen's criteria (§3.2): length, G0/G1/G2 at
     /// each joint, curvature against the vehicle's limit, interpolating or approximating,
     /// local or global control.
@@ -235,6 +241,38 @@ pub struct LinearizeArgs {
     pub bode: Option<PathBuf>,
 }
 
+/// `dynasim compare`'s arguments ([`Command::Compare`] says what it does).
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// The measured run: a CSV (dynasim's own, or any with a header row) or a Parquet file.
+    pub log: PathBuf,
+    /// The scenario it was flown in: its vehicle, physics step and water, and for its own log
+    /// its exact start (the replay is then the run bit for bit).
+    #[arg(conflicts_with = "vehicle")]
+    pub scenario: Option<PathBuf>,
+    /// Or a vehicle (a name or a file), started from the log's first row.
+    #[arg(long)]
+    pub vehicle: Option<String>,
+    /// A map file for a foreign log: its time column, each quantity's column and unit, the
+    /// frame (ned or enu), the command timing, actuators held fixed (README: Comparing with
+    /// measured runs).
+    #[arg(long, value_name = "MAP.toml")]
+    pub map: Option<PathBuf>,
+    /// A coefficient changed first (repeatable), as for `dynasim manoeuvres`.
+    #[arg(long, value_name = "TABLE.COEF=VALUE")]
+    pub set: Vec<String>,
+    /// The physics step with --vehicle (s).
+    #[arg(long, default_value_t = dynasim_ops::compare::DEFAULT_DT_S)]
+    pub dt: f64,
+    /// Print one JSON object instead.
+    #[arg(long)]
+    pub json: bool,
+    /// Write overlay plots into this directory (compare-track.png, compare-position.png,
+    /// compare-attitude.png, compare-velocity.png, compare-rates.png).
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+}
+
 /// `dynasim path-report`'s arguments ([`Command::PathReport`] says what it does).
 #[derive(Debug, clap::Args)]
 pub struct PathReportArgs {
@@ -376,6 +414,27 @@ pub fn execute(cli: Cli) -> Result<()> {
             a.json,
             a.bode.as_deref(),
         ),
+        Command::Compare(a) => {
+            let model = match (a.scenario, a.vehicle) {
+                (Some(s), _) => dynasim_ops::compare::Model::Scenario(s),
+                (None, Some(v)) => dynasim_ops::compare::Model::Vehicle {
+                    vehicle: v,
+                    dt_s: a.dt,
+                },
+                (None, None) => bail!(
+                    "compare: give the scenario the log was flown in, or --vehicle NAME to start \
+                     from the log's first row"
+                ),
+            };
+            crate::compare::print(
+                &a.log,
+                a.map.as_deref(),
+                &model,
+                &a.set,
+                a.json,
+                a.plots.as_deref(),
+            )
+        }
         Command::PathReport(a) => crate::path_report::print(&a.scenario, a.all),
         Command::Sweep(a) => sweep(a),
         Command::Figures(a) => {

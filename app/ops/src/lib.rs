@@ -3,7 +3,7 @@
 //! runs a scenario to its end (CSV log, events, the summary), [`render_cmd`] draws pictures
 //! offscreen (sizes, cameras, times), [`sweep`] flies a recovery study's matrix and writes its
 //! tables and plots (shards and their merge), [`figures`] the sources' figures, [`manoeuvres`]
-//! the ITTC manoeuvres of a vehicle, [`linearize`] its linear model and loop margins, [`path_report`] judges a mission's path, [`plot`] and
+//! the ITTC manoeuvres of a vehicle, [`linearize`] its linear model and loop margins, [`compare`] a measured run against the model, [`path_report`] judges a mission's path, [`plot`] and
 //! [`recovery_view`] draw charts and recovery pictures, [`streaming`] sends a run to rerun. Their
 //! options are types that cannot hold a bad value ([`render_cmd::Size`], [`sweep::Shard`],
 //! [`streaming::StreamOptions`]): the command line parses into them, Python builds them.
@@ -41,6 +41,7 @@ pub fn write_stdout(args: std::fmt::Arguments) {
 }
 
 pub mod check;
+pub mod compare;
 pub mod figures;
 pub mod headless;
 pub mod linearize;

@@ -38,6 +38,9 @@ pub fn input(py: Python<'_>, e: &dynasim_sim::InputError) -> PyErr {
         } => (path, None, Some(*line), Some(*column)),
         E::Invalid { path, field, .. } => (path, Some(field), None, None),
         E::UnknownVehicle { path, .. } => (path, Some("vehicle"), None, None),
+        E::Cell {
+            path, line, column, ..
+        } => (path, Some(column.as_str()), Some(*line), None),
     };
     input_at(
         py,

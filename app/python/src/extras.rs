@@ -1,4 +1,5 @@
-//! The vehicle list, the manoeuvre figures, the linear model and the recovery sweep.
+//! The vehicle list, the manoeuvre figures, the linear model, the comparison with a measured
+//! run and the recovery sweep.
 
 use crate::errors::OrPy;
 use pyo3::prelude::*;
@@ -78,6 +79,92 @@ pub fn linearize_json(
         Some(i) => crate::errors::input(py, i),
         None => crate::errors::input_at(py, format!("{e:#}"), None, None, None, None),
     })
+}
+
+/// The columns of a comparison: (name, measured (or `None`), simulated), each as the bytes of
+/// little-endian f64s.
+type CompareColumns<'py> = Vec<(
+    &'static str,
+    Option<Bound<'py, pyo3::types::PyBytes>>,
+    Bound<'py, pyo3::types::PyBytes>,
+)>;
+
+/// `dynasim compare LOG [SCENARIO | --vehicle V] [--map] [--set] [--dt] --json`: the report as
+/// the CLI's JSON text, its text report, the rows' times and each channel's measured and
+/// simulated values (numpy reads the bytes). Every failure comes of the arguments or the files
+/// they name, so each is an `InputError`.
+#[pyfunction]
+#[pyo3(signature = (log, scenario = None, vehicle = None, map = None, set = Vec::new(), dt_s = dynasim_ops::compare::DEFAULT_DT_S))]
+#[allow(clippy::too_many_arguments)]
+pub fn compare_json<'py>(
+    py: Python<'py>,
+    log: PathBuf,
+    scenario: Option<PathBuf>,
+    vehicle: Option<String>,
+    map: Option<PathBuf>,
+    set: Vec<String>,
+    dt_s: f64,
+) -> PyResult<(
+    String,
+    String,
+    Bound<'py, pyo3::types::PyBytes>,
+    CompareColumns<'py>,
+)> {
+    use dynasim_ops::compare::Model;
+    let model =
+        match (scenario, vehicle) {
+            (Some(s), None) => Model::Scenario(s),
+            (None, Some(v)) => Model::Vehicle { vehicle: v, dt_s },
+            (Some(_), Some(_)) => {
+                return Err(crate::errors::argument(
+                    py,
+                    "vehicle",
+                    "give a scenario or a vehicle, not both",
+                ))
+            }
+            (None, None) => return Err(crate::errors::argument(
+                py,
+                "scenario",
+                "give the scenario the log was flown in, or vehicle= to start from its first row",
+            )),
+        };
+    if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 1.0) {
+        return Err(crate::errors::argument(
+            py,
+            "dt_s",
+            format!("expected a physics step above 0 and at most 1 s, got {dt_s}"),
+        ));
+    }
+    let r = py
+        .detach(|| -> anyhow::Result<_> {
+            let r = dynasim_ops::compare::report(&log, map.as_deref(), &model, &set)?;
+            let js = serde_json::to_string_pretty(&r)?;
+            Ok((r, js))
+        })
+        .map_err(|e| match e.downcast_ref::<dynasim_sim::InputError>() {
+            Some(i) => crate::errors::input(py, i),
+            None => crate::errors::input_at(py, format!("{e:#}"), None, None, None, None),
+        })?;
+    let (r, js) = r;
+    let c = &r.comparison;
+    let mut columns = Vec::new();
+    for (k, ch) in dynasim_sim::compare::log::CHANNELS.iter().enumerate() {
+        let measured = c.measured[k]
+            .as_deref()
+            .map(|m| crate::convert::f64_bytes(py, m))
+            .transpose()?;
+        columns.push((
+            ch.0,
+            measured,
+            crate::convert::f64_bytes(py, &c.simulated[k])?,
+        ));
+    }
+    Ok((
+        js,
+        dynasim_ops::compare::text(&r),
+        crate::convert::f64_bytes(py, &c.t_s)?,
+        columns,
+    ))
 }
 
 /// `dynasim sweep STUDY --out OUT [--shard K/N] [--threads N]`, the GIL released.

@@ -102,3 +102,35 @@ def test_a_flight_left_to_the_controllers_is_the_sweeps_run(repo):
         assert outcome["steps"] == res.runs["steps"][i]
         assert outcome["position_error_h_m"] == res.runs["position_error_h_m"][i]
         assert outcome["bearing_error_yaw_deg"] == res.runs["bearing_error_yaw_deg"][i]
+
+
+def test_compare_is_the_cli_json_with_numpy_traces(repo, dynasim_bin, tmp_path):
+    scenario = repo / "assets" / "scenarios" / "turning-circle-nps-auv.toml"
+    log = tmp_path / "turn.csv"
+    subprocess.run(
+        [dynasim_bin, "run", str(scenario), "--csv", str(log), "--log-hz", "100"], check=True, capture_output=True
+    )
+    cli = json.loads(
+        subprocess.run(
+            [dynasim_bin, "compare", str(log), str(scenario), "--json"], check=True, capture_output=True, text=True
+        ).stdout
+    )
+    got = dynasim.compare(log, scenario)
+    t, measured, simulated, text = got.pop("t_s"), got.pop("measured"), got.pop("simulated"), got.pop("text")
+    assert got == cli
+    assert "identical" in text
+    # Its own log from its scenario: the replay is the run bit for bit.
+    assert len(t) == cli["comparison"]["rows"] == len(measured["x_m"])
+    for name, sim in simulated.items():
+        assert np.array_equal(sim, measured[name]), name
+    # The vehicle alone with its yaw damping halved: the turn differs, and the figures are
+    # the arrays' own.
+    tuned = dynasim.compare(log, vehicle="nps-auv", set={'hydro.N."u*r"': -0.008})
+    yaw = next(c for c in tuned["comparison"]["channels"] if c["name"] == "yaw_rad")
+    d = np.angle(np.exp(1j * (tuned["simulated"]["yaw_rad"] - tuned["measured"]["yaw_rad"])))
+    assert yaw["rms"] == pytest.approx(np.sqrt(np.mean(d * d)), rel=1e-12)
+    assert yaw["rms"] > 0.05
+    with pytest.raises(dynasim.InputError, match="no such column"):
+        dynasim.compare(log, vehicle="remus100")
+    with pytest.raises(ValueError, match="not both"):
+        dynasim.compare(log, scenario, vehicle="nps-auv")

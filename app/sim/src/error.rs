@@ -35,6 +35,18 @@ pub enum InputError {
         /// What was wrong and what was expected.
         message: String,
     },
+    /// A cell of a log (a CSV) is not what it must be: the file, the line, the column.
+    #[error("{}:{line}: column `{column}`: {message}", path.display())]
+    Cell {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line (the header is line 1).
+        line: usize,
+        /// The column's name.
+        column: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
     /// A named vehicle was not found.
     #[error("{}: vehicle: no vehicle named `{name}` (known: {known}); give a name from `dynasim vehicles` or a path to a .toml file", path.display())]
     UnknownVehicle {

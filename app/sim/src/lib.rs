@@ -17,6 +17,7 @@ pub mod actuators;
 pub mod autopilot;
 pub mod avoider;
 pub mod catalog;
+pub mod compare;
 pub mod controls;
 pub mod csv_log;
 pub mod dynamics;

@@ -73,8 +73,10 @@ pub struct ScenarioRun {
 }
 
 impl ScenarioRun {
-    /// Sets up a scenario at time 0.
-    pub fn new(scenario: &Scenario) -> ScenarioRun {
+    /// The scenario's simulation at time 0: its vehicle at its initial state, the main screws
+    /// at its initial rpm, its current (its seeded variations from their start), its mode and
+    /// physics step. A run starts from it; a replay of its log does too (`compare`).
+    pub fn initial_simulation(scenario: &Scenario) -> Simulation {
         let spec = &scenario.spec;
         let mut sim = Simulation::new(
             scenario.model.clone(),
@@ -84,6 +86,13 @@ impl ScenarioRun {
             spec.dt_s,
         );
         sim.start_group_at(groups::MAIN, scenario.initial_rpm);
+        sim
+    }
+
+    /// Sets up a scenario at time 0.
+    pub fn new(scenario: &Scenario) -> ScenarioRun {
+        let spec = &scenario.spec;
+        let mut sim = Self::initial_simulation(scenario);
         let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
         // A scenario builds its mission from where it starts: checked when it was loaded and
         // again when it was moved ([`Scenario::start_at`]). Should it not build all the same

@@ -28,7 +28,7 @@ import os as _os
 import tempfile as _tempfile
 from dataclasses import dataclass as _dataclass
 from pathlib import Path as _Path
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -49,6 +49,7 @@ __all__ = [
     "vehicles",
     "manoeuvres",
     "linearize",
+    "compare",
     "sweep",
     "__version__",
 ]
@@ -471,6 +472,40 @@ def linearize(
     for loop in (out["closed_loop"] or {}).get("loops", []):
         for k in ("frequency_radps", "magnitude_db", "phase_deg"):
             loop[k] = np.array(loop[k], dtype=np.float64)
+    out["text"] = text
+    return out
+
+
+def compare(
+    log: Union[str, _Path],
+    scenario: Optional[Union[str, _Path]] = None,
+    vehicle: Optional[str] = None,
+    map: Optional[Union[str, _Path]] = None,  # noqa: A002 - the CLI's flag
+    set: Optional[Dict[str, float]] = None,  # noqa: A002 - the CLI's flag
+    dt_s: float = 0.01,
+) -> Dict[str, Any]:
+    """`dynasim compare LOG [SCENARIO | --vehicle V] --json`: the log's initial state and
+    commands replayed on the model (the scenario's, from its exact start for its own log, or
+    `vehicle`'s from the log's first row at `dt_s`), after the coefficient changes in `set`;
+    `map` reads a foreign log (README: Comparing with measured runs).
+
+    The dict the CLI's JSON holds (`comparison` with per-channel `rms`, `max_abs`,
+    `max_at_s`, `measured_spread`), plus numpy arrays: `t_s` (each compared row's time),
+    `measured` and `simulated` (channel name -> array; `measured` only for the channels the log
+    has), and `text` (the CLI's report)."""
+    changes = [f"{k}={v!r}" for k, v in (set or {}).items()]
+    js, text, t, columns = _dynasim.compare_json(
+        str(log),
+        None if scenario is None else str(scenario),
+        vehicle,
+        None if map is None else str(map),
+        changes,
+        float(dt_s),
+    )
+    out = _json.loads(js)
+    out["t_s"] = np.frombuffer(t, dtype="<f8").copy()
+    out["measured"] = {n: np.frombuffer(m, dtype="<f8").copy() for n, m, _ in columns if m is not None}
+    out["simulated"] = {n: np.frombuffer(s, dtype="<f8").copy() for n, _, s in columns}
     out["text"] = text
     return out
 
