@@ -313,3 +313,121 @@ fn a_window_session_ends_in_an_error_when_its_screenshot_or_its_run_fails() {
     );
     let _ = std::fs::remove_file(&diverging);
 }
+
+/// `dynasim window --log`: a measured run read into the session draws its track in magenta
+/// beside the trail (none without it), and a bad log is one line before any window opens.
+#[test]
+fn a_log_read_into_the_window_draws_its_track_in_magenta() {
+    let _one = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let x = match xvfb() {
+        Ok(x) => x,
+        Err(e) => {
+            common::skip(&format!("no virtual display: {e}"));
+            return;
+        }
+    };
+    let dir = std::env::temp_dir().join(format!("dynasim-window-{}-log", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The session: the NPS AUV turning one way, then the other. The "measured" run: the same
+    // commands flown with half its yaw damping (a tighter S).
+    let session = "vehicle = \"nps-auv\"\nduration_s = 120.0\ndt_s = 0.02\n[initial]\nz_m = 10.0\n\
+                   u_mps = 1.5\nrpm = 1200.0\n[[commands]]\nat_s = 5.0\nrudder_deg = 10.0\n\
+                   [[commands]]\nat_s = 60.0\nrudder_deg = -10.0\n";
+    let measured = session.replace(
+        "[[commands]]\nat_s = 5.0",
+        "[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.N.\"u*r\"' = -0.008 }\n[[commands]]\nat_s = 5.0",
+    );
+    let (scenario, source, log) = (
+        dir.join("turn.toml"),
+        dir.join("measured.toml"),
+        dir.join("measured.csv"),
+    );
+    std::fs::write(&scenario, session).unwrap();
+    std::fs::write(&source, measured).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_dynasim"))
+        .arg("run")
+        .arg(&source)
+        .arg("--csv")
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let shot = |with_log: bool, name: &str| {
+        let png = dir.join(name);
+        let mut cmd = Command::new("timeout");
+        cmd.arg("120")
+            .arg(env!("CARGO_BIN_EXE_dynasim"))
+            .arg("window")
+            .arg(&scenario)
+            .args([
+                "--size",
+                "800x500",
+                "--warp",
+                "20",
+                "--exit-after",
+                "30",
+                "--screenshot",
+            ])
+            .arg(&png)
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY");
+        if with_log {
+            cmd.arg("--log").arg(&log);
+        }
+        let out = cmd.output().unwrap();
+        let e = String::from_utf8_lossy(&out.stderr).into_owned();
+        (out.status.success(), e, png)
+    };
+    let (ok, e, with) = shot(true, "with.png");
+    if e.contains("the window cannot open") {
+        common::skip(&format!("the window did not open here: {e}"));
+        return;
+    }
+    assert!(ok, "{e}");
+    let (ok, e, without) = shot(false, "without.png");
+    assert!(ok, "{e}");
+    // Pixels of the track's colour: red and blue well above green (REFERENCE_RGB through the
+    // water's haze comes out near (167, 136, 186); the water, the yellow trail and the cyan
+    // ghost all have green above red or blue).
+    let magenta = |p: &Path| {
+        let img = image::open(p).unwrap().to_rgb8();
+        img.pixels()
+            .filter(|q| {
+                let [r, g, b] = q.0.map(i32::from);
+                r >= g + 20 && b >= g + 30
+            })
+            .count()
+    };
+    let (m_with, m_without) = (magenta(&with), magenta(&without));
+    assert!(
+        m_with > 300 && m_without < 20,
+        "magenta pixels: {m_with} with the log, {m_without} without"
+    );
+    // A log of another vehicle: one line naming the column, and no window.
+    let remus = dir.join("remus.toml");
+    std::fs::write(&remus, session.replace("nps-auv", "remus100")).unwrap();
+    let out = Command::new("timeout")
+        .arg("60")
+        .arg(env!("CARGO_BIN_EXE_dynasim"))
+        .arg("window")
+        .arg(&remus)
+        .arg("--log")
+        .arg(&log)
+        .env("DISPLAY", &x.display)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(
+        e.contains("measured.csv") && e.contains("no such column"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -110,6 +110,14 @@ pub struct WindowArgs {
     /// frame (for a capture of the screen).
     #[arg(long, default_value_t = 0.0)]
     pub linger_s: f64,
+    /// A measured run to read into the session (`dynasim compare`'s log): its track drawn in
+    /// magenta beside the trail, its accelerations on the Velocities charts, and in the
+    /// Coefficients panel the base and tuned models' fit to it as a slider moves.
+    #[arg(long, value_name = "LOG")]
+    pub log: Option<PathBuf>,
+    /// The map file of a foreign --log.
+    #[arg(long, value_name = "MAP.toml", requires = "log")]
+    pub log_map: Option<PathBuf>,
     /// Streaming to rerun.
     #[command(flatten)]
     pub rerun: RerunArgs,
@@ -454,6 +462,7 @@ fn window(a: WindowArgs) -> Result<()> {
         exit_after_s: a.exit_after.as_deref().map(parse_time_s).transpose()?,
         warp: a.warp,
         stream: a.rerun.options()?,
+        log: a.log.map(|l| (l, a.log_map)),
         window: crate::window::WindowOptions {
             size: parse_size(&a.size)?,
             screenshot: a.screenshot,

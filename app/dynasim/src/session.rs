@@ -35,6 +35,8 @@ pub struct SessionOptions {
     pub stream: StreamOptions,
     /// The window.
     pub window: WindowOptions,
+    /// A measured run to read into the session, and the map for a foreign one.
+    pub log: Option<(PathBuf, Option<PathBuf>)>,
 }
 
 /// `dynasim` with no arguments: the window on the embedded session, or where there is no
@@ -48,6 +50,7 @@ pub fn default() -> Result<()> {
             exit_after_s: None,
             warp: 1.0,
             stream: StreamOptions::default(),
+            log: None,
             window: WindowOptions {
                 size: Size::HD,
                 ..WindowOptions::default()
@@ -115,6 +118,10 @@ pub fn open(opts: SessionOptions) -> Result<()> {
     };
     let session = Start::prepare(scenario).map_err(|e| anyhow!(e))?;
     let mut app = App::new(session);
+    if let Some((log, map)) = &opts.log {
+        let data = crate::compare::read_log(log, &app.world.run.sim.model, map.as_deref())?;
+        app.set_reference(log.clone(), data);
+    }
     if let Some(p) = &opts.script {
         app.script = Some(Script::load(p).map_err(|e| anyhow!(e))?);
     }

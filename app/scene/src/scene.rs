@@ -60,7 +60,13 @@ pub struct Overlay {
     /// Where the vehicle's navigation thinks it is (a `[navigation]`): the vehicle drawn
     /// there, see-through in violet, and the horizontal 3σ ellipse of its position about it.
     pub estimate: Option<(VehicleView, Vec<DVec3>)>,
+    /// A measured run read into the session (`dynasim window --log`): its whole track
+    /// (m, NED), drawn in magenta beside the vehicle's trail.
+    pub reference_trail: Vec<DVec3>,
 }
+
+/// The colour of a measured run's track.
+pub const REFERENCE_RGB: (u8, u8, u8) = (235, 60, 200);
 
 /// The colour of the navigation estimate and its ellipse.
 pub const ESTIMATE_RGB: (u8, u8, u8) = (170, 90, 255);
@@ -494,6 +500,8 @@ pub fn overlay_mesh(o: &Overlay, style: &Style) -> Mesh {
     if let Some((_, trail)) = &o.ghost {
         m.tube(trail, 0.8 * r, srgb(80, 220, 255), unlit);
     }
+    let (cr, cg, cb) = REFERENCE_RGB;
+    m.tube(&o.reference_trail, 0.8 * r, srgb(cr, cg, cb), unlit);
     if let Some((_, ellipse)) = &o.estimate {
         let (cr, cg, cb) = ESTIMATE_RGB;
         m.tube(ellipse, 0.6 * r, srgb(cr, cg, cb), unlit);

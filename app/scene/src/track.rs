@@ -136,6 +136,7 @@ pub fn overlay(w: &WorldRun, tracker: &Tracker) -> Overlay {
             .unwrap_or_default(),
         hide_near: None,
         ghost: None,
+        reference_trail: Vec::new(),
         estimate: w.run.navigation.as_ref().map(|n| {
             let f = &n.filter;
             let c = &f.cov;

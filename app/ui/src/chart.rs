@@ -64,6 +64,18 @@ impl Strip {
     /// Draws the chart in a `size` box: zero in red across the middle, the history in `ink`
     /// from the left (oldest) to the right edge (now).
     pub fn show(&self, ui: &mut Ui, size: Vec2, ink: Color32) -> egui::Response {
+        self.show_over(ui, size, ink, None)
+    }
+
+    /// [`Strip::show`] with another history drawn first in its own colour (a measured run's,
+    /// under the run's), on the same time axis and one scale for both.
+    pub fn show_over(
+        &self,
+        ui: &mut Ui,
+        size: Vec2,
+        ink: Color32,
+        under: Option<(&Strip, Color32)>,
+    ) -> egui::Response {
         let (response, painter) = ui.allocate_painter(size, Sense::hover());
         let rect = response.rect;
         painter.rect_filled(rect, 2.0, Color32::from_gray(245));
@@ -75,16 +87,30 @@ impl Strip {
         let Some(&(now, _)) = self.samples.back() else {
             return response;
         };
-        let half = self.scale(1e-9);
-        let points: Vec<_> = self
-            .samples
-            .iter()
-            .filter(|s| s.1.is_finite())
-            .map(|&(t, v)| to_screen(rect, now, self.span_s, half, t, v))
-            .collect();
-        if points.len() >= 2 {
-            painter.add(Shape::line(points, Stroke::new(1.2, ink)));
+        let half = under.map_or(self.scale(1e-9), |(u, _)| u.scale(self.scale(1e-9)));
+        let line = |strip: &Strip, colour: Color32| {
+            // Runs of finite samples, each its own line (a NaN ends one).
+            let mut run = Vec::new();
+            for &(t, v) in strip.samples.iter().filter(|s| s.0 >= now - strip.span_s) {
+                if v.is_finite() {
+                    run.push(to_screen(rect, now, self.span_s, half, t, v));
+                } else if run.len() >= 2 {
+                    painter.add(Shape::line(
+                        std::mem::take(&mut run),
+                        Stroke::new(1.2, colour),
+                    ));
+                } else {
+                    run.clear();
+                }
+            }
+            if run.len() >= 2 {
+                painter.add(Shape::line(run, Stroke::new(1.2, colour)));
+            }
+        };
+        if let Some((u, colour)) = under {
+            line(u, colour);
         }
+        line(self, ink);
         response
     }
 }

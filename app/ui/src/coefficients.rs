@@ -8,7 +8,9 @@
 //! Beyond DYNASIM, what a tuner needs: the standard manoeuvre figures (turning circle, 20/20
 //! zig-zag, dive) of the base and the edited model side by side, recomputed in the background
 //! after each change, and a ghost of the base vehicle flying the same commands (drawn by the
-//! window).
+//! window); with a measured run read into the session (`dynasim window --log`), the base and
+//! edited models' fit to it (its commands replayed, the RMS differences), recomputed as a
+//! slider moves.
 
 use crate::action::{Action, HostAction};
 use dynasim_sim::manoeuvres::{FigureRequest, FiguresJob, StandardFigures};
@@ -61,6 +63,144 @@ impl Figures {
     }
 }
 
+/// How far a model's replay of a measured run is from it: the few figures the panel shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitFigures {
+    /// RMS of the position difference (m, all three axes).
+    pub position_rms_m: f64,
+    /// RMS of the heading difference (deg).
+    pub heading_rms_deg: f64,
+    /// RMS of the surge difference (m/s).
+    pub surge_rms_mps: f64,
+    /// RMS of the yaw-rate difference (deg/s).
+    pub yaw_rate_rms_degps: f64,
+    /// Whether the replay stopped before the log's end (the model diverged).
+    pub stopped: bool,
+}
+
+impl FitFigures {
+    /// The figures of a comparison.
+    pub fn of(c: &dynasim_sim::compare::Comparison) -> FitFigures {
+        let rms = |name: &str| c.channel(name).map_or(f64::NAN, |f| f.rms);
+        FitFigures {
+            position_rms_m: (rms("x_m").powi(2) + rms("y_m").powi(2) + rms("z_m").powi(2)).sqrt(),
+            heading_rms_deg: rms("yaw_rad").to_degrees(),
+            surge_rms_mps: rms("u_mps"),
+            yaw_rate_rms_degps: rms("r_radps").to_degrees(),
+            stopped: c.stopped.is_some(),
+        }
+    }
+}
+
+/// One model's replay of the session's measured run, in the background: at most one runs at a
+/// time, and a model asked for while one runs waits for it (only the latest waits), so that
+/// dragging a slider keeps one replay going and the figure follows the drag.
+#[derive(Debug, Default)]
+pub struct FitJob {
+    running: Option<std::thread::JoinHandle<Result<FitFigures, String>>>,
+    pending: Option<VehicleModel>,
+    /// The last result.
+    pub result: Option<Result<FitFigures, String>>,
+}
+
+/// A measured run the panel fits the model to.
+#[derive(Debug)]
+pub struct LogFit {
+    /// The log.
+    pub log: std::sync::Arc<dynasim_sim::compare::log::Log>,
+    /// Its file's name, as the panel shows it.
+    pub label: String,
+    /// The physics step and mode of the replays.
+    pub dt_s: f64,
+    /// Dynamic or kinematic.
+    pub mode: dynasim_sim::scenario::Mode,
+    /// The base model's fit.
+    pub base: FitJob,
+    /// The edited model's fit.
+    pub edited: FitJob,
+}
+
+impl LogFit {
+    /// Starts the replay of `model` in `job` (or queues it behind the one running).
+    pub fn start(&mut self, edited: bool, model: VehicleModel) {
+        let job = if edited {
+            &mut self.edited
+        } else {
+            &mut self.base
+        };
+        job.pending = Some(model);
+        let (log, dt_s, mode) = (self.log.clone(), self.dt_s, self.mode);
+        job.launch(&log, dt_s, mode);
+    }
+
+    /// Takes finished replays and starts waiting ones; whether a result came.
+    pub fn poll(&mut self) -> bool {
+        let (log, dt_s, mode) = (self.log.clone(), self.dt_s, self.mode);
+        let a = self.base.poll(&log, dt_s, mode);
+        let b = self.edited.poll(&log, dt_s, mode);
+        a || b
+    }
+
+    /// Waits for every replay asked for (tests, headless).
+    pub fn wait(&mut self) {
+        let (log, dt_s, mode) = (self.log.clone(), self.dt_s, self.mode);
+        for job in [&mut self.base, &mut self.edited] {
+            while job.running.is_some() || job.pending.is_some() {
+                if let Some(h) = job.running.take() {
+                    job.result = Some(h.join().unwrap_or_else(|_| Err("the replay failed".into())));
+                }
+                job.launch(&log, dt_s, mode);
+            }
+        }
+    }
+
+    /// Whether a replay is under way or waiting.
+    pub fn busy(&self) -> bool {
+        [&self.base, &self.edited]
+            .iter()
+            .any(|j| j.running.is_some() || j.pending.is_some())
+    }
+}
+
+impl FitJob {
+    fn launch(
+        &mut self,
+        log: &std::sync::Arc<dynasim_sim::compare::log::Log>,
+        dt_s: f64,
+        mode: dynasim_sim::scenario::Mode,
+    ) {
+        if self.running.is_some() {
+            return;
+        }
+        let Some(model) = self.pending.take() else {
+            return;
+        };
+        let log = log.clone();
+        self.running = Some(std::thread::spawn(move || {
+            use dynasim_sim::compare::{compare, Start};
+            compare(&model, &log, Start::FromLog { dt_s, mode })
+                .map(|c| FitFigures::of(&c))
+                .map_err(|e| e.to_string())
+        }));
+    }
+
+    fn poll(
+        &mut self,
+        log: &std::sync::Arc<dynasim_sim::compare::log::Log>,
+        dt_s: f64,
+        mode: dynasim_sim::scenario::Mode,
+    ) -> bool {
+        let done = self.running.as_ref().is_some_and(|h| h.is_finished());
+        if done {
+            if let Some(h) = self.running.take() {
+                self.result = Some(h.join().unwrap_or_else(|_| Err("the replay failed".into())));
+            }
+        }
+        self.launch(log, dt_s, mode);
+        done
+    }
+}
+
 /// A session's tuning: the coefficients, and the figures of the base and edited models.
 #[derive(Debug)]
 pub struct Tuned {
@@ -72,6 +212,8 @@ pub struct Tuned {
     pub base: Figures,
     /// The edited model's figures.
     pub edited: Figures,
+    /// The base and edited models' fit to the session's measured run, with a log read in.
+    pub fit: Option<LogFit>,
 }
 
 impl Tuned {
@@ -84,6 +226,7 @@ impl Tuned {
             request,
             base,
             edited: Figures::default(),
+            fit: None,
         }
     }
 
@@ -339,6 +482,73 @@ fn figures_ui(ui: &mut Ui, tuned: &Tuned) {
                     ui.colored_label(Color32::from_rgb(240, 190, 60), e);
                 } else {
                     ui.label(e);
+                }
+                ui.end_row();
+            }
+        });
+    for r in [base, edited].into_iter().flatten() {
+        if let Err(e) = r {
+            ui.colored_label(Color32::from_rgb(230, 60, 60), e);
+        }
+    }
+    if let Some(fit) = &tuned.fit {
+        fit_ui(ui, tuned, fit);
+    }
+}
+
+/// One figure read from a fit.
+type FitFigure = fn(&FitFigures) -> f64;
+
+/// The base and edited models' fit to the measured run: its replay's RMS differences.
+fn fit_ui(ui: &mut Ui, tuned: &Tuned, fit: &LogFit) {
+    ui.label(format!(
+        "Fit to {} (its commands replayed from its first row; smaller is closer)",
+        fit.label
+    ));
+    let base = fit.base.result.as_ref();
+    let edited = if tuned.edited() {
+        fit.edited.result.as_ref().or(base)
+    } else {
+        base
+    };
+    let rows: [(&str, FitFigure); 4] = [
+        ("position rms (m)", |f| f.position_rms_m),
+        ("heading rms (°)", |f| f.heading_rms_deg),
+        ("surge rms (m/s)", |f| f.surge_rms_mps),
+        ("yaw rate rms (°/s)", |f| f.yaw_rate_rms_degps),
+    ];
+    egui::Grid::new("fit")
+        .num_columns(3)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.strong("");
+            ui.strong("base");
+            ui.strong(if fit.busy() {
+                "edited (replaying…)"
+            } else {
+                "edited"
+            });
+            ui.end_row();
+            for (label, get) in rows {
+                ui.label(label);
+                let cell = |r: Option<&Result<FitFigures, String>>| match r {
+                    Some(Ok(f)) if f.stopped => format!("{:.3} (diverged)", get(f)),
+                    Some(Ok(f)) => format!("{:.3}", get(f)),
+                    Some(Err(_)) => "error".into(),
+                    None => "…".into(),
+                };
+                let (b, e) = (cell(base), cell(edited));
+                ui.label(&b);
+                let better = match (base, edited) {
+                    (Some(Ok(b)), Some(Ok(e))) => get(e) < get(b),
+                    _ => false,
+                };
+                if b == e {
+                    ui.label(e);
+                } else if better {
+                    ui.colored_label(Color32::from_rgb(60, 170, 60), e);
+                } else {
+                    ui.colored_label(Color32::from_rgb(240, 190, 60), e);
                 }
                 ui.end_row();
             }

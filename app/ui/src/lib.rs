@@ -20,6 +20,7 @@ pub mod help;
 pub mod plan_file;
 pub mod planner;
 pub mod recorder;
+pub mod reference;
 pub mod script;
 pub mod sonar;
 pub mod velocities;

@@ -24,7 +24,13 @@ pub struct VelocitiesPanel {
     pub velocity: [f64; 6],
     /// Latest accelerations (display units).
     pub acceleration: [f64; 6],
+    /// A measured run's accelerations over the same span (display units), drawn in magenta
+    /// under the run's: `None` without a log in the session.
+    pub reference: Option<[Strip; 6]>,
 }
+
+/// The colour of a measured run's traces (the 3-D view's track colour).
+pub const REFERENCE_INK: Color32 = Color32::from_rgb(235, 60, 200);
 
 impl VelocitiesPanel {
     /// Charts of the last `span_s` seconds.
@@ -33,6 +39,19 @@ impl VelocitiesPanel {
             charts: std::array::from_fn(|_| Strip::new(span_s)),
             velocity: [0.0; 6],
             acceleration: [0.0; 6],
+            reference: None,
+        }
+    }
+
+    /// Takes a measured run's accelerations (SI) at `t_s`, where it has them.
+    pub fn observe_reference(&mut self, t_s: f64, acc: &[Option<f64>; 6]) {
+        let span = self.charts[0].span_s;
+        let strips = self
+            .reference
+            .get_or_insert_with(|| std::array::from_fn(|_| Strip::new(span)));
+        for (k, &(_, _, to_display)) in DOFS.iter().enumerate() {
+            // Beyond the log's end the trace stops (NaN is not drawn).
+            strips[k].push(t_s, acc[k].map_or(f64::NAN, |a| a * to_display));
         }
     }
 
@@ -65,7 +84,8 @@ impl VelocitiesPanel {
                 ui.strong(name);
                 ui.label(format!("accel. {acc}"));
             });
-            self.charts[k].show(ui, Vec2::new(width, 36.0), Color32::BLACK);
+            let under = self.reference.as_ref().map(|r| (&r[k], REFERENCE_INK));
+            self.charts[k].show_over(ui, Vec2::new(width, 36.0), Color32::BLACK, under);
             ui.label(format!("vel. {vel}"));
         }
     }

@@ -15,6 +15,7 @@ use dynasim_sim::{Scenario, VehicleModel};
 use dynasim_ui::script::{Operation, Press, Setting, Toggle};
 use dynasim_ui::{Action, App, HostAction, Start};
 use dynasim_world::{prepare, WorldRun};
+use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use std::path::{Path, PathBuf};
 
@@ -416,4 +417,96 @@ fn a_ghost_that_cannot_be_built_says_why() {
     let before = app.world.run.sim.time_s();
     app.advance(0.5);
     assert!(app.world.run.sim.time_s() > before, "the session goes on");
+}
+
+/// A measured run read into the session: the Coefficients panel fits the base and the edited
+/// model to it, and dragging the yaw damping toward the value the run was flown with brings
+/// the edited fit down to the model's rounding (from tens of metres); the Velocities panel
+/// carries the run's accelerations beside the session's; the 3-D view gets its track.
+#[test]
+fn tuning_toward_a_measured_run_shows_the_fit_closing_in() {
+    let session =
+        "vehicle = \"nps-auv-iii\"\nduration_s = 600.0\ndt_s = 0.02\n[initial]\nz_m = 5.0\n\
+                   u_mps = 0.8\nrpm = 800.0\n[[commands]]\nat_s = 2.0\nrudder_deg = 15.0\n";
+    let s = Scenario::from_toml(Path::new("open.toml"), session).unwrap();
+    let base = dynasim_sim::tuning::Tuning::of_vehicle(
+        &s.vehicle_source,
+        &s.model.spec.name,
+        s.model.water,
+    )
+    .unwrap()
+    .get(common::N_UR)
+    .unwrap()
+    .base;
+    // The "measured" run: the same commands, the yaw damping doubled, 60 s logged every step.
+    let measured_text = session
+        .replace("duration_s = 600.0", "duration_s = 60.0")
+        .replace(
+            "[[commands]]\nat_s = 2.0",
+            &format!(
+            "[[commands]]\nat_s = 0.0\ncoefficients = {{ '{}' = {} }}\n[[commands]]\nat_s = 2.0",
+            common::N_UR,
+            2.0 * base
+        ),
+        );
+    let mut m = Scenario::from_toml(Path::new("measured.toml"), &measured_text).unwrap();
+    let terrain = prepare(&mut m).unwrap();
+    let mut w = WorldRun::new(&m, terrain);
+    let mut csv = csv_for(&w);
+    row(&mut csv, &mut w);
+    while !w.finished() {
+        w.step().unwrap();
+        row(&mut csv, &mut w);
+    }
+    let text = String::from_utf8(csv.into_inner()).unwrap();
+    let wanted = dynasim_sim::compare::log::wanted(&s.model, None);
+    let cols = dynasim_sim::compare::table::read_csv_from(
+        Path::new("measured.csv"),
+        text.as_bytes(),
+        &wanted,
+    )
+    .unwrap();
+    let log = dynasim_sim::compare::log::Log::build(&cols, &s.model, None, None).unwrap();
+
+    let mut app = App::new(Start::prepare(s).unwrap());
+    app.set_reference(PathBuf::from("measured.csv"), log);
+    let trail = app.view().0.reference_trail;
+    assert_eq!(trail.len(), 3001);
+    let mut h = harness(app);
+    // The panel opened: the base model's fit starts; the slider dragged to the run's value.
+    let doubled = common::double_yaw_damping(&mut h);
+    assert_eq!(doubled, base);
+    let app = h.state_mut();
+    let fit = app
+        .tuned
+        .as_mut()
+        .unwrap()
+        .fit
+        .as_mut()
+        .expect("a fit with a log read in");
+    fit.wait();
+    let b = fit.base.result.clone().unwrap().unwrap();
+    let e = fit.edited.result.clone().unwrap().unwrap();
+    assert!(b.position_rms_m > 1.0 && b.heading_rms_deg > 5.0, "{b:?}");
+    assert!(e.position_rms_m < 1e-3 && e.heading_rms_deg < 1e-3, "{e:?}");
+    // Shown in the panel.
+    h.run();
+    let _ = h.get_by_label(
+        "Fit to measured.csv (its commands replayed from its first row; smaller is closer)",
+    );
+    let _ = h.get_by_label(&format!("{:.3}", b.position_rms_m));
+    // The edited model's four figures: zero to the panel's three decimals.
+    assert_eq!(h.query_all_by_label("0.000").count(), 4);
+    // The Velocities panel carries the run's accelerations once the session runs.
+    let app = h.state_mut();
+    for _ in 0..30 {
+        app.advance(0.1);
+    }
+    let r = app
+        .console
+        .velocities
+        .reference
+        .as_ref()
+        .expect("the log's traces");
+    assert!(r[5].samples().filter(|s| s.1.is_finite()).count() > 10);
 }

@@ -134,6 +134,8 @@ pub struct App {
     pub coefficients_panel: CoefficientsPanel,
     /// The base vehicle flying beside the tuned one.
     pub ghost: Option<Ghost>,
+    /// A measured run read into the session (`dynasim window --log`).
+    pub reference: Option<crate::reference::Reference>,
     observer: Option<Box<dyn Observer>>,
     events_seen: usize,
     screenshots: u32,
@@ -203,6 +205,7 @@ impl App {
             tuning_error: None,
             coefficients_panel: CoefficientsPanel::default(),
             ghost: None,
+            reference: None,
             observer: None,
             events_seen: 0,
             screenshots: 0,
@@ -301,6 +304,12 @@ impl App {
         let sim = &self.world.run.sim;
         if sim.time_s() + 0.5 * sim.dt_s >= self.next_sample_s {
             self.console.observe(&self.world);
+            if let Some(r) = &self.reference {
+                let t = sim.time_s();
+                self.console
+                    .velocities
+                    .observe_reference(t, &r.accelerations_at(t));
+            }
             self.next_sample_s += PANEL_SAMPLE_S;
         }
         if let Some(o) = self.observer.as_mut() {
@@ -324,6 +333,22 @@ impl App {
             self.step_once();
             self.console.observe(&self.world);
         }
+    }
+
+    /// Reads a measured run into the session: its track drawn in magenta beside the trail,
+    /// its accelerations on the Velocities charts, its fit in the Coefficients panel.
+    pub fn set_reference(&mut self, path: PathBuf, log: dynasim_sim::compare::log::Log) {
+        let r = crate::reference::Reference::new(path, log);
+        let t = &r.log.t_s;
+        let text = format!(
+            "log {} read: {} rows over {:.1} s; its track and accelerations in magenta",
+            r.path.display(),
+            r.log.rows(),
+            t[t.len() - 1] - t[0]
+        );
+        self.reference = Some(r);
+        self.start_fit();
+        self.say(text, false);
     }
 
     /// Shows `text` on the status line.
@@ -589,6 +614,9 @@ impl App {
         if let Some(g) = &self.ghost {
             let go = overlay(&g.world, &g.tracker);
             o.ghost = go.vehicle.map(|v| (v, go.trail));
+        }
+        if let Some(r) = &self.reference {
+            o.reference_trail = r.trail.clone();
         }
         let camera = self
             .scenery

@@ -200,8 +200,39 @@ impl App {
                 .map_err(|e| e.to_string())?;
             let request = figure_request(tuning.model(), &self.world);
             self.tuned = Some(Tuned::new(tuning, request));
+            self.start_fit();
         }
         self.tuned.as_mut().ok_or_else(|| "no tuning".to_string())
+    }
+
+    /// With a measured run and a tuning: the base model's fit to it starts (and the edited
+    /// model's, if edited).
+    pub(super) fn start_fit(&mut self) {
+        let (Some(r), Some(t)) = (&self.reference, self.tuned.as_mut()) else {
+            return;
+        };
+        let s = &self.start.scenario;
+        let mut fit = crate::coefficients::LogFit {
+            log: std::sync::Arc::new(r.log.clone()),
+            label: r.path.file_name().map_or_else(
+                || r.path.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            ),
+            dt_s: s.spec.dt_s,
+            mode: s.spec.mode,
+            base: Default::default(),
+            edited: Default::default(),
+        };
+        let base = Tuning::of_vehicle(&s.vehicle_source, &s.model.spec.name, s.model.water)
+            .map(|b| b.model().clone());
+        match base {
+            Ok(m) => fit.start(false, m),
+            Err(e) => fit.base.result = Some(Err(e.to_string())),
+        }
+        if t.edited() {
+            fit.start(true, t.tuning.model().clone());
+        }
+        t.fit = Some(fit);
     }
 
     /// An edit of the coefficients: the run takes the new model at its next step (and the
@@ -230,6 +261,9 @@ impl App {
         let mut edits = BTreeMap::new();
         if let Some(t) = self.tuned.as_mut() {
             let request = t.request;
+            if let Some(fit) = t.fit.as_mut() {
+                fit.start(true, model.clone());
+            }
             t.edited.start(model, request);
             let before = before.unwrap_or_default();
             edits = values(&t.tuning);
@@ -390,6 +424,9 @@ impl App {
         if let Some(t) = self.tuned.as_mut() {
             t.base.poll();
             t.edited.poll();
+            if let Some(f) = t.fit.as_mut() {
+                f.poll();
+            }
         }
     }
 
