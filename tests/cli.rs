@@ -808,6 +808,8 @@ fn compare_replays_a_log_on_the_model_and_says_how_far_apart_they_are() {
     let cut = t[third..].find(',').unwrap() + third;
     t.replace_range(third + 3..cut, "");
     std::fs::write(&bad, &t).unwrap();
+    let fake = tmp("compare-fake.parquet");
+    std::fs::copy(&log, &fake).unwrap();
     let map = tmp("compare-map.toml");
     std::fs::write(&map, "time = { column = \"t_s\", unit = \"fortnight\" }\n").unwrap();
     let m = map.to_str().unwrap();
@@ -832,6 +834,10 @@ fn compare_replays_a_log_on_the_model_and_says_how_far_apart_they_are() {
         (
             vec!["compare", "/no/such.csv", s],
             vec!["/no/such.csv", "cannot read"],
+        ),
+        (
+            vec!["compare", fake.to_str().unwrap(), s],
+            vec!["compare-fake.parquet", "not a readable Parquet file"],
         ),
         (
             vec!["compare", null.to_str().unwrap(), s],

@@ -417,6 +417,22 @@ fn bad_logs_and_maps_are_refused_naming_the_line_and_the_column() {
             Some(SMALL_MAP),
             vec!["bad.csv:3", "column `rud`", "`abc` is not a number"],
         ),
+        // Extreme but finite: beyond any vehicle, in a cell and in the map.
+        (
+            &*with("0.1,1e300,0,0,1000"),
+            Some(SMALL_MAP),
+            vec![
+                "bad.csv:3",
+                "column `x`",
+                "1e300 m is 1e300 m in SI",
+                "at most 1e8 m",
+            ],
+        ),
+        (
+            good,
+            Some(&*SMALL_MAP.replace("u_mps = { value = 1.5,", "u_mps = { value = 1e9,")),
+            vec!["initial.u_mps.value", "at most 1e3 m/s"],
+        ),
         // A short row.
         (
             &*with("0.1,0.1,0,0"),
@@ -498,6 +514,30 @@ fn bad_logs_and_maps_are_refused_naming_the_line_and_the_column() {
             assert!(e.contains(n), "{n:?} in {e}");
         }
     }
+    // A log that says it spans 23 days in three rows: refused before a step is taken.
+    let m = map(SMALL_MAP);
+    let long = "t,x,hdg,rud,rpm\n0,0,0,0,1000\n1e6,0,0,0,1000\n2e6,0,0,0,1000\n";
+    let cols = read_csv_from(
+        Path::new("long.csv"),
+        long.as_bytes(),
+        &wanted(&model, Some(&m)),
+    )
+    .unwrap();
+    let log = Log::build(&cols, &model, Some(&m), None).unwrap();
+    let e = compare(
+        &model,
+        &log,
+        Start::FromLog {
+            dt_s: 0.02,
+            mode: dynasim_sim::scenario::Mode::Dynamic,
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("2000000 s over 3 rows") && e.contains("1.000e8 physics steps"),
+        "{e}"
+    );
     // Not a regular file, not text.
     let dir = std::env::temp_dir().join(format!("dynasim-compare-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -80,6 +80,30 @@ impl Kind {
             })
     }
 
+    /// The largest magnitude a log's value of this kind may have in SI: beyond it the number
+    /// is no measurement of a vehicle (and its squares would overflow the figures).
+    pub fn bound(self) -> f64 {
+        match self {
+            Kind::Time => f64::MAX,
+            Kind::Length => 1e8,
+            Kind::Speed => 1e3,
+            Kind::Angle => 1e6,
+            Kind::Rate => 1e3,
+            Kind::Spin => 1e6,
+        }
+    }
+
+    fn si_unit(self) -> &'static str {
+        match self {
+            Kind::Time => "s",
+            Kind::Length => "m",
+            Kind::Speed => "m/s",
+            Kind::Angle => "rad",
+            Kind::Rate => "rad/s",
+            Kind::Spin => "rpm",
+        }
+    }
+
     fn what(self) -> &'static str {
         match self {
             Kind::Time => "a time",
@@ -333,7 +357,28 @@ impl Log {
                 }
             }
             let data = cols.get(&c.column).ok_or_else(|| cols.missing(&c.column))?;
-            Ok(data.iter().map(|v| (c.scale * v + c.offset) * f).collect())
+            let mut out = Vec::with_capacity(data.len());
+            for (k, v) in data.iter().enumerate() {
+                let si = (c.scale * v + c.offset) * f;
+                if si.is_nan() || si.abs() > kind.bound() {
+                    return Err(cols.cell_error(
+                        k,
+                        &c.column,
+                        format!(
+                            "{} {} is {} {} in SI, beyond what {} of a vehicle can be (at most {:e} {})",
+                            crate::error::number(*v),
+                            c.unit,
+                            crate::error::number(si),
+                            kind.si_unit(),
+                            kind.what(),
+                            kind.bound(),
+                            kind.si_unit()
+                        ),
+                    ));
+                }
+                out.push(si);
+            }
+            Ok(out)
         };
         let own = map.is_none();
         let identity = |name: &str, unit: &str| ColumnMap {
@@ -399,13 +444,8 @@ impl Log {
                     .2
                     .factor(&v.unit)
                     .map_err(|e| map_err(format!("{field}.unit"), e))?;
-                if !v.value.is_finite() {
-                    return Err(map_err(
-                        format!("{field}.value"),
-                        format!("expected a finite number, got {}", v.value),
-                    ));
-                }
-                initial[k] = v.value * f;
+                initial[k] = bounded(v.value * f, CHANNELS[k].2)
+                    .map_err(|e| map_err(format!("{field}.value"), e))?;
                 from_map[k] = true;
             }
             if m.frame == Frame::Enu {
@@ -490,13 +530,9 @@ impl Log {
                     let f = actuator_kind(model, mem[0])
                         .factor(&v.unit)
                         .map_err(|e| map_err(format!("{field}.unit"), e))?;
-                    if !v.value.is_finite() {
-                        return Err(map_err(
-                            format!("{field}.value"),
-                            format!("expected a finite number, got {}", v.value),
-                        ));
-                    }
-                    fixed.push((mem, v.value * f));
+                    let si = bounded(v.value * f, actuator_kind(model, mem[0]))
+                        .map_err(|e| map_err(format!("{field}.value"), e))?;
+                    fixed.push((mem, si));
                 }
                 let missing: Vec<&str> = (0..n)
                     .filter(|&i| covered[i].is_none())
@@ -541,6 +577,20 @@ impl Log {
     /// Rows.
     pub fn rows(&self) -> usize {
         self.t_s.len()
+    }
+}
+
+/// `si` if within `kind`'s bound, or why not.
+fn bounded(si: f64, kind: Kind) -> Result<f64, String> {
+    if si.abs() <= kind.bound() {
+        Ok(si)
+    } else {
+        Err(format!(
+            "expected a finite number of at most {:e} {} in SI, got {}",
+            kind.bound(),
+            kind.si_unit(),
+            crate::error::number(si)
+        ))
     }
 }
 

@@ -109,7 +109,27 @@ pub enum ReplayError {
     /// A bad physics step.
     #[error("expected a physics step above 0 s, got {0}")]
     Step(f64),
+    /// More physics steps than a replay may take.
+    #[error("the log spans {span_s} s over {rows} rows: replaying it at {dt_s} s would take {steps:.3e} physics steps, more than {limit:.0e} (at most {per_row:.0e} a row); give a larger physics step or a log with more rows")]
+    TooLong {
+        /// The log's time span (s).
+        span_s: f64,
+        /// Its rows.
+        rows: usize,
+        /// The physics step (s).
+        dt_s: f64,
+        /// The steps it would take.
+        steps: f64,
+        /// The limit for this log.
+        limit: f64,
+        /// Steps a row at most.
+        per_row: f64,
+    },
 }
+
+/// The most physics steps a replay takes a row of its log, on average: a log at 1 Hz replays
+/// at 1e-5 s steps; one that says it spans years in a handful of rows is refused at once.
+pub const MAX_STEPS_PER_ROW: f64 = 1e5;
 
 /// Replays `log` on `model` from `start` and compares every channel the log has.
 pub fn compare(model: &VehicleModel, log: &Log, start: Start) -> Result<Comparison, ReplayError> {
@@ -176,6 +196,18 @@ pub fn compare(model: &VehicleModel, log: &Log, start: Start) -> Result<Comparis
     let dt = sim.dt_s;
     let rows = log.rows();
     let t_end = log.t_s[rows - 1];
+    let steps = (t_end - t0) / dt;
+    let limit = crate::scenario::MAX_STEPS.min(MAX_STEPS_PER_ROW * rows as f64);
+    if steps.is_nan() || steps > limit {
+        return Err(ReplayError::TooLong {
+            span_s: t_end - t0,
+            rows,
+            dt_s: dt,
+            steps,
+            limit,
+            per_row: MAX_STEPS_PER_ROW,
+        });
+    }
     let mut simulated: Vec<Vec<f64>> = (0..12).map(|_| Vec::with_capacity(rows)).collect();
     let mut push = |x: &[f64; 12]| {
         for k in 0..12 {
