@@ -854,6 +854,78 @@ fn compare_replays_a_log_on_the_model_and_says_how_far_apart_they_are() {
     }
 }
 
+/// `dynasim identify`: a turn flown with half the NPS AUV's yaw damping, logged without noise,
+/// gives the coefficient back exactly from the file's value; one turn cannot separate the yaw
+/// damping from the rudder's moment, and the report says so; `--out` writes a vehicle file
+/// that `dynasim check` accepts, the estimate in place with its comment; a key the vehicle
+/// does not have is one line.
+#[test]
+fn identify_recovers_a_coefficient_and_flags_what_the_manoeuvre_cannot_separate() {
+    let scenario = tmp("identify.toml");
+    std::fs::write(
+        &scenario,
+        "vehicle = \"nps-auv\"\nduration_s = 60.0\ndt_s = 0.02\n[initial]\nz_m = 10.0\nu_mps = 1.5\n\
+         rpm = 1200.0\n[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.N.\"u*r\"' = -0.008 }\n\
+         [[commands]]\nat_s = 5.0\nrudder_deg = 10.0\n",
+    )
+    .unwrap();
+    let log = tmp("identify.csv");
+    let (s, l) = (scenario.to_str().unwrap(), log.to_str().unwrap());
+    let out = dynasim(&["run", s, "--csv", l, "--log-hz", "10"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let fitted = tmp("identify-fitted.toml");
+    let f = fitted.to_str().unwrap();
+    let args = [
+        "identify",
+        l,
+        "--vehicle",
+        "nps-auv",
+        "--dt",
+        "0.02",
+        "--fit",
+        "hydro.N.\"u*r\"",
+        "--fit",
+        "hydro.N.\"u*u*rudder\"",
+        "--out",
+        f,
+    ];
+    let out = dynasim(&args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    assert!(
+        report.contains("NOT SEPARABLE hydro.N.\"u*r\" and hydro.N.\"u*u*rudder\""),
+        "{report}"
+    );
+    let mut json_args = args.to_vec();
+    json_args.truncate(json_args.len() - 2);
+    json_args.push("--json");
+    let out = dynasim(&json_args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = &js["estimates"][0];
+    assert_eq!(e["key"], "hydro.N.\"u*r\"");
+    assert!(
+        (e["value"].as_f64().unwrap() / -0.008 - 1.0).abs() < 1e-9,
+        "{e}"
+    );
+    assert!(
+        js["inseparable"][0]["correlation"].as_f64().unwrap().abs() > 0.9,
+        "{js}"
+    );
+    let written = std::fs::read_to_string(&fitted).unwrap();
+    assert!(
+        written.contains("fitted by dynasim identify from"),
+        "{written}"
+    );
+    let out = dynasim(&["check", f]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = dynasim(&["identify", l, "--vehicle", "nps-auv", "--fit", "hydro.N.zz"]);
+    assert!(!out.status.success());
+    let e = text(&out.stderr);
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(e.contains("hydro.N.zz") && e.contains("--keys"), "{e}");
+}
+
 /// A scenario whose model diverges: the NPS AUV III with its hull drag `X u|u|` tuned
 /// positive, as a Coefficients-panel edit in a recording does it.
 const DIVERGING: &str =

@@ -115,6 +115,7 @@ fn argv(flags: Vec<String>, values: Vec<String>) -> impl Strategy<Value = Vec<St
         "linearize",
         "linearize",
         "compare",
+        "identify",
         "figures",
         "help",
         "--help",

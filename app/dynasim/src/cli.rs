@@ -1,5 +1,5 @@
 //! The command line: `dynasim` (the window, or the embedded default headless where there is
-//! no display), `window`, `run`, `render`, `check`, `vehicles`, `manoeuvres`, `linearize`, `compare`, `path-report`,
+//! no display), `window`, `run`, `render`, `check`, `vehicles`, `manoeuvres`, `linearize`, `compare`, `identify`, `path-report`,
 //! `sweep`, `figures`: each an args struct (clap derive) and one function over `dynasim-ops`.
 
 use crate::headless::{run, run_with, RunOptions};
@@ -63,6 +63,12 @@ pub enum Command {
     /// and per channel (position, attitude, the six velocities) the RMS and the worst
     /// difference, with overlay plots on request.
     Compare(CompareArgs),
+    /// Estimate a vehicle's coefficients from measured runs by output error: each log's
+    /// commands replayed on the model and the chosen coefficients (with each log's initial
+    /// state) moved by Levenberg–Marquardt to fit every logged channel; each estimate with its
+    /// standard error and 95 % interval, the correlations (pairs above 0.9 flagged as not
+    /// separable), the fit before and after, and the fitted vehicle file on request.
+    Identify(IdentifyArgs),
     /// Report on a waypoint mission's path by Lekkas & Fossen's criteria (§3.2): length, G0/G1/G2 at
     /// each joint, curvature against the vehicle's limit, interpolating or approximating,
     /// local or global control.
@@ -281,6 +287,49 @@ pub struct CompareArgs {
     pub plots: Option<PathBuf>,
 }
 
+/// `dynasim identify`'s arguments ([`Command::Identify`] says what it does).
+#[derive(Debug, clap::Args)]
+pub struct IdentifyArgs {
+    /// The measured runs (CSV or Parquet, as for `dynasim compare`).
+    #[arg(required = true)]
+    pub logs: Vec<PathBuf>,
+    /// The vehicle (a name or a file), its logs replayed from their first rows.
+    #[arg(long, conflicts_with = "scenario")]
+    pub vehicle: Option<String>,
+    /// Or the scenario they were flown in (its vehicle and physics step).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// A coefficient to estimate, by its key (repeatable; `dynasim manoeuvres VEHICLE --keys`).
+    #[arg(long = "fit", value_name = "KEY", required = true)]
+    pub fit: Vec<String>,
+    /// A map file for foreign logs (every log through it).
+    #[arg(long, value_name = "MAP.toml")]
+    pub map: Option<PathBuf>,
+    /// A coefficient changed first (repeatable): the fit starts from there.
+    #[arg(long, value_name = "TABLE.COEF=VALUE")]
+    pub set: Vec<String>,
+    /// The physics step with --vehicle (s).
+    #[arg(long, default_value_t = dynasim_ops::compare::DEFAULT_DT_S)]
+    pub dt: f64,
+    /// The estimation method (output error: the replayed trajectory fitted).
+    #[arg(long, value_enum, default_value = "output-error")]
+    pub method: IdentifyMethod,
+    /// Write the fitted vehicle file here (the base file with the estimates written in
+    /// place, each with a comment).
+    #[arg(long, value_name = "FITTED.toml")]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object instead.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// How `dynasim identify` estimates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IdentifyMethod {
+    /// Nonlinear least squares on the simulated trajectory (Levenberg–Marquardt).
+    OutputError,
+}
+
 /// `dynasim path-report`'s arguments ([`Command::PathReport`] says what it does).
 #[derive(Debug, clap::Args)]
 pub struct PathReportArgs {
@@ -441,6 +490,26 @@ pub fn execute(cli: Cli) -> Result<()> {
                 &a.set,
                 a.json,
                 a.plots.as_deref(),
+            )
+        }
+        Command::Identify(a) => {
+            let model = match (a.scenario, a.vehicle) {
+                (Some(s), _) => dynasim_ops::compare::Model::Scenario(s),
+                (None, Some(v)) => dynasim_ops::compare::Model::Vehicle {
+                    vehicle: v,
+                    dt_s: a.dt,
+                },
+                (None, None) => bail!("identify: give --vehicle NAME or --scenario FILE"),
+            };
+            let IdentifyMethod::OutputError = a.method;
+            crate::identify::print(
+                &a.logs,
+                &model,
+                a.map.as_deref(),
+                &a.fit,
+                &a.set,
+                a.out.as_deref(),
+                a.json,
             )
         }
         Command::PathReport(a) => crate::path_report::print(&a.scenario, a.all),

@@ -31,6 +31,6 @@ pub mod window;
 // The operations every front end shares live in `dynasim-ops` (app/ops); the CLI, the window
 // and the tests reach them under the names they had here.
 pub use dynasim_ops::{
-    check, compare, figures, headless, linearize, manoeuvres, path_report, plot, recovery_view,
-    render_cmd, sweep, DEFAULT_SCENARIO,
+    check, compare, figures, headless, identify, linearize, manoeuvres, path_report, plot,
+    recovery_view, render_cmd, sweep, DEFAULT_SCENARIO,
 };

@@ -44,6 +44,7 @@ pub mod check;
 pub mod compare;
 pub mod figures;
 pub mod headless;
+pub mod identify;
 pub mod linearize;
 pub mod manoeuvres;
 pub mod path_report;

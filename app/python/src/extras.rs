@@ -167,6 +167,55 @@ pub fn compare_json<'py>(
     ))
 }
 
+/// `dynasim identify LOG... (--vehicle V | --scenario S) --fit KEY... [--map] [--set] [--dt]
+/// [--out] --json`: the identification as the CLI's JSON text and its text report.
+#[pyfunction]
+#[pyo3(signature = (logs, fit, vehicle = None, scenario = None, map = None, set = Vec::new(), dt_s = dynasim_ops::compare::DEFAULT_DT_S, out = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn identify_json(
+    py: Python<'_>,
+    logs: Vec<PathBuf>,
+    fit: Vec<String>,
+    vehicle: Option<String>,
+    scenario: Option<PathBuf>,
+    map: Option<PathBuf>,
+    set: Vec<String>,
+    dt_s: f64,
+    out: Option<PathBuf>,
+) -> PyResult<(String, String)> {
+    use dynasim_ops::compare::Model;
+    let model = match (scenario, vehicle) {
+        (Some(s), None) => Model::Scenario(s),
+        (None, Some(v)) => Model::Vehicle { vehicle: v, dt_s },
+        (Some(_), Some(_)) => {
+            return Err(crate::errors::argument(
+                py,
+                "vehicle",
+                "give a scenario or a vehicle, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(crate::errors::argument(
+                py,
+                "vehicle",
+                "give vehicle= or scenario=",
+            ))
+        }
+    };
+    py.detach(|| -> anyhow::Result<(String, String)> {
+        let (name, id) =
+            dynasim_ops::identify::run(&logs, &model, map.as_deref(), &fit, &set, out.as_deref())?;
+        Ok((
+            serde_json::to_string_pretty(&id)?,
+            dynasim_ops::identify::text(&name, &logs, &id),
+        ))
+    })
+    .map_err(|e| match e.downcast_ref::<dynasim_sim::InputError>() {
+        Some(i) => crate::errors::input(py, i),
+        None => crate::errors::input_at(py, format!("{e:#}"), None, None, None, None),
+    })
+}
+
 /// `dynasim sweep STUDY --out OUT [--shard K/N] [--threads N]`, the GIL released.
 #[pyfunction]
 #[pyo3(signature = (study, out, shard = None, threads = None))]

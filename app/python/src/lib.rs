@@ -41,6 +41,7 @@ fn _dynasim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(extras::manoeuvres_json, m)?)?;
     m.add_function(wrap_pyfunction!(extras::linearize_json, m)?)?;
     m.add_function(wrap_pyfunction!(extras::compare_json, m)?)?;
+    m.add_function(wrap_pyfunction!(extras::identify_json, m)?)?;
     m.add_function(wrap_pyfunction!(extras::sweep_to, m)?)?;
     m.add_function(wrap_pyfunction!(session::run_columns, m)?)?;
     Ok(())

@@ -134,3 +134,32 @@ def test_compare_is_the_cli_json_with_numpy_traces(repo, dynasim_bin, tmp_path):
         dynasim.compare(log, vehicle="remus100")
     with pytest.raises(ValueError, match="not both"):
         dynasim.compare(log, scenario, vehicle="nps-auv")
+
+
+def test_identify_is_the_cli_json(dynasim_bin, tmp_path):
+    scenario = tmp_path / "truth.toml"
+    scenario.write_text(
+        'vehicle = "nps-auv"\nduration_s = 40.0\ndt_s = 0.02\n[initial]\nz_m = 10.0\nu_mps = 1.5\n'
+        "rpm = 1200.0\n[[commands]]\nat_s = 0.0\ncoefficients = { 'hydro.N.\"u*r\"' = -0.008 }\n"
+        "[[commands]]\nat_s = 5.0\nrudder_deg = 10.0\n"
+    )
+    log = tmp_path / "turn.csv"
+    subprocess.run([dynasim_bin, "run", str(scenario), "--csv", str(log), "--log-hz", "10"], check=True, capture_output=True)
+    key = 'hydro.N."u*r"'
+    cli = json.loads(
+        subprocess.run(
+            [dynasim_bin, "identify", str(log), "--vehicle", "nps-auv", "--dt", "0.02", "--fit", key, "--json"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
+    )
+    fitted = tmp_path / "fitted.toml"
+    got = dynasim.identify([log], [key], vehicle="nps-auv", dt_s=0.02, out=fitted)
+    text = got.pop("text")
+    assert got == cli
+    assert got["estimates"][0]["value"] == pytest.approx(-0.008, rel=1e-9)
+    assert "fitted by dynasim identify" in fitted.read_text()
+    assert key in text
+    with pytest.raises(dynasim.InputError, match="no such coefficient"):
+        dynasim.identify([log], ["hydro.N.zz"], vehicle="nps-auv")

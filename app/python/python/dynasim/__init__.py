@@ -50,6 +50,7 @@ __all__ = [
     "manoeuvres",
     "linearize",
     "compare",
+    "identify",
     "sweep",
     "__version__",
 ]
@@ -508,6 +509,38 @@ def compare(
     out["simulated"] = {n: np.frombuffer(s, dtype="<f8").copy() for n, _, s in columns}
     out["text"] = text
     return out
+
+
+def identify(
+    logs: Sequence[Union[str, _Path]],
+    fit: Sequence[str],
+    vehicle: Optional[str] = None,
+    scenario: Optional[Union[str, _Path]] = None,
+    map: Optional[Union[str, _Path]] = None,  # noqa: A002 - the CLI's flag
+    set: Optional[Dict[str, float]] = None,  # noqa: A002 - the CLI's flag
+    dt_s: float = 0.01,
+    out: Optional[Union[str, _Path]] = None,
+) -> Dict[str, Any]:
+    """`dynasim identify LOG... --fit KEY... --json`: the coefficients `fit` estimated from
+    the logs by output error (Levenberg-Marquardt on the replayed trajectories, each log's
+    initial state estimated beside them), starting from `vehicle`'s (or the `scenario`'s
+    vehicle's) values after `set`. The dict the CLI's JSON holds (`estimates` with `value`,
+    `standard_error`, `interval_95`; `correlation`; `inseparable`; `before` and `after` fits;
+    `noise`), plus `text` (the CLI's report); `out` writes the fitted vehicle file."""
+    changes = [f"{k}={v!r}" for k, v in (set or {}).items()]
+    js, text = _dynasim.identify_json(
+        [str(p) for p in logs],
+        list(fit),
+        vehicle,
+        None if scenario is None else str(scenario),
+        None if map is None else str(map),
+        changes,
+        float(dt_s),
+        None if out is None else str(out),
+    )
+    out_dict = _json.loads(js)
+    out_dict["text"] = text
+    return out_dict
 
 
 class Table:
