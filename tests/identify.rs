@@ -1,11 +1,11 @@
-//! Identification (`dynasim identify`), on logs we make: the NPS AUV's turns, zig-zags and
+//! Identification (`dynasim identify`), on logs we make: each built-in vehicle's turns, zig-zags and
 //! dives flown by a "true" vehicle whose six coefficients differ from the file's, logged with
 //! seeded sensor noise; the fit from the file's values finds them within their intervals and
 //! leaves residuals at the noise level.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use dynasim::identify::identify;
-use dynasim_sim::compare::log::{wanted, Log};
+use dynasim_sim::compare::log::{wanted, Log, CHANNELS};
 use dynasim_sim::compare::table::read_csv_from;
 use dynasim_sim::csv_log::CsvLog;
 use dynasim_sim::environment::Water;
@@ -13,6 +13,53 @@ use dynasim_sim::scenario_run::ScenarioRun;
 use dynasim_sim::tuning::Tuning;
 use dynasim_sim::Scenario;
 use std::path::Path;
+
+/// One vehicle's identification problem: the coefficients, how far the truth is from the
+/// file's values, where the runs start.
+struct Case {
+    vehicle: &'static str,
+    keys: [&'static str; 6],
+    truth: [f64; 6],
+    initial: &'static str,
+}
+
+const NPS_AUV: Case = Case {
+    vehicle: "nps-auv",
+    keys: KEYS,
+    truth: TRUTH,
+    initial: "z_m = 20.0\nu_mps = 1.5\nrpm = 1200.0\n",
+};
+
+/// The NPS AUV III: its rudders and planes are lifting surfaces (their lift slopes the fin
+/// coefficients), at 0.8 m/s.
+const NPS_AUV_III: Case = Case {
+    vehicle: "nps-auv-iii",
+    keys: [
+        "hydro.N.\"u*r\"",
+        "fins[2].lift.lift_slope_per_rad",
+        "hydro.Y.\"u*v\"",
+        "hydro.M.\"|u|*q\"",
+        "hydro.Z.\"|u|*w\"",
+        "fins[6].lift.lift_slope_per_rad",
+    ],
+    truth: TRUTH,
+    initial: "z_m = 20.0\nu_mps = 0.8\nrpm = 800.0\n",
+};
+
+/// The REMUS 100 at 1.5 m/s: unstable at fixed fins in both planes, its runs open loop.
+const REMUS_100: Case = Case {
+    vehicle: "remus100",
+    keys: [
+        "hydro.N.\"u*r\"",
+        "hydro.N.\"u*u*rudder_top\"",
+        "hydro.Y.\"u*v\"",
+        "hydro.M.\"u*q\"",
+        "hydro.Z.\"u*w\"",
+        "hydro.M.\"u*u*stern_plane_port\"",
+    ],
+    truth: TRUTH,
+    initial: "z_m = 20.0\nu_mps = 1.5\nrpm = 1500.0\n",
+};
 
 const KEYS: [&str; 6] = [
     "hydro.N.\"u*r\"",
@@ -60,15 +107,18 @@ fn manoeuvres() -> [&'static str; 3] {
 }
 
 /// The truth's run of manoeuvre `text`, logged at 10 Hz with noise from `seed`.
-fn measured(base: &Tuning, text: &str, seed: u64) -> Log {
-    let coefficients: Vec<String> = KEYS
+fn measured(case: &Case, base: &Tuning, text: &str, seed: u64) -> Log {
+    let coefficients: Vec<String> = case
+        .keys
         .iter()
-        .zip(TRUTH)
+        .zip(case.truth)
         .map(|(k, f)| format!("'{k}' = {}", f * base.get(k).unwrap().base))
         .collect();
     let scenario = format!(
-        "vehicle = \"nps-auv\"\nduration_s = 40.0\ndt_s = 0.02\n[initial]\nz_m = 20.0\nu_mps = 1.5\n\
-         rpm = 1200.0\n[[commands]]\nat_s = 0.0\ncoefficients = {{ {} }}\n{text}",
+        "vehicle = \"{}\"\nduration_s = 40.0\ndt_s = 0.02\n[initial]\n{}\
+         [[commands]]\nat_s = 0.0\ncoefficients = {{ {} }}\n{text}",
+        case.vehicle,
+        case.initial,
         coefficients.join(", ")
     );
     let s = Scenario::from_toml(Path::new("truth.toml"), &scenario).unwrap();
@@ -101,18 +151,23 @@ fn measured(base: &Tuning, text: &str, seed: u64) -> Log {
     log
 }
 
-fn base() -> Tuning {
-    let text = dynasim_sim::catalog::builtin_text("nps-auv").unwrap();
-    Tuning::from_text(Path::new("nps-auv.toml"), text, Water::default()).unwrap()
+fn base(vehicle: &str) -> Tuning {
+    let text = dynasim_sim::catalog::builtin_text(vehicle).unwrap();
+    Tuning::from_text(
+        Path::new(&format!("{vehicle}.toml")),
+        text,
+        Water::default(),
+    )
+    .unwrap()
 }
 
-/// Twenty seeds of noise, on both cores: each coefficient's true value inside its 95 %
-/// interval in at least 17 of them (a 95 % interval misses one in twenty), the refit's
-/// residuals at the noise level in every channel (within 15 %), and the start's far above it.
-#[test]
-fn six_coefficients_from_noisy_manoeuvres_land_in_their_intervals() {
-    let base = base();
-    let keys: Vec<String> = KEYS.iter().map(|k| k.to_string()).collect();
+/// Twenty seeds of noise for `case`, on both cores: each coefficient's true value inside its
+/// 95 % interval in at least 17 of them (a 95 % interval misses one in twenty), the refit's
+/// residuals at the noise level in every channel (within 15 %), and the start's far above it
+/// (some channel of some log ten times the noise).
+fn coverage(case: &Case) {
+    let base = base(case.vehicle);
+    let keys: Vec<String> = case.keys.iter().map(|k| k.to_string()).collect();
     let seeds: Vec<u64> = (1..=20).collect();
     let results: Vec<_> = std::thread::scope(|scope| {
         let handles: Vec<_> = seeds
@@ -126,7 +181,7 @@ fn six_coefficients_from_noisy_manoeuvres_land_in_their_intervals() {
                             let logs: Vec<Log> = manoeuvres()
                                 .iter()
                                 .enumerate()
-                                .map(|(i, m)| measured(base, m, 1000 * seed + i as u64))
+                                .map(|(i, m)| measured(case, base, m, 1000 * seed + i as u64))
                                 .collect();
                             (seed, identify(base, &logs, keys, 0.02).unwrap())
                         })
@@ -141,8 +196,9 @@ fn six_coefficients_from_noisy_manoeuvres_land_in_their_intervals() {
     });
     let mut inside = [0; 6];
     for (seed, id) in &results {
-        assert!(id.converged, "seed {seed}");
-        for (i, (e, f)) in id.estimates.iter().zip(TRUTH).enumerate() {
+        let v = case.vehicle;
+        assert!(id.converged, "{v} seed {seed}");
+        for (i, (e, f)) in id.estimates.iter().zip(case.truth).enumerate() {
             let truth = f * e.initial;
             if e.interval_95.0 <= truth && truth <= e.interval_95.1 {
                 inside[i] += 1;
@@ -151,20 +207,48 @@ fn six_coefficients_from_noisy_manoeuvres_land_in_their_intervals() {
         for (k, (name, sigma)) in id.noise.iter().enumerate() {
             assert!(
                 (sigma / SIGMA[k] - 1.0).abs() < 0.15,
-                "seed {seed}, {name}: residual {sigma} against noise {}",
+                "{v} seed {seed}, {name}: residual {sigma} against noise {}",
                 SIGMA[k]
             );
         }
-        // The start (the file's values) was far off: its yaw alone ten times the noise.
-        let yaw_before = id.before[0].channel("yaw_rad").unwrap().rms;
-        assert!(yaw_before > 10.0 * SIGMA[5], "seed {seed}: {yaw_before}");
+        // The start (the file's values) was far off: some channel of some log ten times the
+        // noise.
+        let worst = id
+            .before
+            .iter()
+            .flat_map(|c| c.channels.iter())
+            .map(|f| f.rms / SIGMA[CHANNELS.iter().position(|c| c.0 == f.name).unwrap()])
+            .fold(0.0, f64::max);
+        assert!(
+            worst > 10.0,
+            "{v} seed {seed}: the start within {worst} noise levels"
+        );
     }
+    eprintln!(
+        "{}: inside the 95 % intervals, of 20 seeds: {inside:?}",
+        case.vehicle
+    );
     for (i, n) in inside.iter().enumerate() {
         assert!(
             *n >= 17,
-            "{}: the truth inside the 95 % interval in {n} of 20 seeds",
-            KEYS[i]
+            "{} {}: the truth inside the 95 % interval in {n} of 20 seeds",
+            case.vehicle,
+            case.keys[i]
         );
     }
-    eprintln!("inside the 95 % intervals, of 20 seeds: {inside:?}");
+}
+
+#[test]
+fn six_coefficients_of_the_nps_auv_from_noisy_manoeuvres_land_in_their_intervals() {
+    coverage(&NPS_AUV);
+}
+
+#[test]
+fn six_coefficients_of_the_nps_auv_iii_from_noisy_manoeuvres_land_in_their_intervals() {
+    coverage(&NPS_AUV_III);
+}
+
+#[test]
+fn six_coefficients_of_the_remus_100_from_noisy_manoeuvres_land_in_their_intervals() {
+    coverage(&REMUS_100);
 }
