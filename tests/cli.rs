@@ -855,7 +855,8 @@ fn compare_replays_a_log_on_the_model_and_says_how_far_apart_they_are() {
 }
 
 /// `dynasim identify`: a turn flown with half the NPS AUV's yaw damping, logged without noise,
-/// gives the coefficient back exactly from the file's value; one turn cannot separate the yaw
+/// gives the coefficient back exactly from the file's value (the output error started from the
+/// equation error's estimate, which alone is within 2 %); one turn cannot separate the yaw
 /// damping from the rudder's moment, and the report says so; `--out` writes a vehicle file
 /// that `dynasim check` accepts, the estimate in place with its comment; a key the vehicle
 /// does not have is one line.

@@ -311,7 +311,10 @@ pub struct IdentifyArgs {
     /// The physics step with --vehicle (s).
     #[arg(long, default_value_t = dynasim_ops::compare::DEFAULT_DT_S)]
     pub dt: f64,
-    /// The estimation method (output error: the replayed trajectory fitted).
+    /// The estimation method: output error (the replayed trajectories fitted, started from
+    /// the equation error's estimates where they replay better), or the equation error alone
+    /// (the model's accelerations at the logged states against the logged velocities'
+    /// smoothed derivatives; no replay, optimistic standard errors).
     #[arg(long, value_enum, default_value = "output-error")]
     pub method: IdentifyMethod,
     /// Write the fitted vehicle file here (the base file with the estimates written in
@@ -328,6 +331,8 @@ pub struct IdentifyArgs {
 pub enum IdentifyMethod {
     /// Nonlinear least squares on the simulated trajectory (Levenberg–Marquardt).
     OutputError,
+    /// Least squares on the model's accelerations (Gauss–Newton), no replay.
+    EquationError,
 }
 
 /// `dynasim path-report`'s arguments ([`Command::PathReport`] says what it does).
@@ -501,7 +506,10 @@ pub fn execute(cli: Cli) -> Result<()> {
                 },
                 (None, None) => bail!("identify: give --vehicle NAME or --scenario FILE"),
             };
-            let IdentifyMethod::OutputError = a.method;
+            let method = match a.method {
+                IdentifyMethod::OutputError => crate::identify::Method::OutputError,
+                IdentifyMethod::EquationError => crate::identify::Method::EquationError,
+            };
             crate::identify::print(
                 &a.logs,
                 &model,
@@ -509,6 +517,7 @@ pub fn execute(cli: Cli) -> Result<()> {
                 &a.fit,
                 &a.set,
                 a.out.as_deref(),
+                method,
                 a.json,
             )
         }

@@ -53,6 +53,11 @@ pub struct Inseparable {
 /// What `dynasim identify` found.
 #[derive(Debug, Clone, Serialize)]
 pub struct Identification {
+    /// How.
+    pub method: Method,
+    /// Where the output error started: `the file's values` or `the equation error's
+    /// estimates`.
+    pub started_from: &'static str,
     /// The estimates, in the order asked for.
     pub estimates: Vec<Estimate>,
     /// The estimates' correlation matrix (the keys' order).
@@ -234,6 +239,156 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     }
 }
 
+/// Half-width of the equation error's smoothing window (rows): 11 rows, a second at 10 Hz.
+const SMOOTH_ROWS: usize = 5;
+
+/// Equation error: the coefficients that make the model's accelerations at each logged state
+/// (smoothed over [`SMOOTH_ROWS`] rows either side, with the actuators the logged commands
+/// drive) best match the logged velocities' derivatives (the slope of a line fitted over the
+/// same window), by Gauss–Newton on the six degrees of freedom, each weighted by its
+/// residual RMS at the start. Returns each coefficient's value and their covariance
+/// (`s² (JᵀJ)⁻¹` of the regression). It needs no
+/// replay, so it cannot diverge; its estimates carry the bias of differentiated, noisy data,
+/// which makes it the output error's start rather than its end.
+pub fn equation_error(
+    base: &Tuning,
+    logs: &[Log],
+    before: &[Comparison],
+    keys: &[String],
+) -> Result<(Vec<f64>, DMatrix<f64>)> {
+    use dynasim_sim::dynamics::VehicleState;
+    use dynasim_sim::math::quat_from_euler_zyx;
+    let m = SMOOTH_ROWS;
+    // The regression rows: (state, actuators, current, measured acceleration).
+    let mut rows = Vec::new();
+    for (log, cmp) in logs.iter().zip(before) {
+        let ch = |k: usize| {
+            log.channels[k].as_ref().ok_or_else(|| {
+                anyhow!(
+                    "--method equation-error: {} has no {}; the equation error needs every state channel",
+                    log.path.display(),
+                    CHANNELS[k].0
+                )
+            })
+        };
+        let c: Vec<&Vec<f64>> = (0..12).map(ch).collect::<Result<_>>()?;
+        let t = &log.t_s;
+        for j in m..cmp.rows.saturating_sub(m) {
+            let window = j - m..=j + m;
+            let mean = |k: usize| {
+                if (3..6).contains(&k) {
+                    // Angles about the centre's, so that a wrap does not tear the mean.
+                    c[k][j]
+                        + window
+                            .clone()
+                            .map(|i| wrap_pi(c[k][i] - c[k][j]))
+                            .sum::<f64>()
+                            / (2 * m + 1) as f64
+                } else {
+                    window.clone().map(|i| c[k][i]).sum::<f64>() / (2 * m + 1) as f64
+                }
+            };
+            let tm = window.clone().map(|i| t[i]).sum::<f64>() / (2 * m + 1) as f64;
+            let slope = |k: usize| {
+                let (mut num, mut den) = (0.0, 0.0);
+                let ym = mean(k);
+                for i in window.clone() {
+                    num += (t[i] - tm) * (c[k][i] - ym);
+                    den += (t[i] - tm) * (t[i] - tm);
+                }
+                num / den
+            };
+            let x: Vec<f64> = (0..12).map(mean).collect();
+            let state = VehicleState {
+                position_ned_m: glam::DVec3::new(x[0], x[1], x[2]),
+                world_from_body: quat_from_euler_zyx(x[3], x[4], x[5]),
+                nu: [x[6], x[7], x[8], x[9], x[10], x[11]],
+            };
+            let acc: [f64; 6] = std::array::from_fn(|d| slope(6 + d));
+            let current = log
+                .current_ned_mps
+                .as_ref()
+                .map_or(glam::DVec3::ZERO, |(n, e)| {
+                    glam::DVec3::new(n[j], e[j], 0.0)
+                });
+            rows.push((state, cmp.actuators[j], current, acc));
+        }
+    }
+    if rows.len() * 6 <= keys.len() {
+        bail!(
+            "--method equation-error: too few rows for {} coefficients",
+            keys.len()
+        );
+    }
+    let mut value: Vec<f64> = keys
+        .iter()
+        .map(|k| base.get(k).map_or(0.0, |c| c.current))
+        .collect();
+    let scale: Vec<f64> = value
+        .iter()
+        .map(|v| if *v != 0.0 { v.abs() } else { 1.0 })
+        .collect();
+    let model_at = |v: &[f64]| -> Result<dynasim_sim::VehicleModel> {
+        let mut t = base.clone();
+        let mut model = t.model().clone();
+        for (k, key) in keys.iter().enumerate() {
+            model = t.set(key, v[k])?;
+        }
+        Ok(model)
+    };
+    let errors = |model: &dynasim_sim::VehicleModel| -> Vec<[f64; 6]> {
+        rows.iter()
+            .map(|(s, a, c, meas)| {
+                let f = model.acceleration(s, *c, a);
+                std::array::from_fn(|d| meas[d] - f[d])
+            })
+            .collect()
+    };
+    let start = errors(&model_at(&value)?);
+    let weight: [f64; 6] = std::array::from_fn(|d| {
+        let ms = start.iter().map(|e| e[d] * e[d]).sum::<f64>() / start.len() as f64;
+        1.0 / ms.sqrt().max(1e-12)
+    });
+    let flat = |e: &[[f64; 6]]| -> DVector<f64> {
+        DVector::from_iterator(
+            e.len() * 6,
+            e.iter().flat_map(|r| (0..6).map(move |d| r[d] * weight[d])),
+        )
+    };
+    let mut cov = DMatrix::<f64>::zeros(keys.len(), keys.len());
+    for _ in 0..8 {
+        let r = flat(&errors(&model_at(&value)?));
+        let mut jac = DMatrix::<f64>::zeros(r.len(), keys.len());
+        for i in 0..keys.len() {
+            let mut v = value.clone();
+            let h = STEP * scale[i];
+            v[i] += h;
+            let ri = flat(&errors(&model_at(&v)?));
+            jac.set_column(i, &((ri - &r) / h));
+        }
+        let normal = jac.transpose() * &jac;
+        let singular = || {
+            anyhow!("--method equation-error: the logs do not determine the coefficients (singular normal equations)")
+        };
+        let step = normal
+            .clone()
+            .lu()
+            .solve(&(-(jac.transpose() * &r)))
+            .ok_or_else(singular)?;
+        let s2 = r.norm_squared() / (r.len() - keys.len()).max(1) as f64;
+        cov = normal.try_inverse().ok_or_else(singular)? * s2;
+        let mut largest: f64 = 0.0;
+        for i in 0..keys.len() {
+            value[i] += step[i];
+            largest = largest.max((step[i] / scale[i]).abs());
+        }
+        if largest < 1e-9 {
+            break;
+        }
+    }
+    Ok((value, cov))
+}
+
 /// Each channel's RMS residual over `comparisons` (SI), floored so that no weight is infinite.
 fn channel_noise(comparisons: &[Comparison]) -> [f64; 12] {
     let mut out = [0.0; 12];
@@ -254,29 +409,128 @@ fn channel_noise(comparisons: &[Comparison]) -> [f64; 12] {
     out
 }
 
-/// Estimates `keys` of `base` from `logs`, replayed at physics step `dt_s`.
+/// How the estimates are made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// [`equation_error`] alone (no replay in the fit; standard errors from its regression,
+    /// which its smoothed, differentiated data make optimistic).
+    EquationError,
+    /// Output error from the equation error's estimates (or from the file's values, where
+    /// those replay better).
+    OutputError,
+}
+
+/// Estimates `keys` of `base` from `logs`, replayed at physics step `dt_s`, by output error
+/// (started from the equation error's estimates where they replay better than the file's).
 pub fn identify(base: &Tuning, logs: &[Log], keys: &[String], dt_s: f64) -> Result<Identification> {
+    identify_with(base, logs, keys, dt_s, Method::OutputError)
+}
+
+/// [`identify`] by `method`.
+pub fn identify_with(
+    base: &Tuning,
+    logs: &[Log],
+    keys: &[String],
+    dt_s: f64,
+    method: Method,
+) -> Result<Identification> {
     if keys.is_empty() {
         bail!("--fit: name at least one coefficient to estimate (keys: dynasim manoeuvres VEHICLE --keys)");
     }
     if logs.is_empty() {
         bail!("identify: give at least one log");
     }
-    let mut initial = Vec::new();
-    let mut scale = Vec::new();
+    let mut file_values = Vec::new();
     let mut units = Vec::new();
-    for k in keys {
+    for (i, k) in keys.iter().enumerate() {
         let c = base.get(k).ok_or_else(|| {
             anyhow!("--fit `{k}`: vehicle `{}` has no such coefficient; `dynasim manoeuvres {} --keys` lists them", base.model().spec.name, base.model().spec.name)
         })?;
-        initial.push(c.current);
-        scale.push(if c.current != 0.0 {
-            c.current.abs()
-        } else {
-            1.0
-        });
+        if keys[..i].contains(k) {
+            bail!("--fit `{k}`: named twice; name each coefficient once");
+        }
+        file_values.push(c.current);
         units.push(c.unit.to_string());
     }
+    let replay = |model: &dynasim_sim::VehicleModel| -> Result<Vec<Comparison>> {
+        logs.iter()
+            .map(|l| {
+                compare(
+                    model,
+                    l,
+                    Start::FromLog {
+                        dt_s,
+                        mode: Mode::Dynamic,
+                    },
+                )
+                .map_err(|e| anyhow!("{}: {e}", l.path.display()))
+            })
+            .collect()
+    };
+    let before = replay(base.model())?;
+    let tuned = |values: &[f64]| -> Option<Tuning> {
+        let mut t = base.clone();
+        keys.iter()
+            .zip(values)
+            .all(|(k, v)| t.set(k, *v).is_ok())
+            .then_some(t)
+    };
+    let ee = equation_error(base, logs, &before, keys);
+    if method == Method::EquationError {
+        let (values, cov) = ee?;
+        let t = tuned(&values).ok_or_else(|| {
+            anyhow!(
+                "--method equation-error: the estimates make a vehicle the file's checks refuse"
+            )
+        })?;
+        let after = replay(t.model())?;
+        let (correlation, inseparable) = correlations(keys, &cov);
+        return Ok(Identification {
+            method: Method::EquationError,
+            started_from: "the file's values",
+            estimates: estimates(keys, &units, &file_values, &values, &cov),
+            correlation,
+            inseparable,
+            noise: noise_list(logs, &channel_noise(&after)),
+            before,
+            after,
+            residuals: logs.iter().map(|l| 6 * l.rows()).sum(),
+            parameters: keys.len(),
+            replays: 2 * logs.len(),
+            converged: true,
+        });
+    }
+    // Output error, from the equation error's estimates where they replay better.
+    let cost = |cs: &[Comparison]| -> f64 {
+        cs.iter()
+            .map(|c| {
+                if c.stopped.is_some() {
+                    return f64::INFINITY;
+                }
+                c.channels
+                    .iter()
+                    .map(|f| f.rms * f.rms / (1e-12 + f.measured_spread * f.measured_spread))
+                    .sum::<f64>()
+            })
+            .sum()
+    };
+    let mut start = base.clone();
+    let mut started_from = "the file's values";
+    if let Some(t) = ee.ok().and_then(|(v, _)| tuned(&v)) {
+        if replay(t.model()).is_ok_and(|c| cost(&c) < cost(&before)) {
+            start = t;
+            started_from = "the equation error's estimates";
+        }
+    }
+    let initial: Vec<f64> = keys
+        .iter()
+        .map(|k| start.get(k).map_or(0.0, |c| c.current))
+        .collect();
+    let scale: Vec<f64> = file_values
+        .iter()
+        .map(|v| if *v != 0.0 { v.abs() } else { 1.0 })
+        .collect();
     let n = keys.len() + 12 * logs.len();
     let rows: usize = logs
         .iter()
@@ -285,21 +539,8 @@ pub fn identify(base: &Tuning, logs: &[Log], keys: &[String], dt_s: f64) -> Resu
     if rows <= n {
         bail!("identify: {rows} measurements for {n} parameters (the coefficients and each log's initial state); give longer logs");
     }
-    let before: Vec<Comparison> = logs
-        .iter()
-        .map(|l| {
-            compare(
-                base.model(),
-                l,
-                Start::FromLog {
-                    dt_s,
-                    mode: Mode::Dynamic,
-                },
-            )
-        })
-        .collect::<Result<_, _>>()?;
     let mut problem = Problem {
-        base: base.clone(),
+        base: start,
         keys: keys.to_vec(),
         scale,
         initial,
@@ -311,7 +552,14 @@ pub fn identify(base: &Tuning, logs: &[Log], keys: &[String], dt_s: f64) -> Resu
         replays: std::cell::Cell::new(0),
     };
     let mut converged = false;
-    let mut noise = channel_noise(&before);
+    let start_fit: Vec<Comparison> = {
+        let model = problem.model(&problem.params).map_err(|e| anyhow!(e))?;
+        (0..logs.len())
+            .map(|l| problem.replay(&model, l, &problem.params))
+            .collect::<Option<_>>()
+            .ok_or_else(|| anyhow!("identify: the model cannot replay the logs from the start"))?
+    };
+    let mut noise = channel_noise(&start_fit);
     // Twice: weights from the start's residuals, then from the first fit's.
     for _ in 0..2 {
         problem.weight = noise.map(|s| 1.0 / s);
@@ -329,33 +577,71 @@ pub fn identify(base: &Tuning, logs: &[Log], keys: &[String], dt_s: f64) -> Resu
     }
     // The covariance at the optimum, with the final weights.
     problem.weight = noise.map(|s| 1.0 / s);
-    let r = problem
-        .residuals()
-        .ok_or_else(|| anyhow!("identify: the fitted model cannot replay the logs"))?;
-    let jac = problem
-        .jacobian()
-        .ok_or_else(|| anyhow!("identify: the fitted model cannot replay the logs"))?;
+    let fail = || anyhow!("identify: the fitted model cannot replay the logs");
+    let r = problem.residuals().ok_or_else(fail)?;
+    let jac = problem.jacobian().ok_or_else(fail)?;
     let m = r.len();
     let s2 = r.norm_squared() / (m - n) as f64;
-    let info = jac.transpose() * &jac;
-    let cov = info
+    let cov_all = (jac.transpose() * &jac)
         .try_inverse()
         .ok_or_else(|| anyhow!("identify: the logs do not determine the parameters (the information matrix is singular): fit fewer coefficients or add manoeuvres that excite them"))?
         * s2;
     let k = keys.len();
-    let mut estimates = Vec::new();
-    for i in 0..k {
-        let value = problem.initial[i] + problem.params[i] * problem.scale[i];
-        let se = cov[(i, i)].max(0.0).sqrt() * problem.scale[i];
-        estimates.push(Estimate {
-            key: keys[i].clone(),
-            unit: units[i].clone(),
-            initial: problem.initial[i],
-            value,
-            standard_error: se,
-            interval_95: (value - 1.96 * se, value + 1.96 * se),
-        });
-    }
+    // Back to the coefficients' own units.
+    let cov = DMatrix::from_fn(k, k, |i, j| {
+        cov_all[(i, j)] * problem.scale[i] * problem.scale[j]
+    });
+    let values: Vec<f64> = (0..k)
+        .map(|i| problem.initial[i] + problem.params[i] * problem.scale[i])
+        .collect();
+    let (correlation, inseparable) = correlations(keys, &cov);
+    let model = problem.model(&problem.params).map_err(|e| anyhow!(e))?;
+    let after: Vec<Comparison> = (0..logs.len())
+        .map(|l| problem.replay(&model, l, &problem.params))
+        .collect::<Option<_>>()
+        .ok_or_else(fail)?;
+    Ok(Identification {
+        method: Method::OutputError,
+        started_from,
+        estimates: estimates(keys, &units, &file_values, &values, &cov),
+        correlation,
+        inseparable,
+        before,
+        after,
+        noise: noise_list(logs, &noise),
+        residuals: m,
+        parameters: n,
+        replays: problem.replays.get(),
+        converged,
+    })
+}
+
+/// The estimates with their standard errors and 95 % intervals from `cov`.
+fn estimates(
+    keys: &[String],
+    units: &[String],
+    file: &[f64],
+    values: &[f64],
+    cov: &DMatrix<f64>,
+) -> Vec<Estimate> {
+    (0..keys.len())
+        .map(|i| {
+            let se = cov[(i, i)].max(0.0).sqrt();
+            Estimate {
+                key: keys[i].clone(),
+                unit: units[i].clone(),
+                initial: file[i],
+                value: values[i],
+                standard_error: se,
+                interval_95: (values[i] - 1.96 * se, values[i] + 1.96 * se),
+            }
+        })
+        .collect()
+}
+
+/// The correlation matrix of `cov` and the pairs above 0.9.
+fn correlations(keys: &[String], cov: &DMatrix<f64>) -> (Vec<Vec<f64>>, Vec<Inseparable>) {
+    let k = keys.len();
     let correlation: Vec<Vec<f64>> = (0..k)
         .map(|i| {
             (0..k)
@@ -375,28 +661,17 @@ pub fn identify(base: &Tuning, logs: &[Log], keys: &[String], dt_s: f64) -> Resu
             }
         }
     }
-    let model = problem.model(&problem.params).map_err(|e| anyhow!(e))?;
-    let after: Vec<Comparison> = (0..logs.len())
-        .map(|l| problem.replay(&model, l, &problem.params))
-        .collect::<Option<_>>()
-        .ok_or_else(|| anyhow!("identify: the fitted model cannot replay the logs"))?;
-    Ok(Identification {
-        estimates,
-        correlation,
-        inseparable,
-        before,
-        after,
-        noise: CHANNELS
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| logs.iter().any(|l| l.channels[*k].is_some()))
-            .map(|(k, c)| (c.0, noise[k]))
-            .collect(),
-        residuals: m,
-        parameters: n,
-        replays: problem.replays.get(),
-        converged,
-    })
+    (correlation, inseparable)
+}
+
+/// The channels the logs have, with their noise.
+fn noise_list(logs: &[Log], noise: &[f64; 12]) -> Vec<(&'static str, f64)> {
+    CHANNELS
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| logs.iter().any(|l| l.channels[*k].is_some()))
+        .map(|(k, c)| (c.0, noise[k]))
+        .collect()
 }
 
 /// The base tuning with the estimates written in: the fitted vehicle file's tuning.
@@ -415,11 +690,20 @@ pub fn text(vehicle: &str, logs: &[std::path::PathBuf], id: &Identification) -> 
     let names: Vec<String> = logs.iter().map(|p| p.display().to_string()).collect();
     let _ = writeln!(
         out,
-        "vehicle   {vehicle}, output error from {} ({} residuals, {} parameters: {} coefficients and each log's initial state; {} replays{})",
+        "vehicle   {vehicle}, {} from {}, started from {} ({} residuals, {} parameters{}; {} replays{})",
+        match id.method {
+            Method::OutputError => "output error",
+            Method::EquationError => "equation error",
+        },
         names.join(", "),
+        id.started_from,
         id.residuals,
         id.parameters,
-        id.estimates.len(),
+        if id.method == Method::OutputError {
+            format!(": {} coefficients and each log's initial state", id.estimates.len())
+        } else {
+            String::new()
+        },
         id.replays,
         if id.converged { "" } else { "; NOT CONVERGED" }
     );
@@ -477,6 +761,7 @@ pub fn run(
     keys: &[String],
     set: &[String],
     out: Option<&std::path::Path>,
+    method: Method,
 ) -> Result<(String, Identification)> {
     let (mut t, dt_s) = match model {
         crate::compare::Model::Scenario(p) => {
@@ -500,7 +785,7 @@ pub fn run(
         .iter()
         .map(|p| crate::compare::read_log(p, t.model(), map))
         .collect::<Result<_>>()?;
-    let id = identify(&t, &data, keys, dt_s)?;
+    let id = identify_with(&t, &data, keys, dt_s, method)?;
     if let Some(path) = out {
         let fitted = fitted(&t, &id)?;
         let names: Vec<String> = logs.iter().map(|p| p.display().to_string()).collect();
@@ -512,6 +797,7 @@ pub fn run(
 }
 
 /// `dynasim identify`: reads the logs, fits, prints, and writes the fitted vehicle file.
+#[allow(clippy::too_many_arguments)]
 pub fn print(
     logs: &[std::path::PathBuf],
     model: &crate::compare::Model,
@@ -519,9 +805,10 @@ pub fn print(
     keys: &[String],
     set: &[String],
     out: Option<&std::path::Path>,
+    method: Method,
     json: bool,
 ) -> Result<()> {
-    let (vehicle, id) = run(logs, model, map, keys, set, out)?;
+    let (vehicle, id) = run(logs, model, map, keys, set, out, method)?;
     if json {
         crate::write_stdout(format_args!("{}\n", serde_json::to_string_pretty(&id)?));
     } else {

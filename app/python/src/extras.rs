@@ -170,7 +170,7 @@ pub fn compare_json<'py>(
 /// `dynasim identify LOG... (--vehicle V | --scenario S) --fit KEY... [--map] [--set] [--dt]
 /// [--out] --json`: the identification as the CLI's JSON text and its text report.
 #[pyfunction]
-#[pyo3(signature = (logs, fit, vehicle = None, scenario = None, map = None, set = Vec::new(), dt_s = dynasim_ops::compare::DEFAULT_DT_S, out = None))]
+#[pyo3(signature = (logs, fit, vehicle = None, scenario = None, map = None, set = Vec::new(), dt_s = dynasim_ops::compare::DEFAULT_DT_S, out = None, method = "output-error".to_string()))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify_json(
     py: Python<'_>,
@@ -182,8 +182,21 @@ pub fn identify_json(
     set: Vec<String>,
     dt_s: f64,
     out: Option<PathBuf>,
+    method: String,
 ) -> PyResult<(String, String)> {
     use dynasim_ops::compare::Model;
+    use dynasim_ops::identify::Method;
+    let method = match method.as_str() {
+        "output-error" => Method::OutputError,
+        "equation-error" => Method::EquationError,
+        other => {
+            return Err(crate::errors::argument(
+                py,
+                "method",
+                format!("`{other}` is no method; expected output-error or equation-error"),
+            ))
+        }
+    };
     let model = match (scenario, vehicle) {
         (Some(s), None) => Model::Scenario(s),
         (None, Some(v)) => Model::Vehicle { vehicle: v, dt_s },
@@ -203,8 +216,15 @@ pub fn identify_json(
         }
     };
     py.detach(|| -> anyhow::Result<(String, String)> {
-        let (name, id) =
-            dynasim_ops::identify::run(&logs, &model, map.as_deref(), &fit, &set, out.as_deref())?;
+        let (name, id) = dynasim_ops::identify::run(
+            &logs,
+            &model,
+            map.as_deref(),
+            &fit,
+            &set,
+            out.as_deref(),
+            method,
+        )?;
         Ok((
             serde_json::to_string_pretty(&id)?,
             dynasim_ops::identify::text(&name, &logs, &id),

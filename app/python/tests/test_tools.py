@@ -161,5 +161,10 @@ def test_identify_is_the_cli_json(dynasim_bin, tmp_path):
     assert got["estimates"][0]["value"] == pytest.approx(-0.008, rel=1e-9)
     assert "fitted by dynasim identify" in fitted.read_text()
     assert key in text
+    ee = dynasim.identify([log], [key], vehicle="nps-auv", dt_s=0.02, method="equation-error")
+    assert ee["method"] == "equation-error"
+    assert ee["estimates"][0]["value"] == pytest.approx(-0.008, rel=0.02)
     with pytest.raises(dynasim.InputError, match="no such coefficient"):
         dynasim.identify([log], ["hydro.N.zz"], vehicle="nps-auv")
+    with pytest.raises(ValueError, match="no method"):
+        dynasim.identify([log], [key], vehicle="nps-auv", method="guess")

@@ -520,11 +520,13 @@ def identify(
     set: Optional[Dict[str, float]] = None,  # noqa: A002 - the CLI's flag
     dt_s: float = 0.01,
     out: Optional[Union[str, _Path]] = None,
+    method: str = "output-error",
 ) -> Dict[str, Any]:
     """`dynasim identify LOG... --fit KEY... --json`: the coefficients `fit` estimated from
     the logs by output error (Levenberg-Marquardt on the replayed trajectories, each log's
     initial state estimated beside them), starting from `vehicle`'s (or the `scenario`'s
-    vehicle's) values after `set`. The dict the CLI's JSON holds (`estimates` with `value`,
+    vehicle's) values after `set`; `method="equation-error"` for the equation error alone. The
+    dict the CLI's JSON holds (`estimates` with `value`,
     `standard_error`, `interval_95`; `correlation`; `inseparable`; `before` and `after` fits;
     `noise`), plus `text` (the CLI's report); `out` writes the fitted vehicle file."""
     changes = [f"{k}={v!r}" for k, v in (set or {}).items()]
@@ -537,6 +539,7 @@ def identify(
         changes,
         float(dt_s),
         None if out is None else str(out),
+        str(method),
     )
     out_dict = _json.loads(js)
     out_dict["text"] = text

@@ -81,6 +81,10 @@ pub struct Comparison {
     /// The simulated channels at the same rows ([`CHANNELS`] order).
     #[serde(skip)]
     pub simulated: Vec<Vec<f64>>,
+    /// The actuators' effective values at each compared row (at the step that ends at or
+    /// after it): what the commands made of them.
+    #[serde(skip)]
+    pub actuators: Vec<crate::dynamics::ActuatorValues>,
 }
 
 impl Comparison {
@@ -215,6 +219,7 @@ pub fn compare(model: &VehicleModel, log: &Log, start: Start) -> Result<Comparis
         }
     };
     push(&channels_of(&sim));
+    let mut actuators = vec![sim.actuators.values()];
     let mut next_row = 1;
     let mut prev = channels_of(&sim);
     let mut stopped = None;
@@ -261,6 +266,7 @@ pub fn compare(model: &VehicleModel, log: &Log, start: Start) -> Result<Comparis
         // Every row up to this step's end: exactly at it, or between the last step and it.
         while next_row < rows && log.t_s[next_row] <= t_stop + 1e-6 * dt {
             let t = log.t_s[next_row];
+            actuators.push(sim.actuators.values());
             if (t - t_stop).abs() <= 1e-6 * dt {
                 push(&now);
             } else {
@@ -333,6 +339,7 @@ pub fn compare(model: &VehicleModel, log: &Log, start: Start) -> Result<Comparis
             .map(|c| c.as_ref().map(|v| v[..compared].to_vec()))
             .collect(),
         simulated,
+        actuators,
         t_s,
     })
 }
