@@ -106,8 +106,9 @@ fn manoeuvres() -> [&'static str; 3] {
     ]
 }
 
-/// The truth's run of manoeuvre `text`, logged at 10 Hz with noise from `seed`.
-fn measured(case: &Case, base: &Tuning, text: &str, seed: u64) -> Log {
+/// The truth's run of manoeuvre `text`, logged at 10 Hz with noise from `seed`, and the same
+/// log without the noise.
+fn measured(case: &Case, base: &Tuning, text: &str, seed: u64) -> (Log, Log) {
     let coefficients: Vec<String> = case
         .keys
         .iter()
@@ -141,6 +142,7 @@ fn measured(case: &Case, base: &Tuning, text: &str, seed: u64) -> Log {
     )
     .unwrap();
     let mut log = Log::build(&cols, &s.model, None, None).unwrap();
+    let clean = log.clone();
     let mut noise = Noise(seed);
     for (k, sigma) in SIGMA.iter().enumerate() {
         for v in log.channels[k].as_mut().unwrap() {
@@ -148,7 +150,7 @@ fn measured(case: &Case, base: &Tuning, text: &str, seed: u64) -> Log {
         }
         log.initial[k] = log.channels[k].as_ref().unwrap()[0];
     }
-    log
+    (log, clean)
 }
 
 fn base(vehicle: &str) -> Tuning {
@@ -163,7 +165,8 @@ fn base(vehicle: &str) -> Tuning {
 
 /// Twenty seeds of noise for `case`, on both cores: each coefficient's true value inside its
 /// 95 % interval in at least 17 of them (a 95 % interval misses one in twenty), the refit's
-/// residuals at the noise level in every channel (within 15 %), and the start's far above it
+/// residuals at the noise level in every channel (within 15 %), the refit's trajectory closer to
+/// the truth's than the noise in every channel, and the start's far above it
 /// (some channel of some log ten times the noise).
 fn coverage(case: &Case) {
     let base = base(case.vehicle);
@@ -178,12 +181,12 @@ fn coverage(case: &Case) {
                     chunk
                         .iter()
                         .map(|&seed| {
-                            let logs: Vec<Log> = manoeuvres()
+                            let (logs, clean): (Vec<Log>, Vec<Log>) = manoeuvres()
                                 .iter()
                                 .enumerate()
                                 .map(|(i, m)| measured(case, base, m, 1000 * seed + i as u64))
-                                .collect();
-                            (seed, identify(base, &logs, keys, 0.02).unwrap())
+                                .unzip();
+                            (seed, identify(base, &logs, keys, 0.02).unwrap(), clean)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -195,7 +198,7 @@ fn coverage(case: &Case) {
             .collect()
     });
     let mut inside = [0; 6];
-    for (seed, id) in &results {
+    for (seed, id, clean) in &results {
         let v = case.vehicle;
         assert!(id.converged, "{v} seed {seed}");
         for (i, (e, f)) in id.estimates.iter().zip(case.truth).enumerate() {
@@ -210,6 +213,33 @@ fn coverage(case: &Case) {
                 "{v} seed {seed}, {name}: residual {sigma} against noise {}",
                 SIGMA[k]
             );
+        }
+        // The refit's trajectory against the truth's (the run without the noise): below the
+        // noise level in every channel of every log.
+        for (c, truth) in id.after.iter().zip(clean) {
+            for k in 0..12 {
+                let t = truth.channels[k].as_ref().unwrap();
+                let n = c.rows.min(t.len());
+                let ms = (0..n)
+                    .map(|j| {
+                        let d = c.simulated[k][j] - t[j];
+                        let d = if (3..6).contains(&k) {
+                            dynasim_sim::math::wrap_pi(d)
+                        } else {
+                            d
+                        };
+                        d * d
+                    })
+                    .sum::<f64>()
+                    / n as f64;
+                assert!(
+                    ms.sqrt() < SIGMA[k],
+                    "{v} seed {seed}, {}: the refit is {} from the truth, the noise {}",
+                    CHANNELS[k].0,
+                    ms.sqrt(),
+                    SIGMA[k]
+                );
+            }
         }
         // The start (the file's values) was far off: some channel of some log ten times the
         // noise.
