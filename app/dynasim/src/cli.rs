@@ -477,17 +477,8 @@ pub fn execute(cli: Cli) -> Result<()> {
             a.bode.as_deref(),
         ),
         Command::Compare(a) => {
-            let model = match (a.scenario, a.vehicle) {
-                (Some(s), _) => dynasim_ops::compare::Model::Scenario(s),
-                (None, Some(v)) => dynasim_ops::compare::Model::Vehicle {
-                    vehicle: v,
-                    dt_s: a.dt,
-                },
-                (None, None) => bail!(
-                    "compare: give the scenario the log was flown in, or --vehicle NAME to start \
-                     from the log's first row"
-                ),
-            };
+            let model = dynasim_ops::compare::Model::choose(a.scenario, a.vehicle, a.dt)
+                .context("compare")?;
             crate::compare::print(
                 &a.log,
                 a.map.as_deref(),
@@ -498,14 +489,8 @@ pub fn execute(cli: Cli) -> Result<()> {
             )
         }
         Command::Identify(a) => {
-            let model = match (a.scenario, a.vehicle) {
-                (Some(s), _) => dynasim_ops::compare::Model::Scenario(s),
-                (None, Some(v)) => dynasim_ops::compare::Model::Vehicle {
-                    vehicle: v,
-                    dt_s: a.dt,
-                },
-                (None, None) => bail!("identify: give --vehicle NAME or --scenario FILE"),
-            };
+            let model = dynasim_ops::compare::Model::choose(a.scenario, a.vehicle, a.dt)
+                .context("identify")?;
             let method = match a.method {
                 IdentifyMethod::OutputError => crate::identify::Method::OutputError,
                 IdentifyMethod::EquationError => crate::identify::Method::EquationError,

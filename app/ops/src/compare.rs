@@ -27,6 +27,31 @@ pub enum Model {
     },
 }
 
+impl Model {
+    /// The scenario, or else the vehicle at `dt_s` (checked: above 0 and at most 1 s); one of
+    /// the two must be given, and not both.
+    pub fn choose(
+        scenario: Option<std::path::PathBuf>,
+        vehicle: Option<String>,
+        dt_s: f64,
+    ) -> Result<Model> {
+        match (scenario, vehicle) {
+            (Some(_), Some(_)) => bail!("give the scenario or a vehicle, not both"),
+            (Some(s), None) => Ok(Model::Scenario(s)),
+            (None, Some(vehicle)) => {
+                if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 1.0) {
+                    bail!("--dt: expected a physics step above 0 and at most 1 s, got {dt_s}");
+                }
+                Ok(Model::Vehicle { vehicle, dt_s })
+            }
+            (None, None) => bail!(
+                "give the scenario the log was flown in, or a vehicle (--vehicle NAME) to start \
+                 from the log's first row"
+            ),
+        }
+    }
+}
+
 /// The physics step a replay on a bare vehicle takes when none is given (s): the scenarios'
 /// default.
 pub const DEFAULT_DT_S: f64 = 0.01;
@@ -437,11 +462,6 @@ pub fn print(
     json: bool,
     plot_dir: Option<&Path>,
 ) -> Result<()> {
-    if let Model::Vehicle { dt_s, .. } = model {
-        if !(dt_s.is_finite() && *dt_s > 0.0 && *dt_s <= 1.0) {
-            bail!("--dt: expected a physics step above 0 and at most 1 s, got {dt_s}");
-        }
-    }
     let r = report(log, map, model, set)?;
     let written = match plot_dir {
         Some(d) => plots(d, &r)?,

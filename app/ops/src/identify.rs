@@ -772,9 +772,6 @@ pub fn run(
             )
         }
         crate::compare::Model::Vehicle { vehicle, dt_s } => {
-            if !(dt_s.is_finite() && *dt_s > 0.0 && *dt_s <= 1.0) {
-                bail!("--dt: expected a physics step above 0 and at most 1 s, got {dt_s}");
-            }
             (crate::manoeuvres::tuning(vehicle)?, *dt_s)
         }
     };

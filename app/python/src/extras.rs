@@ -110,31 +110,8 @@ pub fn compare_json<'py>(
     Bound<'py, pyo3::types::PyBytes>,
     CompareColumns<'py>,
 )> {
-    use dynasim_ops::compare::Model;
-    let model =
-        match (scenario, vehicle) {
-            (Some(s), None) => Model::Scenario(s),
-            (None, Some(v)) => Model::Vehicle { vehicle: v, dt_s },
-            (Some(_), Some(_)) => {
-                return Err(crate::errors::argument(
-                    py,
-                    "vehicle",
-                    "give a scenario or a vehicle, not both",
-                ))
-            }
-            (None, None) => return Err(crate::errors::argument(
-                py,
-                "scenario",
-                "give the scenario the log was flown in, or vehicle= to start from its first row",
-            )),
-        };
-    if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 1.0) {
-        return Err(crate::errors::argument(
-            py,
-            "dt_s",
-            format!("expected a physics step above 0 and at most 1 s, got {dt_s}"),
-        ));
-    }
+    let model = dynasim_ops::compare::Model::choose(scenario, vehicle, dt_s)
+        .map_err(|e| crate::errors::argument(py, "vehicle", e.to_string()))?;
     let r = py
         .detach(|| -> anyhow::Result<_> {
             let r = dynasim_ops::compare::report(&log, map.as_deref(), &model, &set)?;
@@ -184,7 +161,6 @@ pub fn identify_json(
     out: Option<PathBuf>,
     method: String,
 ) -> PyResult<(String, String)> {
-    use dynasim_ops::compare::Model;
     use dynasim_ops::identify::Method;
     let method = match method.as_str() {
         "output-error" => Method::OutputError,
@@ -197,24 +173,8 @@ pub fn identify_json(
             ))
         }
     };
-    let model = match (scenario, vehicle) {
-        (Some(s), None) => Model::Scenario(s),
-        (None, Some(v)) => Model::Vehicle { vehicle: v, dt_s },
-        (Some(_), Some(_)) => {
-            return Err(crate::errors::argument(
-                py,
-                "vehicle",
-                "give a scenario or a vehicle, not both",
-            ))
-        }
-        (None, None) => {
-            return Err(crate::errors::argument(
-                py,
-                "vehicle",
-                "give vehicle= or scenario=",
-            ))
-        }
-    };
+    let model = dynasim_ops::compare::Model::choose(scenario, vehicle, dt_s)
+        .map_err(|e| crate::errors::argument(py, "vehicle", e.to_string()))?;
     py.detach(|| -> anyhow::Result<(String, String)> {
         let (name, id) = dynasim_ops::identify::run(
             &logs,
