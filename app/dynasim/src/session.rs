@@ -110,6 +110,28 @@ pub fn fallback_scenario() -> Result<(Scenario, Option<dynasim_world::Terrain>)>
     Ok((scenario, terrain))
 }
 
+/// The Coefficients panel's Fit to log: `dynasim identify`'s output error on the session's log.
+struct IdentifyFitter;
+
+impl dynasim_ui::reference::Fitter for IdentifyFitter {
+    fn fit(
+        &self,
+        base: &dynasim_sim::tuning::Tuning,
+        log: &dynasim_sim::compare::log::Log,
+        keys: &[String],
+        dt_s: f64,
+    ) -> Result<Vec<dynasim_ui::reference::Estimate>, String> {
+        crate::identify::identify(base, std::slice::from_ref(log), keys, dt_s)
+            .map(|id| {
+                id.estimates
+                    .iter()
+                    .map(|e| (e.key.clone(), e.value, e.standard_error))
+                    .collect()
+            })
+            .map_err(|e| format!("{e:#}"))
+    }
+}
+
 /// Opens the window on the session `opts` asks for and runs it until it ends.
 pub fn open(opts: SessionOptions) -> Result<()> {
     let scenario = match &opts.scenario {
@@ -120,6 +142,7 @@ pub fn open(opts: SessionOptions) -> Result<()> {
     let mut app = App::new(session);
     if let Some((log, map)) = &opts.log {
         let data = crate::compare::read_log(log, &app.world.run.sim.model, map.as_deref())?;
+        app.fitter = Some(std::sync::Arc::new(IdentifyFitter));
         app.set_reference(log.clone(), data);
     }
     if let Some(p) = &opts.script {

@@ -97,6 +97,8 @@ pub enum HostAction {
     SaveVehicle(std::path::PathBuf),
     /// Read File: this vehicle file as the new base.
     ReadVehicle(std::path::PathBuf),
+    /// Fit to log: the changed coefficients estimated from the session's measured run.
+    FitToLog,
 }
 
 /// What [`apply`] did.

@@ -118,6 +118,13 @@ pub struct LogFit {
     pub base: FitJob,
     /// The edited model's fit.
     pub edited: FitJob,
+    /// Whether the session can estimate coefficients from the log ("Fit to log").
+    pub can_identify: bool,
+    /// The estimation under way.
+    pub identifying:
+        Option<std::thread::JoinHandle<Result<Vec<crate::reference::Estimate>, String>>>,
+    /// The last estimation's result, as applied.
+    pub identified: Option<Result<Vec<crate::reference::Estimate>, String>>,
 }
 
 impl LogFit {
@@ -297,7 +304,7 @@ impl CoefficientsPanel {
         ui.separator();
         out.extend(self.table_ui(ui, tuned));
         ui.separator();
-        figures_ui(ui, tuned);
+        out.extend(figures_ui(ui, tuned));
         ui.separator();
         ui.horizontal(|ui| {
             let l = ui.label("Vehicle file");
@@ -422,8 +429,8 @@ fn table_hover(t: CoefficientTable) -> &'static str {
 /// One figure read from a set of standard manoeuvre figures.
 type Figure = fn(&StandardFigures) -> Option<f64>;
 
-/// The base and edited figures side by side.
-fn figures_ui(ui: &mut Ui, tuned: &Tuned) {
+/// The base and edited figures side by side (and, with a log, the fit to it).
+fn figures_ui(ui: &mut Ui, tuned: &Tuned) -> Option<Action> {
     let r = tuned.request;
     ui.label(format!(
         "Standard manoeuvres at {:.0} rpm: turning circle and zig-zag at {:.0}° rudder, dive at {:.0}° stern plane",
@@ -491,16 +498,14 @@ fn figures_ui(ui: &mut Ui, tuned: &Tuned) {
             ui.colored_label(Color32::from_rgb(230, 60, 60), e);
         }
     }
-    if let Some(fit) = &tuned.fit {
-        fit_ui(ui, tuned, fit);
-    }
+    tuned.fit.as_ref().and_then(|fit| fit_ui(ui, tuned, fit))
 }
 
 /// One figure read from a fit.
 type FitFigure = fn(&FitFigures) -> f64;
 
 /// The base and edited models' fit to the measured run: its replay's RMS differences.
-fn fit_ui(ui: &mut Ui, tuned: &Tuned, fit: &LogFit) {
+fn fit_ui(ui: &mut Ui, tuned: &Tuned, fit: &LogFit) -> Option<Action> {
     ui.label(format!(
         "Fit to {} (its commands replayed from its first row; smaller is closer)",
         fit.label
@@ -558,4 +563,35 @@ fn fit_ui(ui: &mut Ui, tuned: &Tuned, fit: &LogFit) {
             ui.colored_label(Color32::from_rgb(230, 60, 60), e);
         }
     }
+    let mut action = None;
+    if fit.can_identify {
+        ui.horizontal(|ui| {
+            let busy = fit.identifying.is_some();
+            let label = if busy { "Fitting…" } else { "Fit to log" };
+            let b = ui
+                .add_enabled(tuned.edited() && !busy, egui::Button::new(label))
+                .on_hover_text(
+                    "Estimate the coefficients you have changed from the log (output error, as dynasim identify does it) and set them to the estimates; change a coefficient first to choose which.",
+                )
+                .on_disabled_hover_text("Change the coefficients to estimate first (or wait for the fit under way).");
+            if b.clicked() {
+                action = Some(Action::Host(HostAction::FitToLog));
+            }
+        });
+        match &fit.identified {
+            Some(Ok(estimates)) => {
+                for (key, value, se) in estimates {
+                    ui.label(format!(
+                        "fitted {key} = {value:.6e} ± {:.3e} (95 %)",
+                        1.96 * se
+                    ));
+                }
+            }
+            Some(Err(e)) => {
+                ui.colored_label(Color32::from_rgb(230, 60, 60), format!("Fit to log: {e}"));
+            }
+            None => {}
+        }
+    }
+    action
 }

@@ -72,3 +72,20 @@ impl Reference {
         })
     }
 }
+
+/// One coefficient's estimate from a log: key, value, standard error.
+pub type Estimate = (String, f64, f64);
+
+/// What estimates coefficients from a measured run for the Coefficients panel's "Fit to log"
+/// (the binary gives the session `dynasim identify`'s output error; the console itself has no
+/// estimator).
+pub trait Fitter: Send + Sync {
+    /// `keys` of `base` estimated from `log` replayed at `dt_s`, or why not.
+    fn fit(
+        &self,
+        base: &dynasim_sim::tuning::Tuning,
+        log: &Log,
+        keys: &[String],
+        dt_s: f64,
+    ) -> Result<Vec<Estimate>, String>;
+}

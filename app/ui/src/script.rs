@@ -51,6 +51,8 @@ pub enum Press {
     Terrain(&'static str),
     /// A screenshot of the window (F12).
     Screenshot,
+    /// Fit to log (the Coefficients panel's, with a log in the session).
+    FitToLog,
 }
 
 /// A box.
@@ -177,6 +179,7 @@ fn press(name: &str) -> Option<Press> {
         ("Harbor", Press::Terrain("harbor")),
         ("Bay", Press::Terrain("bay")),
         ("Screenshot", Press::Screenshot),
+        ("Fit to log", Press::FitToLog),
     ];
     found
         .into_iter()

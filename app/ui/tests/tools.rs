@@ -510,3 +510,60 @@ fn tuning_toward_a_measured_run_shows_the_fit_closing_in() {
         .expect("the log's traces");
     assert!(r[5].samples().filter(|s| s.1.is_finite()).count() > 10);
 }
+
+/// Fit to log: with a log and an estimator in the session, the button takes the changed
+/// coefficients, the estimator's values are set as edits (the run flies them, the fit shows
+/// them), and the panel lists each estimate with its interval.
+#[test]
+fn fit_to_log_sets_the_changed_coefficients_to_the_estimators_values() {
+    struct Known(f64);
+    impl dynasim_ui::reference::Fitter for Known {
+        fn fit(
+            &self,
+            _base: &dynasim_sim::tuning::Tuning,
+            log: &dynasim_sim::compare::log::Log,
+            keys: &[String],
+            _dt_s: f64,
+        ) -> Result<Vec<dynasim_ui::reference::Estimate>, String> {
+            assert!(log.rows() > 100);
+            Ok(keys.iter().map(|k| (k.clone(), self.0, 1e-5)).collect())
+        }
+    }
+    let session =
+        "vehicle = \"nps-auv-iii\"\nduration_s = 600.0\ndt_s = 0.02\n[initial]\nz_m = 5.0\n\
+                   u_mps = 0.8\nrpm = 800.0\n[[commands]]\nat_s = 2.0\nrudder_deg = 15.0\n";
+    let s = Scenario::from_toml(Path::new("open.toml"), session).unwrap();
+    let mut w = WorldRun::new(&s, None);
+    let mut csv = csv_for(&w);
+    row(&mut csv, &mut w);
+    for _ in 0..1500 {
+        w.step().unwrap();
+        row(&mut csv, &mut w);
+    }
+    let text = String::from_utf8(csv.into_inner()).unwrap();
+    let wanted = dynasim_sim::compare::log::wanted(&s.model, None);
+    let cols =
+        dynasim_sim::compare::table::read_csv_from(Path::new("run.csv"), text.as_bytes(), &wanted)
+            .unwrap();
+    let log = dynasim_sim::compare::log::Log::build(&cols, &s.model, None, None).unwrap();
+    let mut app = App::new(Start::prepare(s).unwrap());
+    let estimate = -0.0123;
+    app.fitter = Some(std::sync::Arc::new(Known(estimate)));
+    app.set_reference(PathBuf::from("run.csv"), log);
+    let mut h = harness(app);
+    common::double_yaw_damping(&mut h);
+    h.get_by_label("Fit to log").click();
+    h.run();
+    h.state_mut().take_identified();
+    h.run();
+    let app = h.state_mut();
+    let t = app.tuned.as_ref().unwrap();
+    assert_eq!(t.tuning.get(common::N_UR).unwrap().current, estimate);
+    let fit = t.fit.as_ref().unwrap();
+    assert!(matches!(&fit.identified, Some(Ok(e)) if e.len() == 1 && e[0].1 == estimate));
+    let _ = h.get_by_label(&format!(
+        "fitted {} = {estimate:.6e} ± {:.3e} (95 %)",
+        common::N_UR,
+        1.96e-5
+    ));
+}

@@ -136,6 +136,9 @@ pub struct App {
     pub ghost: Option<Ghost>,
     /// A measured run read into the session (`dynasim window --log`).
     pub reference: Option<crate::reference::Reference>,
+    /// What estimates coefficients from it (the Coefficients panel's Fit to log), given by the
+    /// host.
+    pub fitter: Option<std::sync::Arc<dyn crate::reference::Fitter>>,
     observer: Option<Box<dyn Observer>>,
     events_seen: usize,
     screenshots: u32,
@@ -206,6 +209,7 @@ impl App {
             coefficients_panel: CoefficientsPanel::default(),
             ghost: None,
             reference: None,
+            fitter: None,
             observer: None,
             events_seen: 0,
             screenshots: 0,
@@ -399,6 +403,7 @@ impl App {
                     self.act(Action::Terrain(name));
                 }
                 Press::Screenshot => self.ask_screenshot(),
+                Press::FitToLog => self.host(HostAction::FitToLog),
             },
             Operation::Check(t, on) => self.check(t, on),
             Operation::Set(s, v) => match s {

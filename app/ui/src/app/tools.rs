@@ -89,7 +89,45 @@ impl App {
             HostAction::ResetTable(table) => self.tune(|t| t.reset_table(table)),
             HostAction::SaveVehicle(path) => self.save_vehicle(&path),
             HostAction::ReadVehicle(path) => self.read_vehicle(&path),
+            HostAction::FitToLog => self.fit_to_log(),
         }
+    }
+
+    /// Fit to log: the changed coefficients estimated from the session's log in the
+    /// background (from the file's values); [`App::poll_figures`] sets them when done.
+    fn fit_to_log(&mut self) {
+        let (Some(r), Some(fitter)) = (&self.reference, self.fitter.clone()) else {
+            self.say(
+                "Fit to log: no log read into the session (dynasim window --log)".into(),
+                true,
+            );
+            return;
+        };
+        let log = r.log.clone();
+        let s = &self.start.scenario;
+        let dt_s = s.spec.dt_s;
+        let base = match Tuning::of_vehicle(&s.vehicle_source, &s.model.spec.name, s.model.water) {
+            Ok(b) => b,
+            Err(e) => return self.say(format!("Fit to log: {e}"), true),
+        };
+        let Some(t) = self.tuned.as_mut() else {
+            return;
+        };
+        let keys: Vec<String> = t.tuning.changed().map(|c| c.key.clone()).collect();
+        let Some(fit) = t.fit.as_mut() else {
+            return;
+        };
+        if keys.is_empty() {
+            return self.say(
+                "Fit to log: change the coefficients to estimate first".into(),
+                true,
+            );
+        }
+        fit.identified = None;
+        fit.identifying = Some(std::thread::spawn(move || {
+            fitter.fit(&base, &log, &keys, dt_s)
+        }));
+        self.say("Fit to log: estimating from the log…".into(), false);
     }
 
     /// Record: the session since its start and every change from now on, to `path`.
@@ -222,6 +260,9 @@ impl App {
             mode: s.spec.mode,
             base: Default::default(),
             edited: Default::default(),
+            can_identify: self.fitter.is_some(),
+            identifying: None,
+            identified: None,
         };
         let base = Tuning::of_vehicle(&s.vehicle_source, &s.model.spec.name, s.model.water)
             .map(|b| b.model().clone());
@@ -427,6 +468,48 @@ impl App {
             if let Some(f) = t.fit.as_mut() {
                 f.poll();
             }
+        }
+        let done = self
+            .tuned
+            .as_ref()
+            .and_then(|t| t.fit.as_ref())
+            .and_then(|f| f.identifying.as_ref())
+            .is_some_and(std::thread::JoinHandle::is_finished);
+        if done {
+            self.take_identified();
+        }
+    }
+
+    /// Takes a finished Fit to log (waiting for it) and sets its estimates as edits.
+    pub fn take_identified(&mut self) {
+        let Some(handle) = self
+            .tuned
+            .as_mut()
+            .and_then(|t| t.fit.as_mut())
+            .and_then(|f| f.identifying.take())
+        else {
+            return;
+        };
+        let result = handle
+            .join()
+            .unwrap_or_else(|_| Err("the estimation failed".into()));
+        match &result {
+            Ok(estimates) => {
+                for (key, value, _) in estimates.clone() {
+                    self.tune(|t| t.set(&key, value));
+                }
+                self.say(
+                    format!(
+                        "Fit to log: {} coefficients set to their estimates",
+                        estimates.len()
+                    ),
+                    false,
+                );
+            }
+            Err(e) => self.say(format!("Fit to log: {e}"), true),
+        }
+        if let Some(f) = self.tuned.as_mut().and_then(|t| t.fit.as_mut()) {
+            f.identified = Some(result);
         }
     }
 
