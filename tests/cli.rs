@@ -920,6 +920,70 @@ fn identify_recovers_a_coefficient_and_flags_what_the_manoeuvre_cannot_separate(
     );
     let out = dynasim(&["check", f]);
     assert!(out.status.success(), "{}", text(&out.stderr));
+    // A "measured" log (--noise): the state columns carry seeded noise of the stated size,
+    // the same every time, every other column as the run's; identify still finds the yaw
+    // damping inside its interval.
+    let noisy = tmp("identify-noisy.csv");
+    let n = noisy.to_str().unwrap();
+    let mut runs = Vec::new();
+    for _ in 0..2 {
+        let out = dynasim(&["run", s, "--csv", n, "--log-hz", "10", "--noise"]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        runs.push(std::fs::read(&noisy).unwrap());
+    }
+    assert_eq!(runs[0], runs[1], "the same noise for the same seed");
+    let (clean, measured) = (
+        std::fs::read_to_string(&log).unwrap(),
+        std::fs::read_to_string(&noisy).unwrap(),
+    );
+    let cells = |t: &str| -> Vec<Vec<String>> {
+        t.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let (c, m) = (cells(&clean), cells(&measured));
+    assert_eq!(c.len(), m.len());
+    let sigma = [
+        0.05, 0.05, 0.05, 0.0035, 0.0035, 0.0035, 0.01, 0.01, 0.01, 0.0035, 0.0035, 0.0035,
+    ];
+    for (k, s) in sigma.iter().enumerate() {
+        let d: Vec<f64> = c
+            .iter()
+            .zip(&m)
+            .map(|(a, b)| b[k + 1].parse::<f64>().unwrap() - a[k + 1].parse::<f64>().unwrap())
+            .collect();
+        let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+        assert!(
+            (rms / s - 1.0).abs() < 0.1,
+            "column {}: noise {rms} against {s}",
+            k + 1
+        );
+    }
+    for (a, b) in c.iter().zip(&m) {
+        assert_eq!(a[0], b[0]);
+        assert_eq!(a[13..], b[13..]);
+    }
+    let out = dynasim(&[
+        "identify",
+        n,
+        "--vehicle",
+        "nps-auv",
+        "--dt",
+        "0.02",
+        "--fit",
+        "hydro.N.\"u*r\"",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (lo, hi) = (
+        js["estimates"][0]["interval_95"][0].as_f64().unwrap(),
+        js["estimates"][0]["interval_95"][1].as_f64().unwrap(),
+    );
+    assert!(lo <= -0.008 && -0.008 <= hi, "{js}");
+    let out = dynasim(&["run", s, "--noise"]);
+    assert!(!out.status.success(), "--noise without --csv");
     let out = dynasim(&["identify", l, "--vehicle", "nps-auv", "--fit", "hydro.N.zz"]);
     assert!(!out.status.success());
     let e = text(&out.stderr);

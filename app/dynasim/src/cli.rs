@@ -143,6 +143,11 @@ pub struct RunArgs {
     /// Pace the run to the wall clock.
     #[arg(long)]
     pub realtime: bool,
+    /// Write a "measured" log: seeded Gaussian noise (the scenario's seed) on the CSV's state
+    /// columns (5 cm of position, 0.2° of attitude, 1 cm/s of velocity, 0.2°/s of rate), for
+    /// `dynasim compare` and `dynasim identify` to try; needs --csv.
+    #[arg(long, requires = "csv")]
+    pub noise: bool,
     /// Write a PNG sequence into this directory (frame_00000.png, ...).
     #[arg(long)]
     pub frames: Option<PathBuf>,
@@ -583,6 +588,7 @@ fn run_command(a: RunArgs) -> Result<()> {
         log_hz: hz,
         realtime: a.realtime,
         log_events: true,
+        noise_seed: a.noise.then_some(scenario.spec.seed),
     };
     let streaming = options.sink().is_some();
     let mut streamer = Streamer::new(options, &scenario.spec.obstacles);

@@ -64,6 +64,7 @@ pub fn default() -> Result<()> {
         log_hz: 10.0,
         realtime: false,
         log_events: true,
+        noise_seed: None,
     };
     let summary = run(&scenario, terrain.clone(), &opts)?;
     print!("{}", summary.report(&scenario, None));

@@ -365,7 +365,7 @@ pub fn plots(dir: &Path, r: &Report) -> Result<Vec<PathBuf>> {
     let series = |k: usize| -> Vec<Series> {
         let mut s = Vec::new();
         if let Some(m) = &c.measured[k] {
-            s.push(Series::new("measured", points(k, m), 0));
+            s.push(Series::thin("measured", points(k, m), 0));
         }
         s.push(Series::new("simulated", points(k, &c.simulated[k]), 1));
         s
@@ -418,7 +418,7 @@ pub fn plots(dir: &Path, r: &Report) -> Result<Vec<PathBuf>> {
     // The track.
     let mut track = Vec::new();
     if let (Some(x), Some(y)) = (&c.measured[0], &c.measured[1]) {
-        track.push(Series::new(
+        track.push(Series::thin(
             "measured",
             y.iter().zip(x).map(|(e, n)| (*e, *n)).collect(),
             0,

@@ -20,6 +20,8 @@ pub struct RunOptions {
     pub realtime: bool,
     /// Print each world event (contacts, the avoider) to stderr as it happens.
     pub log_events: bool,
+    /// Seeded sensor noise on the CSV's state columns (a "measured" log), by this seed.
+    pub noise_seed: Option<u64>,
 }
 
 /// The CSV log's rate: `flag` (`--log-hz`, or the Python module's `log_hz`), else the
@@ -153,11 +155,15 @@ pub fn run_with(
             }
             let f = std::fs::File::create(p)
                 .with_context(|| format!("{}: cannot create", p.display()))?;
-            Some(
-                CsvLog::with_columns(f, &world.run, &world.csv_columns())
+            Some({
+                let log = CsvLog::with_columns(f, &world.run, &world.csv_columns())
                     .with_context(|| format!("{}: cannot write", p.display()))?
-                    .with_limit(CSV_LIMIT_BYTES as u64),
-            )
+                    .with_limit(CSV_LIMIT_BYTES as u64);
+                match opts.noise_seed {
+                    Some(seed) => log.with_noise(seed),
+                    None => log,
+                }
+            })
         }
         None => None,
     };

@@ -16,6 +16,9 @@ pub struct Series {
     pub color: usize,
     /// Drawn as dots (a scatter) instead of a line.
     pub dots: bool,
+    /// Drawn one pixel wide: a noisy measured trace, whose sharp turns a wide line's mitred
+    /// joins would turn into spikes far past its points.
+    pub thin: bool,
 }
 
 impl Series {
@@ -26,6 +29,15 @@ impl Series {
             points,
             color,
             dots: false,
+            thin: false,
+        }
+    }
+
+    /// A line one pixel wide.
+    pub fn thin(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Series {
+        Series {
+            thin: true,
+            ..Series::new(label, points, color)
         }
     }
 
@@ -231,10 +243,11 @@ fn draw_on<DB: DrawingBackend>(
     }
     for s in plot.series.iter().filter(|s| !s.dots) {
         let color = PALETTE[s.color % PALETTE.len()];
+        let width = if s.thin { 1 } else { 2 };
         chart
             .draw_series(LineSeries::new(
                 s.points.iter().copied(),
-                color.stroke_width(2),
+                color.stroke_width(width),
             ))
             .map_err(|e| err(&e))?
             .label(s.label.clone())

@@ -182,6 +182,7 @@ pub fn run_columns<'py>(
         log_hz: hz,
         realtime: false,
         log_events: false,
+        noise_seed: None,
     };
     let mut log: Option<ColumnLog> = None;
     let mut streamer = Streamer::new(options, &s.spec.obstacles);

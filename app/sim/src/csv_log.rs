@@ -70,7 +70,15 @@ pub struct CsvLog<W: Write> {
     bytes: u64,
     /// The most bytes the log may take, if bounded ([`CsvLog::with_limit`]).
     limit_bytes: Option<u64>,
+    /// Seeded sensor noise added to the twelve state columns ([`CsvLog::with_noise`]).
+    noise: Option<rand_chacha::ChaCha8Rng>,
 }
+
+/// The noise [`CsvLog::with_noise`] adds to the state columns (one σ, SI): 5 cm of position,
+/// 0.2° of attitude, 1 cm/s of velocity, 0.2°/s of rate, a navigation suite's order of error.
+pub const MEASUREMENT_SIGMA: [f64; 12] = [
+    0.05, 0.05, 0.05, 0.0035, 0.0035, 0.0035, 0.01, 0.01, 0.01, 0.0035, 0.0035, 0.0035,
+];
 
 /// Every column name for a run.
 pub fn columns(run: &ScenarioRun) -> Vec<String> {
@@ -134,7 +142,20 @@ impl<W: Write> CsvLog<W> {
             rows: 0,
             bytes: header.len() as u64,
             limit_bytes: None,
+            noise: None,
         })
+    }
+
+    /// A "measured" log: every row's twelve state columns (position, attitude, body
+    /// velocities; not the time, the actuators or anything after) get Gaussian noise of
+    /// [`MEASUREMENT_SIGMA`], drawn from `seed`: the same noise for the same seed, a log to
+    /// try `dynasim compare` and `dynasim identify` on.
+    pub fn with_noise(mut self, seed: u64) -> CsvLog<W> {
+        use rand::SeedableRng;
+        self.noise = Some(rand_chacha::ChaCha8Rng::seed_from_u64(
+            seed ^ 0x4E01_5E00_0000_0001,
+        ));
+        self
     }
 
     /// Bounds the log to `limit_bytes` as it is written (not an estimate: a row of long cells,
@@ -178,6 +199,15 @@ impl<W: Write> CsvLog<W> {
         self.line.clear();
         self.values.clear();
         values(run, &mut self.values);
+        if let Some(rng) = self.noise.as_mut() {
+            use rand::Rng;
+            for (k, sigma) in MEASUREMENT_SIGMA.iter().enumerate() {
+                let n: f64 = rng.sample(rand_distr::StandardNormal);
+                if let Some(v) = self.values[1 + k].as_mut() {
+                    *v += sigma * n;
+                }
+            }
+        }
         for (i, v) in self.values.iter().enumerate() {
             if i > 0 {
                 self.line.push(',');
