@@ -302,17 +302,17 @@ pub fn text(r: &Report) -> String {
             c.rows, c.log_rows
         );
     }
-    let _ = writeln!(
-        out,
-        "  {:<10} {:>16} {:>16} {:>10} {:>16}",
-        "channel", "rms difference", "worst", "at (s)", "measured spread"
-    );
     if !c.channels.is_empty() && c.channels.iter().all(|ch| ch.max_abs == 0.0) {
         let _ = writeln!(
             out,
             "identical every channel the log has, in every row, bit for bit"
         );
     }
+    let _ = writeln!(
+        out,
+        "  {:<10} {:>16} {:>16} {:>10} {:>16}",
+        "channel", "rms difference", "worst", "at (s)", "measured spread"
+    );
     for ch in &c.channels {
         let _ = writeln!(
             out,
