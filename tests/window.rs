@@ -122,19 +122,25 @@ struct Session {
 /// One session at a time: two windows rendering at once would only slow each other.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// The turn to use a virtual display (held until dropped) and the display, or `None` (a skip,
+/// a failure on CI) where there is none.
+fn display() -> Option<(std::sync::MutexGuard<'static, ()>, Xvfb)> {
+    let one = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    match xvfb() {
+        Ok(x) => Some((one, x)),
+        Err(e) => {
+            common::skip(&format!("no virtual display: {e}"));
+            None
+        }
+    }
+}
+
 /// Plays `script` in a real window for 12 simulated seconds; `None` (a skip) without a
 /// virtual display or where the window does not open; on CI both are failures.
 fn session(script: &Path, tag: &str) -> Option<Session> {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let x = match xvfb() {
-        Ok(x) => x,
-        Err(e) => {
-            common::skip(&format!("no virtual display: {e}"));
-            return None;
-        }
-    };
+    let (_one, x) = display()?;
     let out = std::env::temp_dir().join(format!("dynasim-window-{}-{tag}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     let shot = out.join("window.png");
@@ -261,15 +267,8 @@ fn a_different_rudder_setting_fails_the_window_goldens() {
 /// open for ever, its simulated time stopped short of the end). Each under `timeout`.
 #[test]
 fn a_window_session_ends_in_an_error_when_its_screenshot_or_its_run_fails() {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let x = match xvfb() {
-        Ok(x) => x,
-        Err(e) => {
-            common::skip(&format!("no virtual display: {e}"));
-            return;
-        }
+    let Some((_one, x)) = display() else {
+        return;
     };
     let diverging = std::env::temp_dir().join(format!(
         "dynasim-window-{}-diverging.toml",
@@ -318,15 +317,8 @@ fn a_window_session_ends_in_an_error_when_its_screenshot_or_its_run_fails() {
 /// beside the trail (none without it), and a bad log is one line before any window opens.
 #[test]
 fn a_log_read_into_the_window_draws_its_track_in_magenta() {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let x = match xvfb() {
-        Ok(x) => x,
-        Err(e) => {
-            common::skip(&format!("no virtual display: {e}"));
-            return;
-        }
+    let Some((_one, x)) = display() else {
+        return;
     };
     let dir = std::env::temp_dir().join(format!("dynasim-window-{}-log", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
