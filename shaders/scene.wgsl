@@ -156,3 +156,15 @@ fn fs_sky(i: SkyOut) -> @location(0) vec4<f32> {
     let haze = vec3<f32>(0.55, 0.6, 0.62);
     return vec4<f32>(select(c, haze, up < 0.0), 1.0);
 }
+
+// What an opaque console panel will cover: depth 0, nearer than anything, so the scene is
+// not shaded there (the colour is not written).
+@vertex
+fn vs_cover(@location(0) ndc: vec2<f32>) -> @builtin(position) vec4<f32> {
+    return vec4<f32>(ndc, 0.0, 1.0);
+}
+
+@fragment
+fn fs_cover() -> @location(0) vec4<f32> {
+    return vec4<f32>(0.0);
+}

@@ -24,6 +24,7 @@ macro_rules! print {
 pub use dynasim_ops::write_stdout;
 
 pub mod cli;
+mod painter;
 pub mod rerun_args;
 pub mod session;
 pub mod window;

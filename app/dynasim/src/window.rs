@@ -3,6 +3,7 @@
 //! texture) and for egui (egui-wgpu, drawn over it). The session itself is a
 //! [`dynasim_ui::App`]: the window only feeds it wall time and input and draws what it says.
 
+use crate::painter::Painter;
 use anyhow::{anyhow, Result};
 use dynasim_render::{read_back, wgpu, Gpu, Picture, Renderer};
 use dynasim_ui::App;
@@ -44,14 +45,66 @@ pub struct BenchReport {
     pub real_time_factor: f64,
     /// The window's size and what drew it.
     pub setup: String,
+    /// Where a median frame's time goes.
+    pub split: FrameSplit,
+}
+
+/// Where a frame's wall time goes (ms), each part the median over the measured frames. On a
+/// software rasterizer the two passes are waited for one at a time, so that each one's cost is
+/// its own; on a GPU they overlap the next frame's work and the figures are what the CPU waits.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FrameSplit {
+    /// The physics steps the frame owed, and the panels' sampling of the run.
+    pub advance_ms: f64,
+    /// egui's layout of the console (the panels' `ui`).
+    pub layout_ms: f64,
+    /// egui's tessellation of the console's shapes into triangles.
+    pub tessellate_ms: f64,
+    /// The 3-D pass: terrain, vehicle, trails (encoded, submitted and finished).
+    pub scene_ms: f64,
+    /// egui's paint pass over it, with its buffer and texture uploads.
+    pub egui_ms: f64,
+    /// Acquiring the surface's texture and presenting it.
+    pub present_ms: f64,
+}
+
+impl FrameSplit {
+    /// The median of each part over `frames`.
+    fn median(frames: &[FrameSplit]) -> FrameSplit {
+        let m = |f: fn(&FrameSplit) -> f64| {
+            let mut v: Vec<f64> = frames.iter().map(f).collect();
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(0.0)
+        };
+        FrameSplit {
+            advance_ms: m(|f| f.advance_ms),
+            layout_ms: m(|f| f.layout_ms),
+            tessellate_ms: m(|f| f.tessellate_ms),
+            scene_ms: m(|f| f.scene_ms),
+            egui_ms: m(|f| f.egui_ms),
+            present_ms: m(|f| f.present_ms),
+        }
+    }
 }
 
 impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "frames    {} at 1x: p50 {:.1} ms, p95 {:.1} ms per frame; real-time factor {:.3}\nsetup     {}",
-            self.frames, self.p50_ms, self.p95_ms, self.real_time_factor, self.setup
+            "frames    {} at 1x: p50 {:.1} ms, p95 {:.1} ms per frame; real-time factor {:.3}\n\
+             split     median ms: physics {:.1}, layout {:.1}, tessellate {:.1}, 3-D pass {:.1}, \
+             egui pass {:.1}, acquire+present {:.1}\nsetup     {}",
+            self.frames,
+            self.p50_ms,
+            self.p95_ms,
+            self.real_time_factor,
+            self.split.advance_ms,
+            self.split.layout_ms,
+            self.split.tessellate_ms,
+            self.split.scene_ms,
+            self.split.egui_ms,
+            self.split.present_ms,
+            self.setup
         )
     }
 }
@@ -114,6 +167,8 @@ pub fn run(app: App, opts: WindowOptions) -> Result<Option<BenchReport>> {
 struct Bench {
     frames: u64,
     intervals_ms: Vec<f64>,
+    /// Each measured frame's split.
+    splits: Vec<FrameSplit>,
     /// When the measured frames began, and the simulated time then.
     started: Option<(Instant, f64)>,
     last: Option<Instant>,
@@ -143,7 +198,10 @@ struct Live {
     config: wgpu::SurfaceConfiguration,
     scene: Renderer,
     egui_state: egui_winit::State,
+    /// egui's textures (uploads, bind groups).
     egui: egui_wgpu::Renderer,
+    /// egui's triangles.
+    painter: Painter,
     scenery_generation: u64,
     /// The last frame's picture, kept only when a screenshot at the end is asked for.
     last_picture: Option<Picture>,
@@ -218,6 +276,7 @@ impl Live {
             .unwrap_or(if gpu.software || !supported { 1 } else { 4 });
         let egui =
             egui_wgpu::Renderer::new(&gpu.device, format, egui_wgpu::RendererOptions::default());
+        let painter = Painter::new(&gpu.device, format);
         let egui_ctx = egui::Context::default();
         let egui_state = egui_winit::State::new(
             egui_ctx,
@@ -237,6 +296,7 @@ impl Live {
             scene,
             egui_state,
             egui,
+            painter,
             scenery_generation: app.scenery_generation,
             last_picture: None,
         })
@@ -289,8 +349,14 @@ impl Live {
     }
 
     /// Draws one frame of `app` (egui's output already run) and presents it; with `keep`, also
-    /// reads the same frame back.
-    fn draw(&mut self, app: &App, mut out: egui::FullOutput, keep: bool) -> Result<()> {
+    /// reads the same frame back. With `split`, times each part, waiting for each pass.
+    fn draw(
+        &mut self,
+        app: &App,
+        mut out: egui::FullOutput,
+        keep: bool,
+        mut split: Option<&mut FrameSplit>,
+    ) -> Result<()> {
         if app.scenery_generation != self.scenery_generation {
             self.scene
                 .set_scenery(&app.scenery.terrain.mesh, &app.scenery.water);
@@ -298,9 +364,14 @@ impl Live {
         }
         let ctx = self.egui_state.egui_ctx().clone();
         let ppp = out.pixels_per_point;
+        let t0 = Instant::now();
+        self.scene
+            .cover(&crate::painter::opaque_rects(&out.shapes, ppp));
         let jobs = ctx.tessellate(out.shapes, ppp);
         let gpu = self.gpu().clone();
-        self.update_textures(&mut out.textures_delta);
+        if let Some(s) = split.as_deref_mut() {
+            s.tessellate_ms = ms_since(t0);
+        }
         let size = (self.config.width, self.config.height);
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [size.0, size.1],
@@ -308,20 +379,47 @@ impl Live {
         };
         let (overlay, camera) = app.view();
         let f = app.scenery.frame(&overlay, &camera);
-        if let Some(frame) = self.acquire() {
-            let mut encoder = gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("window"),
-                });
+        let t0 = Instant::now();
+        let frame = self.acquire();
+        let acquire_ms = ms_since(t0);
+        if let Some(frame) = frame {
             let view = frame
                 .texture
                 .create_view(&wgpu::TextureViewDescriptor::default());
-            let extra = self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
-            gpu.queue
-                .submit(extra.into_iter().chain([encoder.finish()]));
+            match split.as_deref_mut() {
+                None => {
+                    self.update_textures(&mut out.textures_delta);
+                    let mut encoder = encoder(&gpu, "window");
+                    self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
+                    gpu.queue.submit([encoder.finish()]);
+                }
+                Some(s) => {
+                    // The same work, one pass at a time, each waited for.
+                    let t0 = Instant::now();
+                    let mut e = encoder(&gpu, "scene");
+                    self.scene_pass(&mut e, &view, size, (&camera, &f));
+                    gpu.queue.submit([e.finish()]);
+                    wait(&gpu);
+                    s.scene_ms = ms_since(t0);
+                    let t0 = Instant::now();
+                    self.update_textures(&mut out.textures_delta);
+                    let mut e = encoder(&gpu, "egui");
+                    self.painter
+                        .prepare(&gpu.device, &gpu.queue, &jobs, size_px(&screen), ppp);
+                    self.egui_pass(&mut e, &view);
+                    gpu.queue.submit([e.finish()]);
+                    wait(&gpu);
+                    s.egui_ms = ms_since(t0);
+                }
+            }
+            let t0 = Instant::now();
             self.window.pre_present_notify();
             gpu.queue.present(frame);
+            if let Some(s) = split {
+                s.present_ms = acquire_ms + ms_since(t0);
+            }
+        } else {
+            self.update_textures(&mut out.textures_delta);
         }
         if keep {
             // The same frame again, into a texture that can be read back.
@@ -340,13 +438,8 @@ impl Live {
                 view_formats: &[],
             });
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-            let mut encoder = gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("screenshot"),
-                });
-            let extra = self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
-            gpu.queue.submit(extra);
+            let mut encoder = encoder(&gpu, "screenshot");
+            self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
             self.last_picture = Some(read_back(&gpu, encoder, &texture)?);
         }
         self.free_textures(&mut out.textures_delta);
@@ -370,9 +463,7 @@ impl Live {
         }
     }
 
-    /// egui over what `view` holds.
-    /// Encodes the scene (`frame` seen from its camera) and the console over it into `view`;
-    /// returns egui's own command buffers, to be submitted before `encoder`'s.
+    /// Encodes the scene (`frame` seen from its camera) and the console over it into `view`.
     fn encode(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
@@ -380,13 +471,29 @@ impl Live {
         frame: (&dynasim_scene::Camera, &dynasim_scene::FrameMeshes),
         jobs: &[egui::ClippedPrimitive],
         screen: &egui_wgpu::ScreenDescriptor,
-    ) -> Vec<wgpu::CommandBuffer> {
+    ) {
         let gpu = self.gpu().clone();
-        let (camera, f) = frame;
-        let extra = self
-            .egui
-            .update_buffers(&gpu.device, &gpu.queue, encoder, jobs, screen);
+        self.painter.prepare(
+            &gpu.device,
+            &gpu.queue,
+            jobs,
+            size_px(screen),
+            screen.pixels_per_point,
+        );
         let size = (screen.size_in_pixels[0], screen.size_in_pixels[1]);
+        self.scene_pass(encoder, view, size, frame);
+        self.egui_pass(encoder, view);
+    }
+
+    /// The 3-D pass into `view`.
+    fn scene_pass(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        size: (u32, u32),
+        frame: (&dynasim_scene::Camera, &dynasim_scene::FrameMeshes),
+    ) {
+        let (camera, f) = frame;
         self.scene.draw(
             encoder,
             view,
@@ -396,34 +503,43 @@ impl Live {
             &f.opaque,
             &f.translucent,
         );
-        self.egui_pass(encoder, view, jobs, screen);
-        extra
     }
 
-    fn egui_pass(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        view: &wgpu::TextureView,
-        jobs: &[egui::ClippedPrimitive],
-        screen: &egui_wgpu::ScreenDescriptor,
-    ) {
-        let mut pass = encoder
-            .begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("egui"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            })
-            .forget_lifetime();
-        self.egui.render(&mut pass, jobs, screen);
+    /// The console's pass over what `view` holds.
+    fn egui_pass(&self, encoder: &mut wgpu::CommandEncoder, view: &wgpu::TextureView) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("console"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        });
+        self.painter.paint(&mut pass, &self.egui);
     }
+}
+
+fn size_px(screen: &egui_wgpu::ScreenDescriptor) -> [u32; 2] {
+    screen.size_in_pixels
+}
+
+fn encoder(gpu: &Gpu, label: &str) -> wgpu::CommandEncoder {
+    gpu.device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) })
+}
+
+/// Waits for what was submitted to `gpu` to finish.
+fn wait(gpu: &Gpu) {
+    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+}
+
+fn ms_since(t0: Instant) -> f64 {
+    t0.elapsed().as_secs_f64() * 1e3
 }
 
 impl Host {
@@ -445,11 +561,17 @@ impl Host {
             std::thread::sleep(std::time::Duration::from_millis(15));
             return;
         }
+        let profile = self.opts.bench_frames.is_some();
+        let mut split = FrameSplit::default();
+        let t0 = Instant::now();
         self.app.advance(wall_dt);
+        split.advance_ms = ms_since(t0);
         let raw = live.egui_state.take_egui_input(&live.window);
         let ctx = live.egui_state.egui_ctx().clone();
         let app = &mut self.app;
+        let t0 = Instant::now();
         let out = ctx.run_ui(raw, |ui| app.ui(ui));
+        split.layout_ms = ms_since(t0);
         live.egui_state
             .handle_platform_output(&live.window, out.platform_output.clone());
         let minimised = live.config.width == 0 || live.window.inner_size().width == 0;
@@ -461,7 +583,7 @@ impl Host {
             let mut out = out;
             live.update_textures(&mut out.textures_delta);
             live.free_textures(&mut out.textures_delta);
-        } else if let Err(e) = live.draw(&self.app, out, keep) {
+        } else if let Err(e) = live.draw(&self.app, out, keep, profile.then_some(&mut split)) {
             self.app.say(format!("drawing failed: {e}"), true);
         }
         if let (Some(path), Some(p)) = (shot, live.last_picture.as_ref()) {
@@ -472,14 +594,14 @@ impl Host {
                 Err(e) => self.app.say(format!("{}: {e}", path.display()), true),
             }
         }
-        self.measure(now, el);
+        self.measure(now, split, el);
         if self.app.exit {
             self.end(el);
         }
     }
 
     /// The benchmark's bookkeeping: after the warm-up, the time between frames.
-    fn measure(&mut self, now: Instant, el: &ActiveEventLoop) {
+    fn measure(&mut self, now: Instant, split: FrameSplit, el: &ActiveEventLoop) {
         let Some(n) = self.opts.bench_frames else {
             return;
         };
@@ -489,6 +611,7 @@ impl Host {
             b.started = Some((now, self.app.time_s()));
         } else if let Some(last) = b.last.filter(|_| b.started.is_some()) {
             b.intervals_ms.push((now - last).as_secs_f64() * 1e3);
+            b.splits.push(split);
         }
         b.last = Some(now);
         if b.intervals_ms.len() >= n as usize {
@@ -511,6 +634,7 @@ impl Host {
                 p95_ms: pick(0.95),
                 real_time_factor: (self.app.time_s() - sim0) / wall.max(1e-9),
                 setup,
+                split: FrameSplit::median(&b.splits),
             });
             self.app.exit = true;
             self.end(el);

@@ -185,9 +185,12 @@ pub struct Renderer {
     water_pipeline: wgpu::RenderPipeline,
     glass: wgpu::RenderPipeline,
     sky: wgpu::RenderPipeline,
+    cover_pipeline: wgpu::RenderPipeline,
     terrain: Option<GpuMesh>,
     water: Option<GpuMesh>,
     targets: Option<Targets>,
+    /// Rectangles of the target that something opaque will cover (pixels: x0, y0, x1, y1).
+    covered_px: Vec<[f32; 4]>,
 }
 
 impl std::fmt::Debug for Renderer {
@@ -343,7 +346,50 @@ impl Renderer {
             false,
             wgpu::CompareFunction::LessEqual,
         );
+        // Depth only, nearer than anything: what an opaque console panel will cover is not
+        // shaded.
+        let cover_layout = [Some(wgpu::VertexBufferLayout {
+            array_stride: 8,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x2],
+        })];
+        let cover_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("cover"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_cover"),
+                buffers: &cover_layout,
+                compilation_options: Default::default(),
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Always),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState {
+                count: samples,
+                ..Default::default()
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_cover"),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::empty(),
+                })],
+                compilation_options: Default::default(),
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
         Renderer {
+            cover_pipeline,
+            covered_px: Vec::new(),
             adapter_name: gpu.adapter_name.clone(),
             gpu,
             format,
@@ -397,6 +443,14 @@ impl Renderer {
         })
     }
 
+    /// Says which rectangles of the next frames' target (pixels: x0, y0, x1, y1) something
+    /// opaque drawn over the scene will cover (the console's panels): the scene is not shaded
+    /// there. The picture is the same; on a software rasterizer the frame is cheaper.
+    pub fn cover(&mut self, rects_px: &[[f32; 4]]) {
+        self.covered_px.clear();
+        self.covered_px.extend_from_slice(rects_px);
+    }
+
     /// Uploads the static meshes drawn in every later frame: the terrain (opaque) and the
     /// water (translucent).
     pub fn set_scenery(&mut self, terrain: &Mesh, water: &Mesh) {
@@ -441,6 +495,7 @@ impl Renderer {
         self.ensure_targets(size);
         let overlay = self.upload(overlay);
         let translucent = self.upload(translucent);
+        let cover = self.cover_mesh(size);
         let Some(t) = self.targets.as_ref() else {
             return;
         };
@@ -473,6 +528,11 @@ impl Renderer {
             ..Default::default()
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
+        if let Some((buffer, count)) = &cover {
+            pass.set_pipeline(&self.cover_pipeline);
+            pass.set_vertex_buffer(0, buffer.slice(..));
+            pass.draw(0..*count, 0..1);
+        }
         pass.set_pipeline(&self.opaque);
         for m in [self.terrain.as_ref(), overlay.as_ref()]
             .into_iter()
@@ -496,6 +556,34 @@ impl Renderer {
             pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..m.count, 0, 0..1);
         }
+    }
+
+    /// The covered rectangles as two triangles each in clip space, for a target of `size`.
+    fn cover_mesh(&self, size: (u32, u32)) -> Option<(wgpu::Buffer, u32)> {
+        let (w, h) = (size.0.max(1) as f32, size.1.max(1) as f32);
+        let mut v: Vec<[f32; 2]> = Vec::with_capacity(self.covered_px.len() * 6);
+        for &[x0, y0, x1, y1] in &self.covered_px {
+            let (x0, x1) = (x0.clamp(0.0, w), x1.clamp(0.0, w));
+            let (y0, y1) = (y0.clamp(0.0, h), y1.clamp(0.0, h));
+            if x1 <= x0 || y1 <= y0 {
+                continue;
+            }
+            let ndc = |x: f32, y: f32| [2.0 * x / w - 1.0, 1.0 - 2.0 * y / h];
+            let (a, b, c, d) = (ndc(x0, y0), ndc(x1, y0), ndc(x1, y1), ndc(x0, y1));
+            v.extend([a, b, c, a, c, d]);
+        }
+        if v.is_empty() {
+            return None;
+        }
+        let buffer = self
+            .gpu
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("cover"),
+                contents: bytemuck::cast_slice(&v),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+        Some((buffer, v.len() as u32))
     }
 
     /// The multisampled colour and depth textures for frames of `size`, made when the size
