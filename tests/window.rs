@@ -226,7 +226,7 @@ fn a_scripted_session_presents_its_frames_in_a_real_window() {
 fn a_different_rudder_setting_fails_the_window_goldens() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(root.join("tests/data/window-session.toml")).unwrap();
-    let from = "set = \"Stern rudders\"\nvalue = 15.0";
+    let from = "set = \"Upper rudders\"\nvalue = 15.0";
     assert_eq!(
         text.matches(from).count(),
         1,
@@ -238,7 +238,7 @@ fn a_different_rudder_setting_fails_the_window_goldens() {
     ));
     std::fs::write(
         &script,
-        text.replace(from, "set = \"Stern rudders\"\nvalue = 10.0"),
+        text.replace(from, "set = \"Upper rudders\"\nvalue = 10.0"),
     )
     .unwrap();
     let Some(s) = session(&script, "rudder-10") else {

@@ -59,9 +59,19 @@ impl ScenarioRun {
             }
         }
         self.pending_sonars.extend_from_slice(&c.sonars);
+        if let Some(p) = &c.push {
+            self.push(p);
+        }
         if c.recovery_start {
             self.start_recovery();
         }
+    }
+
+    /// Pushes the vehicle from now on for `p.for_s` (the Control Panel's Push): `p`'s force
+    /// and moment act on the body in the dynamic model's step, replacing a push still acting.
+    pub fn push(&mut self, p: &crate::scenario::PushSpec) {
+        let until_s = self.sim.time_s() + p.for_s;
+        self.sim.push = Some((p.wrench(), until_s));
     }
 
     /// Starts the scenario's `[recovery]` approach now (the Recover button), planned at this

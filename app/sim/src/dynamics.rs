@@ -237,7 +237,7 @@ impl VehicleModel {
         current_ned_mps: DVec3,
         act: &ActuatorValues,
     ) -> Vec6 {
-        self.derivative(state, current_ned_mps, act).nu
+        self.derivative(state, current_ned_mps, act, None).nu
     }
 
     fn derivative(
@@ -245,12 +245,18 @@ impl VehicleModel {
         s: &VehicleState,
         current_ned_mps: DVec3,
         act: &ActuatorValues,
+        push: Option<&Vec6>,
     ) -> StateDot {
         let q = s.world_from_body;
         let vc_body = q.conjugate() * current_ned_mps;
         let (v, w) = split6(&s.nu);
         let nu_r = join6(v - vc_body, w);
-        let tau = self.forces(&nu_r, q, act).total();
+        let mut tau = self.forces(&nu_r, q, act).total();
+        if let Some(p) = push {
+            for (t, f) in tau.iter_mut().zip(p) {
+                *t += f;
+            }
+        }
         let mut nu_dot = mat6_mul_vec(&self.m_inv, &tau);
         // The current is constant in NED, so in the body it turns: ν̇_c = −ω × v_c.
         let vc_dot = -w.cross(vc_body);
@@ -272,10 +278,24 @@ impl VehicleModel {
         act: &ActuatorValues,
         dt_s: f64,
     ) -> VehicleState {
-        let k1 = self.derivative(s, current_ned_mps, act);
-        let k2 = self.derivative(&advance(s, &k1, 0.5 * dt_s), current_ned_mps, act);
-        let k3 = self.derivative(&advance(s, &k2, 0.5 * dt_s), current_ned_mps, act);
-        let k4 = self.derivative(&advance(s, &k3, dt_s), current_ned_mps, act);
+        self.rk4_step_pushed(s, current_ned_mps, act, dt_s, None)
+    }
+
+    /// [`VehicleModel::rk4_step`] with `push`, a body-frame force and moment (N, N·m), added
+    /// to the forces at every stage.
+    pub fn rk4_step_pushed(
+        &self,
+        s: &VehicleState,
+        current_ned_mps: DVec3,
+        act: &ActuatorValues,
+        dt_s: f64,
+        push: Option<&Vec6>,
+    ) -> VehicleState {
+        let c = current_ned_mps;
+        let k1 = self.derivative(s, c, act, push);
+        let k2 = self.derivative(&advance(s, &k1, 0.5 * dt_s), c, act, push);
+        let k3 = self.derivative(&advance(s, &k2, 0.5 * dt_s), c, act, push);
+        let k4 = self.derivative(&advance(s, &k3, dt_s), c, act, push);
         let h6 = dt_s / 6.0;
         let mut nu = s.nu;
         for (i, x) in nu.iter_mut().enumerate() {

@@ -131,13 +131,18 @@ impl ScenarioRun {
             .and_then(|g| Autopilot::for_vehicle(&scenario.model, g));
         use crate::navigation::spec::FilterKind;
         let reset = spec.navigation.filter(|n| n.filter == FilterKind::Reset);
-        let approach = match (&spec.recovery, &scenario.platform) {
+        // A `[platform]` without a `[recovery]` still has the approach, waiting for the
+        // Recover button, where the study's controllers can fly the vehicle.
+        let approach_spec = match (&spec.recovery, &scenario.platform) {
+            (Some(r), Some(_)) => Some(r.clone()),
+            (None, Some(_)) if crate::recovery::fly::Drive::of(&scenario.model).is_ok() => {
+                Some(crate::recovery::approach::ApproachSpec::on_request())
+            }
+            _ => None,
+        };
+        let approach = match (approach_spec, &scenario.platform) {
             (Some(r), Some((platform, _))) => Some(crate::recovery::approach::Approach::new(
-                r.clone(),
-                *platform,
-                spec.dt_s,
-                spec.seed,
-                reset,
+                r, *platform, spec.dt_s, spec.seed, reset,
             )),
             _ => None,
         };

@@ -61,6 +61,9 @@ pub struct Simulation {
     pub mode: Mode,
     /// Physics step (s).
     pub dt_s: f64,
+    /// A push acting on the body: its force and moment (N, N·m, body frame) and the time it
+    /// ends (s); added to the dynamic model's forces, ignored in kinematic mode.
+    pub push: Option<(Vec6, f64)>,
     step_index: u64,
     last_values: ActuatorValues,
     step_acceleration: Vec6,
@@ -88,6 +91,7 @@ impl Simulation {
             current,
             mode,
             dt_s,
+            push: None,
             step_index: 0,
             last_values,
             step_acceleration: [0.0; 6],
@@ -151,8 +155,17 @@ impl Simulation {
         self.actuators.advance(dt);
         let values = self.actuators.values();
         let current = self.current.velocity_ned_mps();
+        if self
+            .push
+            .is_some_and(|(_, until_s)| self.time_s() >= until_s - 0.5 * dt)
+        {
+            self.push = None;
+        }
+        let push = self.push.as_ref().map(|(w, _)| w);
         let next = match self.mode {
-            Mode::Dynamic => self.model.rk4_step(&self.state, current, &values, dt),
+            Mode::Dynamic => self
+                .model
+                .rk4_step_pushed(&self.state, current, &values, dt, push),
             Mode::Kinematic => {
                 kinematic_step(&self.state, &self.kinematic_velocity(&values), current, dt)
             }

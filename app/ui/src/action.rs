@@ -3,7 +3,7 @@
 //! thing (`[[commands]]`, carried out by the same functions), so that a recorded session
 //! replays bit for bit (Magrino 1991, App. C §B).
 
-use crate::control::{rpm_actuator, FinBar, Hold};
+use crate::control::{fin_members, rpm_actuator, FinBar, FinSet, Hold};
 use dynasim_sim::holds::{HoldChange, HoldChanges};
 use dynasim_sim::mission::{MissionKind, MissionSpec};
 use dynasim_sim::scenario::CommandSpec;
@@ -18,6 +18,8 @@ pub enum Action {
     Fin {
         /// Which bar.
         bar: FinBar,
+        /// Which fins it drives.
+        set: FinSet,
         /// Where to (deg).
         deg: f64,
     },
@@ -43,6 +45,8 @@ pub enum Action {
     Manual,
     /// Start the scenario's `[recovery]` approach now (the Recover button).
     Recover,
+    /// Push the vehicle: a body-frame force or moment for a while (the Push button).
+    Push(dynasim_sim::scenario::PushSpec),
     /// Every fin and rpm to zero.
     Neutral,
     /// An Auto box switched.
@@ -117,11 +121,20 @@ pub fn apply(action: &Action, w: &mut WorldRun) -> Result<Applied, String> {
     let t = w.run.sim.time_s();
     let missing = |what: &str| format!("{} has no {what}", w.run.sim.model.spec.name);
     let command = match action {
-        Action::Fin { bar, deg } => {
+        Action::Fin { bar, set, deg } => {
             let model = &w.run.sim.model;
-            let g = bar.group(model).ok_or_else(|| missing(bar.label()))?;
-            let c = CommandSpec::fin_group(model, g, *deg, t).ok_or_else(|| missing(g))?;
-            w.run.sim.command_group(g, deg.to_radians());
+            let members = fin_members(model, *bar, *set);
+            if members.is_empty() {
+                return Err(missing(bar.label()));
+            }
+            let mut c = CommandSpec::at(t);
+            for &(i, sign) in &members {
+                c.fins_deg
+                    .insert(model.actuators[i].name.clone(), deg * sign);
+            }
+            for (i, sign) in members {
+                w.run.sim.actuators.command(i, (deg * sign).to_radians());
+            }
             c
         }
         Action::Rpm { bar, rpm } => {
@@ -143,10 +156,20 @@ pub fn apply(action: &Action, w: &mut WorldRun) -> Result<Applied, String> {
         }
         Action::Recover => {
             if !w.run.start_recovery() {
-                return Err("the scenario has no [recovery] approach to start".into());
+                return Err("the scenario has no [platform] to recover into, or the recovery controller cannot fly its vehicle".into());
             }
             CommandSpec {
                 recovery_start: true,
+                ..CommandSpec::at(t)
+            }
+        }
+        Action::Push(p) => {
+            if w.run.sim.mode != Mode::Dynamic {
+                return Err("a push acts on the dynamic model: tick Dynamics first".into());
+            }
+            w.run.push(p);
+            CommandSpec {
+                push: Some(*p),
                 ..CommandSpec::at(t)
             }
         }

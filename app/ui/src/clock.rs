@@ -3,6 +3,11 @@
 //! is steps × dt), so a scripted session is as deterministic as a headless run.
 
 /// The time warps the `+` and `-` keys step through.
+/// The slowest warp (×): what the Recorder's Speed and a script's `Warp` may set below the
+/// ladder (a playback at a tenth of real time plays at a tenth).
+pub const MIN_WARP: f64 = 0.01;
+
+/// The warp ladder the + and − keys step along (×).
 pub const WARPS: [f64; 10] = [0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
 
 /// A frame never owes more than this much wall time (s): after a stall (a dragged window, a
@@ -94,9 +99,9 @@ impl Clock {
         }
     }
 
-    /// Sets the warp (clamped to the ladder's ends).
+    /// Sets the warp (clamped to [`MIN_WARP`] and the ladder's top).
     pub fn set_warp(&mut self, warp: f64) {
-        self.warp = warp.clamp(WARPS[0], WARPS[WARPS.len() - 1]);
+        self.warp = warp.clamp(MIN_WARP, WARPS[WARPS.len() - 1]);
         self.owed_s = 0.0;
         self.window = (0.0, 0.0);
     }
@@ -149,12 +154,34 @@ mod tests {
     }
 
     #[test]
+    fn a_warp_below_the_ladder_plays_at_that_warp() {
+        let mut c = Clock::new(0.01);
+        c.set_warp(0.1);
+        assert_eq!(c.warp, 0.1);
+        // A tenth of real time: a second of wall time owes ten steps of 0.01 s.
+        let mut owed = 0;
+        for _ in 0..10 {
+            let n = c.owed_steps(0.1);
+            c.stepped(0.1, n, n);
+            owed += n;
+        }
+        assert_eq!(owed, 10);
+        c.set_warp(0.0);
+        assert_eq!(
+            c.warp, MIN_WARP,
+            "0 is a pause, not a warp: the clock stays running"
+        );
+        c.step_warp(true);
+        assert_eq!(c.warp, 0.25, "the + key goes back onto the ladder");
+    }
+
+    #[test]
     fn the_warp_ladder_runs_from_a_quarter_to_two_hundred() {
         let mut c = Clock::new(0.01);
         for _ in 0..20 {
             c.step_warp(false);
         }
-        assert_eq!(c.warp, 0.25);
+        assert_eq!(c.warp, 0.25, "the − key stops at the ladder's bottom");
         for _ in 0..20 {
             c.step_warp(true);
         }

@@ -308,7 +308,9 @@ impl CoefficientsPanel {
         ui.separator();
         ui.horizontal(|ui| {
             let l = ui.label("Vehicle file");
-            ui.text_edit_singleline(&mut self.save_path).labelled_by(l.id);
+            ui.text_edit_singleline(&mut self.save_path)
+                .labelled_by(l.id)
+                .on_hover_text("Where Save File writes the tuned vehicle (a path; relative to the working directory).");
             if ui
                 .button("Save File")
                 .on_hover_text("Write the tuned vehicle as a complete vehicle file: the base file with the changed values, each marked with its base value.")
@@ -319,7 +321,9 @@ impl CoefficientsPanel {
         });
         ui.horizontal(|ui| {
             let l = ui.label("Base file");
-            ui.text_edit_singleline(&mut self.read_path).labelled_by(l.id);
+            ui.text_edit_singleline(&mut self.read_path)
+                .labelled_by(l.id)
+                .on_hover_text("The vehicle file Read File takes as the new base (a path).");
             if ui
                 .add_enabled(!self.read_path.is_empty(), egui::Button::new("Read File"))
                 .on_hover_text("Read a vehicle file as the new base (its coefficients replace the base values).")
@@ -346,6 +350,8 @@ impl CoefficientsPanel {
                     coefficients.iter().any(|c| c.is_changed()),
                     egui::Button::new("Reset table"),
                 )
+                .on_hover_text("Every coefficient of this table back to its base value.")
+                .on_disabled_hover_text("Nothing in this table differs from the base.")
                 .clicked()
             {
                 out.push(Action::Host(HostAction::ResetTable(self.table)));

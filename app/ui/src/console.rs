@@ -2,6 +2,7 @@
 
 use crate::action::Action;
 use crate::control::ControlPanel;
+use crate::layout::{placed, Layout, Slot, MENU_TITLE};
 use crate::planner::{Context, PlannerPanel};
 use crate::sonar::SonarPanel;
 use crate::velocities::VelocitiesPanel;
@@ -190,6 +191,8 @@ pub struct Console {
     pub dynamic: bool,
     /// The Mission Planner.
     pub planner: PlannerPanel,
+    /// Where the windows open.
+    pub layout: Layout,
 }
 
 /// The terrains on the menu.
@@ -204,13 +207,17 @@ impl Console {
             open: Open::default(),
             control,
             velocities: VelocitiesPanel::new(30.0),
-            sonar: SonarPanel::new(60.0),
+            sonar: SonarPanel {
+                bar_scale_m: bar_scale_m(w),
+                ..SonarPanel::new(60.0)
+            },
             frames: FramesPanel::new(),
             view: ViewDials::dynasim(distance_m),
             terrain,
             time_s: 0.0,
             dynamic: w.run.sim.mode == Mode::Dynamic,
             planner: PlannerPanel::for_vehicle(w.run.sim.model.spec.length_m),
+            layout: Layout::default(),
         }
     }
 
@@ -232,6 +239,7 @@ impl Console {
             || run.holds.any()
             || run.approach.as_ref().is_some_and(|a| a.flying())
             || self.control.flying
+            || self.control.refollow
         {
             self.control.follow(run);
         }
@@ -251,57 +259,46 @@ impl Console {
                 s.visuals.popup_shadow = egui::Shadow::NONE;
             });
         }
-        let screen = ctx.content_rect();
-        let gap = 8.0;
-        let bottom_right = screen.right_bottom() - egui::vec2(gap, 34.0);
         let area = work_area(ctx);
-        // The main menu with the five dials above it, in the bottom right corner.
-        let menu = egui::Window::new("Main menu")
-            .constrain_to(area)
-            .pivot(egui::Align2::RIGHT_BOTTOM)
-            .default_pos(bottom_right)
-            .resizable(false)
-            .show(ctx, |ui| {
-                self.view.ui(ui);
-                ui.separator();
-                out.extend(self.menu(ui));
-            });
-        let menu_left = menu.map_or(bottom_right.x - 340.0, |m| m.response.rect.left());
+        let mut slots = vec![Slot::Menu];
+        slots.extend(
+            Panel::ALL
+                .into_iter()
+                .filter(|&p| self.open.is(p))
+                .map(Slot::Panel),
+        );
+        self.layout.begin(ctx, &slots);
+        let window = |title: &'static str| egui::Window::new(title).constrain_to(area);
+        // The main menu with the five dials at its top, in the bottom right corner.
+        let menu = window(MENU_TITLE).resizable(false);
+        placed(menu, &mut self.layout, ctx, Slot::Menu).show(ctx, |ui| {
+            ui.spacing_mut().item_spacing.y = 2.0;
+            self.view.ui(ui);
+            ui.separator();
+            out.extend(self.menu(ui));
+        });
         let mut open = self.open;
-        // The Control Panel beside the main menu, on its left.
-        egui::Window::new(Panel::Control.label())
-            .constrain_to(area)
+        let win = window(Panel::Control.label())
             .open(&mut open.control)
-            .pivot(egui::Align2::RIGHT_BOTTOM)
-            .default_pos(egui::pos2(menu_left - gap, bottom_right.y))
+            .resizable(false);
+        placed(win, &mut self.layout, ctx, Slot::Panel(Panel::Control))
             .show(ctx, |ui| out.extend(self.control.ui(ui)));
-        egui::Window::new(Panel::Velocities.label())
-            .constrain_to(area)
-            .open(&mut open.velocities)
-            .default_pos(screen.left_top() + egui::vec2(gap, gap))
+        let win = window(Panel::Velocities.label()).open(&mut open.velocities);
+        placed(win, &mut self.layout, ctx, Slot::Panel(Panel::Velocities))
             .show(ctx, |ui| self.velocities.ui(ui));
-        egui::Window::new(Panel::Sonar.label())
-            .constrain_to(area)
+        let win = window(Panel::Sonar.label())
             .open(&mut open.sonar)
-            .pivot(egui::Align2::RIGHT_TOP)
-            .default_pos(screen.right_top() + egui::vec2(-gap, gap))
+            .resizable(false);
+        placed(win, &mut self.layout, ctx, Slot::Panel(Panel::Sonar))
             .show(ctx, |ui| out.extend(self.sonar.ui(ui, &w.sensors)));
-        egui::Window::new(Panel::Frames.label())
-            .constrain_to(area)
-            .open(&mut open.frames)
-            .pivot(egui::Align2::LEFT_BOTTOM)
-            .default_pos(screen.left_bottom() + egui::vec2(gap, -34.0))
+        let win = window(Panel::Frames.label()).open(&mut open.frames);
+        placed(win, &mut self.layout, ctx, Slot::Panel(Panel::Frames))
             .show(ctx, |ui| self.frames.ui(ui));
-        egui::Window::new(Panel::Help.label())
-            .constrain_to(area)
-            .open(&mut open.help)
-            .default_pos(screen.center() - egui::vec2(200.0, 150.0))
-            .show(ctx, help_ui);
+        let win = window(Panel::Help.label()).open(&mut open.help);
+        placed(win, &mut self.layout, ctx, Slot::Panel(Panel::Help)).show(ctx, help_ui);
         let cx = planner_context(w);
-        egui::Window::new(Panel::Planner.label())
-            .constrain_to(area)
-            .open(&mut open.planner)
-            .default_pos(screen.center() - egui::vec2(400.0, 250.0))
+        let win = window(Panel::Planner.label()).open(&mut open.planner);
+        placed(win, &mut self.layout, ctx, Slot::Panel(Panel::Planner))
             .show(ctx, |ui| out.extend(self.planner.ui(ui, &cx)));
         if self.open.sonar && !open.sonar {
             self.sonar.clear();
@@ -313,22 +310,30 @@ impl Console {
     /// The main menu's contents.
     fn menu(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
         let mut out = Vec::new();
-        ui.label(format!("t = {:.1} s", self.time_s));
         let was_sonar = self.open.sonar;
-        for panel in Panel::ALL {
-            ui.checkbox(self.open.flag(panel), panel.label())
-                .on_hover_text(panel.help());
-        }
+        egui::Grid::new("panels").num_columns(2).show(ui, |ui| {
+            for (k, panel) in Panel::ALL.into_iter().enumerate() {
+                ui.checkbox(self.open.flag(panel), panel.label())
+                    .on_hover_text(panel.help());
+                if k % 2 == 1 {
+                    ui.end_row();
+                }
+            }
+        });
         if was_sonar && !self.open.sonar {
             self.sonar.clear();
         }
-        if ui
-            .checkbox(&mut self.dynamic, "Dynamics")
-            .on_hover_text(help::menu("Dynamics"))
-            .changed()
-        {
-            out.push(Action::Dynamics(self.dynamic));
-        }
+        ui.horizontal(|ui| {
+            if ui
+                .checkbox(&mut self.dynamic, "Dynamics")
+                .on_hover_text(help::menu("Dynamics"))
+                .changed()
+            {
+                out.push(Action::Dynamics(self.dynamic));
+            }
+            ui.label(format!("t = {:.1} s", self.time_s))
+                .on_hover_text(help::menu("Time"));
+        });
         ui.separator();
         ui.horizontal(|ui| {
             for (name, label) in TERRAINS {
@@ -345,15 +350,15 @@ impl Console {
         });
         ui.separator();
         let planned = !self.planner.waypoints.is_empty();
-        if ui
-            .add_enabled(planned, egui::Button::new("Execute Mission"))
-            .on_hover_text(help::menu("Execute Mission"))
-            .on_disabled_hover_text(help::menu("Execute Mission"))
-            .clicked()
-        {
-            out.push(Action::Plan(Box::new(self.planner.mission())));
-        }
         ui.horizontal(|ui| {
+            if ui
+                .add_enabled(planned, egui::Button::new("Execute Mission"))
+                .on_hover_text(help::menu("Execute Mission"))
+                .on_disabled_hover_text(help::menu("Execute Mission"))
+                .clicked()
+            {
+                out.push(Action::Plan(Box::new(self.planner.mission())));
+            }
             if ui
                 .button("Reset")
                 .on_hover_text(help::menu("Reset"))
@@ -387,6 +392,22 @@ fn help_ui(ui: &mut egui::Ui) {
                 ui.end_row();
             }
         });
+}
+
+/// The Sonar panel's bar graphs' scale for `w`'s terrain (m): 8 ft in the pool, as the
+/// manual's; elsewhere the terrain's deepest floor, rounded up to a whole metre.
+fn bar_scale_m(w: &WorldRun) -> f64 {
+    match &w.terrain {
+        Some(dynasim_world::Terrain::Grid(g)) => {
+            let (lowest, _) = g.range_m();
+            if lowest.is_finite() {
+                (-lowest).max(1.0).ceil()
+            } else {
+                crate::sonar::POOL_BAR_SCALE_M
+            }
+        }
+        _ => crate::sonar::POOL_BAR_SCALE_M,
+    }
 }
 
 /// What the Mission Planner needs of the run: the terrain, its extent, the vehicle.

@@ -2,14 +2,29 @@
 //! rudder and plane bars, the six RPM bars, the Sep Ruds / Sep Planes / Sep RPM pairings,
 //! Neutral, and Auto Depth / Course / Speed.
 //!
-//! Our readings of the manual: the left and right rudder (plane) bars are the bow and stern
-//! rudders (planes) of the NPS AUV III; "an opposite reaction on the other side" without Sep
-//! Ruds is what turns the vehicle with both, which in this simulator's fin convention is the
-//! same command on both (the autopilot commands them alike), so a coupled bar follows the
-//! other. Paired RPM bars take the same value, as the manual says. There is no spaceball, so
-//! the Mouse box is always on; Soft and Hard Constants were never built and are left out.
-//! The bars' ranges are the vehicle's limits (DYNASIM's ±40° and ±1000 rpm were the NPS AUV
-//! III's). While a mission flies, the bars show its commands and do not take input.
+//! The fin bars are the manual's: two rudder bars, one above the other, and two plane bars side
+//! by side, the left bar the port planes and the right bar the starboard planes. The manual
+//! calls the rudder bars left and right; our vehicles' rudders stand above and below the hull,
+//! so the top bar is the upper rudders and the bottom bar the lower ones. Unless Sep Ruds (Sep
+//! Planes) is ticked the two bars move together, so both sides turn (pitch) the vehicle the
+//! same way; ticked, each side moves alone (a differential deflection rolls the vehicle). A
+//! vehicle with bow fins as well (the NPS AUV III) has a choice of which set the bars drive:
+//! the stern fins, the bow fins, or both, the bow planes then deflected against the stern
+//! planes so that both pitch the vehicle the same way (bow rudders and stern rudders turn it
+//! the same way at the same deflection). The NPS AUV III's eight fins on the bars:
+//!
+//! | bar              | Stern fins            | Bow fins             |
+//! |------------------|-----------------------|----------------------|
+//! | Upper rudders    | `rudder_stern_top`    | `rudder_bow_top`     |
+//! | Lower rudders    | `rudder_stern_bottom` | `rudder_bow_bottom`  |
+//! | Port planes      | `stern_plane_port`    | `bow_plane_port`     |
+//! | Starboard planes | `stern_plane_stbd`    | `bow_plane_stbd`     |
+//!
+//! A fin on the centre line (the NPS AUV's single rudder and stern plane) is on both bars of
+//! its kind. Paired RPM bars take the same value, as the manual says. There is no spaceball, so
+//! the Mouse box is always on; Soft and Hard Constants were never built and are left out. The
+//! bars' ranges are the vehicle's limits (DYNASIM's ±40° and ±1000 rpm were the NPS AUV III's).
+//! While a mission flies, the bars show its commands and do not take input.
 
 use crate::{help, Action};
 use dynasim_sim::mission::MissionKind;
@@ -18,82 +33,186 @@ use dynasim_sim::ScenarioRun;
 use dynasim_sim::VehicleModel;
 use egui::{Slider, Ui};
 
-/// The fin bars.
+/// The largest force (N) or moment (N·m) the panel's Push field takes.
+pub const MAX_PANEL_PUSH: f64 = 10_000.0;
+
+/// What a fin does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FinKind {
+    /// Turns the vehicle (a vertical fin).
+    Rudder,
+    /// Pitches it (a horizontal fin).
+    Plane,
+}
+
+/// The four fin bars.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FinBar {
-    /// Bow rudders (the manual's left rudder bar).
-    BowRudder,
-    /// Stern rudders (right rudder bar); all rudders on a vehicle that does not split them.
-    SternRudder,
-    /// Bow planes (left plane bar).
-    BowPlane,
-    /// Stern planes (right plane bar).
-    SternPlane,
+    /// The top rudder bar: the rudders above the hull (or on its centre line).
+    UpperRudder,
+    /// The bottom rudder bar: the rudders below the hull (or on its centre line).
+    LowerRudder,
+    /// The left plane bar: the port planes (or one on the centre line).
+    PortPlane,
+    /// The right plane bar: the starboard planes (or one on the centre line).
+    StarboardPlane,
 }
 
 impl FinBar {
+    /// All four, in panel order.
+    pub const ALL: [FinBar; 4] = [
+        FinBar::UpperRudder,
+        FinBar::LowerRudder,
+        FinBar::PortPlane,
+        FinBar::StarboardPlane,
+    ];
+
+    /// The label on the panel (and a script's name for the bar).
+    pub fn label(self) -> &'static str {
+        match self {
+            FinBar::UpperRudder => "Upper rudders",
+            FinBar::LowerRudder => "Lower rudders",
+            FinBar::PortPlane => "Port planes",
+            FinBar::StarboardPlane => "Starboard planes",
+        }
+    }
+
     /// The bar's hover help.
     pub fn help(self) -> &'static str {
         match self {
-            FinBar::BowRudder => {
-                "Bow rudders (deg). Click anywhere on the bar to snap there, or drag. Unless Sep \
-                 Ruds is ticked the stern rudders move with it, so both turn the vehicle the same \
-                 way. Positive turns to port."
+            FinBar::UpperRudder => {
+                "The rudders above the hull (deg; the manual's top rudder bar). Click anywhere on \
+                 the bar to snap there, or drag. Unless Sep Ruds is ticked the lower rudders move \
+                 with them. Positive turns to port."
             }
-            FinBar::SternRudder => {
-                "Stern rudders (deg); on a vehicle with one set of rudders, all of them. Unless Sep \
-                 Ruds is ticked the bow rudders move with it. Positive turns to port."
+            FinBar::LowerRudder => {
+                "The rudders below the hull (deg; the manual's bottom rudder bar). Unless Sep Ruds \
+                 is ticked the upper rudders move with them; alone, upper against lower rolls the \
+                 vehicle. Positive turns to port."
             }
-            FinBar::BowPlane => {
-                "Bow planes (deg). Unless Sep Planes is ticked the stern planes move with it. \
-                 Positive pushes the bow up."
+            FinBar::PortPlane => {
+                "The port planes (deg; the manual's left plane bar). Unless Sep Planes is ticked \
+                 the starboard planes move with them; alone, port against starboard rolls the \
+                 vehicle. Positive stern planes pitch the nose down."
             }
-            FinBar::SternPlane => {
-                "Stern planes (deg). Unless Sep Planes is ticked the bow planes move with it. \
-                 Positive pitches the nose down."
+            FinBar::StarboardPlane => {
+                "The starboard planes (deg; the manual's right plane bar). Unless Sep Planes is \
+                 ticked the port planes move with them. Positive stern planes pitch the nose down."
             }
         }
     }
 
-    /// All four, in panel order.
-    pub const ALL: [FinBar; 4] = [
-        FinBar::BowRudder,
-        FinBar::SternRudder,
-        FinBar::BowPlane,
-        FinBar::SternPlane,
-    ];
+    /// Rudders or planes.
+    pub fn kind(self) -> FinKind {
+        match self {
+            FinBar::UpperRudder | FinBar::LowerRudder => FinKind::Rudder,
+            FinBar::PortPlane | FinBar::StarboardPlane => FinKind::Plane,
+        }
+    }
 
-    /// The label on the panel.
+    /// The other bar of its kind (Sep Ruds / Sep Planes off move it too).
+    pub fn partner(self) -> FinBar {
+        match self {
+            FinBar::UpperRudder => FinBar::LowerRudder,
+            FinBar::LowerRudder => FinBar::UpperRudder,
+            FinBar::PortPlane => FinBar::StarboardPlane,
+            FinBar::StarboardPlane => FinBar::PortPlane,
+        }
+    }
+
+    /// Whether a fin of this kind at `position_m` (body frame: x forward, y starboard, z
+    /// down) is on this bar's side; one on the centre line is on both.
+    fn side_has(self, position_m: [f64; 3]) -> bool {
+        const CENTRE_M: f64 = 1e-6;
+        let (across, negative) = match self {
+            FinBar::UpperRudder => (position_m[2], true),
+            FinBar::LowerRudder => (position_m[2], false),
+            FinBar::PortPlane => (position_m[1], true),
+            FinBar::StarboardPlane => (position_m[1], false),
+        };
+        across.abs() < CENTRE_M || (across < 0.0) == negative
+    }
+}
+
+/// Which fins the bars drive, on a vehicle with bow and stern sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FinSet {
+    /// The stern fins (the autopilot's).
+    Stern,
+    /// The bow fins.
+    Bow,
+    /// Both: bow rudders as the stern rudders, bow planes against the stern planes.
+    Both,
+}
+
+impl FinSet {
+    /// All three, in panel order.
+    pub const ALL: [FinSet; 3] = [FinSet::Both, FinSet::Stern, FinSet::Bow];
+
+    /// The radio button's label (a script presses it).
     pub fn label(self) -> &'static str {
         match self {
-            FinBar::BowRudder => "Bow rudders",
-            FinBar::SternRudder => "Stern rudders",
-            FinBar::BowPlane => "Bow planes",
-            FinBar::SternPlane => "Stern planes",
+            FinSet::Stern => "Stern fins",
+            FinSet::Bow => "Bow fins",
+            FinSet::Both => "Bow & stern",
         }
     }
 
-    /// The vehicle's actuator group this bar moves, if it has one.
-    pub fn group(self, model: &VehicleModel) -> Option<&'static str> {
-        let first =
-            |names: &[&'static str]| names.iter().copied().find(|g| model.group(g).is_some());
+    /// The radio button's hover help.
+    pub fn help(self) -> &'static str {
         match self {
-            FinBar::BowRudder => first(&["bow_rudder"]),
-            FinBar::SternRudder => first(&["stern_rudder", groups::RUDDER]),
-            FinBar::BowPlane => first(&[groups::BOW_PLANE]),
-            FinBar::SternPlane => first(&[groups::STERN_PLANE]),
+            FinSet::Stern => "The fin bars drive the stern rudders and planes only.",
+            FinSet::Bow => "The fin bars drive the bow rudders and planes only.",
+            FinSet::Both => {
+                "The fin bars drive bow and stern fins together: the bow rudders as the stern \
+                 rudders, the bow planes against the stern planes, so that both turn and pitch \
+                 the vehicle the same way. The bars read as the stern fins."
+            }
         }
     }
+}
 
-    /// The bar it is paired with (Sep Ruds / Sep Planes off).
-    fn partner(self) -> FinBar {
-        match self {
-            FinBar::BowRudder => FinBar::SternRudder,
-            FinBar::SternRudder => FinBar::BowRudder,
-            FinBar::BowPlane => FinBar::SternPlane,
-            FinBar::SternPlane => FinBar::BowPlane,
-        }
+/// Whether fin actuator `i` of `model` is a bow fin, and its kind, from its groups.
+fn fin_place(model: &VehicleModel, i: usize) -> Option<(FinKind, bool)> {
+    let member = |g: &str| model.group(g).is_some_and(|m| m.contains(&i));
+    if member("bow_rudder") {
+        Some((FinKind::Rudder, true))
+    } else if member(groups::BOW_PLANE) {
+        Some((FinKind::Plane, true))
+    } else if member("stern_rudder") || member(groups::RUDDER) {
+        Some((FinKind::Rudder, false))
+    } else if member(groups::STERN_PLANE) {
+        Some((FinKind::Plane, false))
+    } else {
+        None
     }
+}
+
+/// The fins bar `bar` drives in set `set` on `model`: each one's actuator index and the sign
+/// of its deflection against the bar's (−1 for a bow plane driven with the stern planes).
+pub fn fin_members(model: &VehicleModel, bar: FinBar, set: FinSet) -> Vec<(usize, f64)> {
+    model
+        .spec
+        .fins
+        .iter()
+        .enumerate()
+        .filter_map(|(i, fin)| {
+            let (kind, bow) = fin_place(model, i)?;
+            let in_set = match set {
+                FinSet::Stern => !bow,
+                FinSet::Bow => bow,
+                FinSet::Both => true,
+            };
+            let opposed = set == FinSet::Both && bow && kind == FinKind::Plane;
+            (kind == bar.kind() && in_set && bar.side_has(fin.position_m))
+                .then_some((i, if opposed { -1.0 } else { 1.0 }))
+        })
+        .collect()
+}
+
+/// Whether `model` has bow fins (the bars then offer a choice of set).
+pub fn has_bow_fins(model: &VehicleModel) -> bool {
+    (0..model.spec.fins.len()).any(|i| fin_place(model, i).is_some_and(|(_, bow)| bow))
 }
 
 /// The six RPM bars: label, the vehicle group and which member of it.
@@ -126,8 +245,17 @@ pub struct Bar {
 /// The Control Panel's state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControlPanel {
-    /// Bow rudders, stern rudders, bow planes, stern planes (deg).
+    /// Upper and lower rudders, port and starboard planes (deg), in [`FinBar::ALL`]'s order,
+    /// for the set the bars drive.
     pub fins: [Bar; 4],
+    /// Which fins the bars drive.
+    pub fin_set: FinSet,
+    /// Whether the vehicle has bow fins (the choice of set shows).
+    pub has_bow: bool,
+    /// Each bar's fins in each set, in [`FinSet::ALL`]'s order: actuator index, sign.
+    members: [[Vec<(usize, f64)>; 3]; 4],
+    /// Each fin actuator's limit (deg).
+    fin_limits_deg: Vec<f64>,
     /// The six RPM bars (rpm).
     pub rpm: [Bar; 6],
     /// Sep Ruds: the rudder bars move alone.
@@ -146,23 +274,35 @@ pub struct ControlPanel {
     pub flying: bool,
     /// Whether the scenario has a `[recovery]` approach (the Recover button shows).
     pub can_recover: bool,
+    /// The bars are to take their values from the run at the next frame (another set was
+    /// chosen).
+    pub refollow: bool,
+    /// The Push's axis (0–5: surge, sway, heave, roll, pitch, yaw; [`PUSH_AXES`]).
+    pub push_axis: usize,
+    /// The Push's force (N) or moment (N·m).
+    pub push_amount: f64,
+    /// How long the Push acts (s).
+    pub push_for_s: f64,
 }
+
+/// The Push's axes: name, unit.
+pub const PUSH_AXES: [(&str, &str); 6] = [
+    ("surge", "N"),
+    ("sway", "N"),
+    ("heave", "N"),
+    ("roll", "N·m"),
+    ("pitch", "N·m"),
+    ("yaw", "N·m"),
+];
 
 impl ControlPanel {
     /// The panel for `model`: the bars it has, at the vehicle's limits, all at zero.
     pub fn for_vehicle(model: &VehicleModel) -> ControlPanel {
-        let fin = |b: FinBar| {
-            let limit = b
-                .group(model)
-                .and_then(|g| model.group(g))
-                .and_then(|m| m.first())
-                .map(|&i| model.actuators[i].limit.to_degrees());
-            Bar {
-                present: limit.is_some(),
-                limit: limit.unwrap_or(40.0),
-                value: 0.0,
-            }
-        };
+        let members = FinBar::ALL.map(|b| FinSet::ALL.map(|s| fin_members(model, b, s)));
+        let fin_limits_deg = (0..model.spec.fins.len())
+            .map(|i| model.actuators[i].limit.to_degrees())
+            .collect();
+        let has_bow = has_bow_fins(model);
         let rpm = |k: usize| {
             let limit = rpm_actuator(model, k).map(|i| model.actuators[i].limit);
             Bar {
@@ -171,8 +311,16 @@ impl ControlPanel {
                 value: 0.0,
             }
         };
-        ControlPanel {
-            fins: FinBar::ALL.map(fin),
+        let mut panel = ControlPanel {
+            fins: [Bar {
+                present: false,
+                limit: 40.0,
+                value: 0.0,
+            }; 4],
+            fin_set: if has_bow { FinSet::Both } else { FinSet::Stern },
+            has_bow,
+            members,
+            fin_limits_deg,
             rpm: [0, 1, 2, 3, 4, 5].map(rpm),
             sep_ruds: false,
             sep_planes: false,
@@ -182,16 +330,46 @@ impl ControlPanel {
             auto_speed: false,
             flying: false,
             can_recover: false,
+            refollow: false,
+            push_axis: 1,
+            push_amount: 50.0,
+            push_for_s: 2.0,
+        };
+        panel.choose_set(panel.fin_set);
+        panel
+    }
+
+    /// The fins bar `bar` drives in the chosen set: actuator index and sign.
+    pub fn members(&self, bar: FinBar) -> &[(usize, f64)] {
+        let set = FinSet::ALL.iter().position(|&s| s == self.fin_set);
+        &self.members[bar as usize][set.unwrap_or(0)]
+    }
+
+    /// Makes the bars drive `set`: which bars are present and their ranges (the smallest
+    /// limit among their fins); their values come from the run at the next
+    /// [`ControlPanel::follow`].
+    pub fn choose_set(&mut self, set: FinSet) {
+        self.fin_set = set;
+        for bar in FinBar::ALL {
+            let limit = self
+                .members(bar)
+                .iter()
+                .filter_map(|&(i, _)| self.fin_limits_deg.get(i).copied())
+                .fold(f64::INFINITY, f64::min);
+            self.fins[bar as usize].present = limit.is_finite();
+            self.fins[bar as usize].limit = if limit.is_finite() { limit } else { 40.0 };
         }
     }
 
     /// Takes the bars' positions from the run (its commands), e.g. while a mission flies or
     /// after a reset.
     pub fn follow(&mut self, run: &ScenarioRun) {
+        self.refollow = false;
         let model = &run.sim.model;
-        for (bar, b) in FinBar::ALL.iter().zip(&mut self.fins) {
-            if let Some(v) = bar.group(model).and_then(|g| run.commanded(g)) {
-                b.value = v.to_degrees();
+        for bar in FinBar::ALL {
+            if let Some(&(i, sign)) = self.members(bar).first() {
+                let v = run.sim.actuators.actuators[i].command * sign;
+                self.fins[bar as usize].value = v.to_degrees();
             }
         }
         for (k, b) in self.rpm.iter_mut().enumerate() {
@@ -210,6 +388,8 @@ impl ControlPanel {
     /// Draws the panel's contents; what the operator did comes back as actions.
     pub fn ui(&mut self, ui: &mut Ui) -> Vec<Action> {
         let mut out = Vec::new();
+        // Tight rows: the panel stands above the main menu even at 1280×720.
+        ui.spacing_mut().item_spacing.y = 2.0;
         ui.horizontal(|ui| {
             for (label, kind) in [
                 ("Box", MissionKind::Box),
@@ -236,50 +416,120 @@ impl ControlPanel {
                 out.push(Action::Recover);
             }
         });
+        ui.horizontal(|ui| {
+            if ui.button("Push").on_hover_text(help::PUSH).clicked() {
+                out.push(self.push());
+            }
+            egui::ComboBox::from_id_salt("push axis")
+                .selected_text(PUSH_AXES[self.push_axis].0)
+                .width(64.0)
+                .show_ui(ui, |ui| {
+                    for (k, (name, _)) in PUSH_AXES.iter().enumerate() {
+                        ui.selectable_value(&mut self.push_axis, k, *name);
+                    }
+                })
+                .response
+                .on_hover_text(help::PUSH_AXIS);
+            let unit = PUSH_AXES[self.push_axis].1;
+            ui.label("of");
+            ui.add(
+                egui::DragValue::new(&mut self.push_amount)
+                    .range(-MAX_PANEL_PUSH..=MAX_PANEL_PUSH)
+                    .suffix(format!(" {unit}")),
+            )
+            .on_hover_text(help::PUSH_AMOUNT)
+            .widget_info(|| {
+                egui::WidgetInfo::labeled(egui::accesskit::Role::SpinButton, true, "Push amount")
+            });
+            ui.label("for");
+            ui.add(
+                egui::DragValue::new(&mut self.push_for_s)
+                    .range(0.01..=600.0)
+                    .speed(0.1)
+                    .suffix(" s"),
+            )
+            .on_hover_text(help::PUSH_TIME)
+            .widget_info(|| {
+                egui::WidgetInfo::labeled(egui::accesskit::Role::SpinButton, true, "Push seconds")
+            });
+        });
         ui.separator();
-        egui::Grid::new("fins").num_columns(2).show(ui, |ui| {
-            for (k, bar) in FinBar::ALL.into_iter().enumerate() {
-                let b = self.fins[k];
-                let mut v = b.value;
-                let r = ui
-                    .add_enabled(
-                        b.present && !self.flying,
-                        Slider::new(&mut v, -b.limit..=b.limit)
-                            .fixed_decimals(1)
-                            .suffix("°")
-                            .text(bar.label()),
-                    )
-                    .on_hover_text(bar.help())
-                    .on_disabled_hover_text(help::BAR_WHILE_FLYING);
-                ui.end_row();
-                if r.changed() {
-                    out.extend(self.set_fin(bar, v));
+        if self.has_bow {
+            ui.horizontal(|ui| {
+                for set in FinSet::ALL {
+                    if ui
+                        .radio(self.fin_set == set, set.label())
+                        .on_hover_text(set.help())
+                        .clicked()
+                    {
+                        self.choose_set(set);
+                        self.refollow = true;
+                    }
                 }
+            });
+        }
+        ui.horizontal(|ui| {
+            // The rudder bars, one above the other, each with its value on the left, and the
+            // three Sep boxes under them.
+            ui.vertical(|ui| {
+                ui.spacing_mut().slider_width = 90.0;
+                for bar in [FinBar::UpperRudder, FinBar::LowerRudder] {
+                    ui.horizontal(|ui| {
+                        let b = self.fins[bar as usize];
+                        ui.add_sized(
+                            [44.0, 18.0],
+                            egui::Label::new(format!("{:+.1}°", b.value + 0.0)),
+                        )
+                        .on_hover_text(bar.help());
+                        if let Some(v) = self.fin_bar(ui, bar, false) {
+                            out.extend(self.set_fin(bar, v));
+                        }
+                    });
+                }
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut self.sep_ruds, "Sep Ruds")
+                        .on_hover_text(help::SEP_RUDS);
+                    ui.checkbox(&mut self.sep_planes, "Sep Planes")
+                        .on_hover_text(help::SEP_PLANES);
+                });
+            });
+            ui.separator();
+            // The plane bars side by side, each with its value under it.
+            ui.spacing_mut().slider_width = 40.0;
+            for bar in [FinBar::PortPlane, FinBar::StarboardPlane] {
+                ui.vertical(|ui| {
+                    if let Some(v) = self.fin_bar(ui, bar, true) {
+                        out.extend(self.set_fin(bar, v));
+                    }
+                    let b = self.fins[bar as usize];
+                    ui.label(format!("{:+.1}°", b.value + 0.0))
+                        .on_hover_text(bar.help());
+                });
             }
         });
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut self.sep_ruds, "Sep Ruds")
-                .on_hover_text(help::SEP_RUDS);
-            ui.checkbox(&mut self.sep_planes, "Sep Planes")
-                .on_hover_text(help::SEP_PLANES);
-            ui.checkbox(&mut self.sep_rpm, "Sep RPM")
-                .on_hover_text(help::SEP_RPM);
-        });
         ui.separator();
+        // The six RPM bars in their pairs: main, lateral, vertical; left (fore) and right (aft).
         egui::Grid::new("rpm").num_columns(2).show(ui, |ui| {
             for k in 0..6 {
                 let b = self.rpm[k];
                 let mut v = b.value;
+                ui.spacing_mut().slider_width = 70.0;
                 let r = ui
                     .add_enabled(
                         b.present && !self.flying,
                         Slider::new(&mut v, -b.limit..=b.limit)
-                            .fixed_decimals(1)
+                            .fixed_decimals(0)
                             .text(RPM_BARS[k].0),
                     )
                     .on_hover_text(help::rpm_bar(k))
-                    .on_disabled_hover_text(help::BAR_WHILE_FLYING);
-                ui.end_row();
+                    .on_disabled_hover_text(if b.present {
+                        help::BAR_WHILE_FLYING
+                    } else {
+                        help::NO_SUCH_SCREW
+                    });
+                if k % 2 == 1 {
+                    ui.end_row();
+                }
                 if r.changed() {
                     out.extend(self.set_rpm(k, v));
                 }
@@ -290,6 +540,8 @@ impl ControlPanel {
             if ui.button("Neutral").on_hover_text(help::NEUTRAL).clicked() {
                 out.push(self.neutral());
             }
+            ui.checkbox(&mut self.sep_rpm, "Sep RPM")
+                .on_hover_text(help::SEP_RPM);
             let holds = [
                 (&mut self.auto_depth, Hold::Depth),
                 (&mut self.auto_course, Hold::Course),
@@ -308,10 +560,53 @@ impl ControlPanel {
         out
     }
 
+    /// One fin bar: a horizontal bar for a rudder, a vertical one for a plane, its name as
+    /// its label (what a script and the screen reader call it); where the operator moved it.
+    fn fin_bar(&self, ui: &mut Ui, bar: FinBar, vertical: bool) -> Option<f64> {
+        let b = self.fins[bar as usize];
+        let mut v = b.value;
+        let mut slider = Slider::new(&mut v, -b.limit..=b.limit)
+            .show_value(false)
+            .text(bar.label());
+        if vertical {
+            slider = slider.vertical();
+        }
+        let r = ui
+            .add_enabled(b.present && !self.flying, slider)
+            .on_hover_text(bar.help())
+            .on_disabled_hover_text(if b.present {
+                help::BAR_WHILE_FLYING
+            } else {
+                help::NO_SUCH_FIN
+            });
+        r.changed().then_some(v)
+    }
+
     /// Moves fin bar `bar` to `deg` (clamped to its range) as the operator would, and its
     /// partner with it unless Sep Ruds / Sep Planes: the actions that carry it out. Nothing
     /// while a mission flies or for a bar the vehicle does not have.
     pub fn set_fin(&mut self, bar: FinBar, deg: f64) -> Vec<Action> {
+        let sep = match bar.kind() {
+            FinKind::Rudder => self.sep_ruds,
+            FinKind::Plane => self.sep_planes,
+        };
+        let mut out = self.set_one(bar, deg);
+        if !sep && !out.is_empty() {
+            out.extend(self.set_one(bar.partner(), deg));
+        }
+        out
+    }
+
+    /// Moves both bars of `bar`'s kind to `deg`, whatever Sep Ruds / Sep Planes say (the
+    /// arrow keys).
+    pub fn set_pair(&mut self, bar: FinBar, deg: f64) -> Vec<Action> {
+        let mut out = self.set_one(bar, deg);
+        out.extend(self.set_one(bar.partner(), deg));
+        out
+    }
+
+    /// Moves bar `bar` alone.
+    fn set_one(&mut self, bar: FinBar, deg: f64) -> Vec<Action> {
         let k = bar as usize;
         let b = self.fins[k];
         if !b.present || self.flying {
@@ -319,18 +614,11 @@ impl ControlPanel {
         }
         let v = deg.clamp(-b.limit, b.limit);
         self.fins[k].value = v;
-        let mut out = vec![fin_action(bar, v)];
-        let sep = match bar {
-            FinBar::BowRudder | FinBar::SternRudder => self.sep_ruds,
-            FinBar::BowPlane | FinBar::SternPlane => self.sep_planes,
-        };
-        let partner = bar.partner() as usize;
-        if !sep && self.fins[partner].present {
-            let p = v.clamp(-self.fins[partner].limit, self.fins[partner].limit);
-            self.fins[partner].value = p;
-            out.push(fin_action(bar.partner(), p));
-        }
-        out
+        vec![Action::Fin {
+            bar,
+            set: self.fin_set,
+            deg: v,
+        }]
     }
 
     /// Moves RPM bar `k` (0–5, [`RPM_BARS`]) to `rpm` (clamped), and its pair with it unless
@@ -357,6 +645,21 @@ impl ControlPanel {
         out
     }
 
+    /// The Push as the panel is set: its axis, amount and time.
+    pub fn push(&self) -> Action {
+        let mut w = [0.0; 6];
+        w[self.push_axis.min(5)] = self.push_amount;
+        Action::Push(dynasim_sim::scenario::PushSpec {
+            surge_n: w[0],
+            sway_n: w[1],
+            heave_n: w[2],
+            roll_nm: w[3],
+            pitch_nm: w[4],
+            yaw_nm: w[5],
+            for_s: self.push_for_s,
+        })
+    }
+
     /// Neutral: every bar to zero.
     pub fn neutral(&mut self) -> Action {
         for b in self.fins.iter_mut().chain(&mut self.rpm) {
@@ -364,10 +667,6 @@ impl ControlPanel {
         }
         Action::Neutral
     }
-}
-
-fn fin_action(bar: FinBar, deg: f64) -> Action {
-    Action::Fin { bar, deg }
 }
 
 /// DYNASIM's Auto boxes.
@@ -397,6 +696,43 @@ impl Hold {
             Hold::Depth => "Auto Depth",
             Hold::Course => "Auto Course",
             Hold::Speed => "Auto Speed",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dynasim_sim::catalog;
+
+    /// Every fin of every built-in vehicle is on a bar of its kind in the stern or the bow set,
+    /// so Sep Ruds / Sep Planes and the choice of set reach each one alone.
+    #[test]
+    fn every_fin_of_every_vehicle_is_on_a_bar() {
+        for (name, text) in catalog::BUILTIN {
+            let model = VehicleModel::from_toml(
+                std::path::Path::new(name),
+                text,
+                dynasim_sim::environment::Water::default(),
+            )
+            .unwrap();
+            for i in 0..model.spec.fins.len() {
+                let on: Vec<_> = FinBar::ALL
+                    .into_iter()
+                    .flat_map(|b| [FinSet::Stern, FinSet::Bow].map(|s| (b, s)))
+                    .filter(|&(b, s)| fin_members(&model, b, s).iter().any(|m| m.0 == i))
+                    .collect();
+                assert!(
+                    !on.is_empty(),
+                    "{name}: {} on no bar",
+                    model.actuators[i].name
+                );
+                assert!(
+                    on.iter().all(|(b, _)| b.kind() == on[0].0.kind()),
+                    "{name}: {} on bars of both kinds",
+                    model.actuators[i].name
+                );
+            }
         }
     }
 }

@@ -10,8 +10,14 @@ pub const KEYS: [(&str, &str); 14] = [
     (".", "one physics step while paused"),
     ("+ / -", "time warp up or down (0.25× to 200×)"),
     ("1", "time warp back to 1×"),
-    ("← / →", "rudders 2° to port / starboard"),
-    ("↑ / ↓", "planes 2°: nose up / nose down"),
+    (
+        "Left / Right",
+        "both rudder bars 2° to port / starboard (arrow keys)",
+    ),
+    (
+        "Up / Down",
+        "both plane bars 2°: nose up / nose down (arrow keys)",
+    ),
     ("Page Up / Down", "main screws ±50 rpm"),
     ("N", "Neutral: every fin and rpm to zero"),
     ("C", "Cockpit View on or off"),
@@ -46,6 +52,11 @@ pub fn rpm_bar(k: usize) -> &'static str {
     }
 }
 
+/// Shown on a fin bar the vehicle has no fin for.
+pub const NO_SUCH_FIN: &str = "This vehicle has no fin on this bar in the chosen set.";
+/// Shown on an RPM bar the vehicle has no screw or thruster for.
+pub const NO_SUCH_SCREW: &str = "This vehicle has no screw or thruster for this bar.";
+
 /// Shown on a bar that a mission is moving.
 pub const BAR_WHILE_FLYING: &str =
     "A mission is flying and moves this bar; press Manual to take control back.";
@@ -71,12 +82,26 @@ pub const MANUAL: &str =
 /// Recover.
 pub const RECOVER: &str = "Fly the recovery study's approach into the platform's cage from here: \
     planned now from where the bow is, the study's controllers, held in the cage at the arrival.";
+/// Push.
+pub const PUSH: &str = "Push the vehicle: the force or moment set beside this button, on the \
+    body, for the time set (a disrupting force, as Magrino 1991 lists among the simulator's uses: \
+    see how the autopilot or a mission recovers). Recorded like any command.";
+/// The Push's axis.
+pub const PUSH_AXIS: &str = "The push's axis in the body frame: surge (forward), sway (to \
+    starboard), heave (down), or a moment about roll, pitch or yaw.";
+/// The Push's amount.
+pub const PUSH_AMOUNT: &str =
+    "The push's force (N) or moment (N·m); negative pushes the other way.";
+/// The Push's duration.
+pub const PUSH_TIME: &str = "How long the push acts (s).";
 /// Neutral.
 pub const NEUTRAL: &str = "Every fin and screw to zero, the Auto boxes off, any mission stopped.";
 /// Sep Ruds.
-pub const SEP_RUDS: &str = "Move the bow and stern rudders separately.";
+pub const SEP_RUDS: &str =
+    "Move the upper and lower rudder bars separately (a differential deflection rolls the vehicle).";
 /// Sep Planes.
-pub const SEP_PLANES: &str = "Move the bow and stern planes separately.";
+pub const SEP_PLANES: &str = "Move the port and starboard plane bars separately (a differential \
+    deflection rolls the vehicle).";
 /// Sep RPM.
 pub const SEP_RPM: &str =
     "Move each of the six RPM bars alone; otherwise they move in pairs (main, lateral, vertical).";
@@ -91,6 +116,7 @@ pub fn menu(label: &str) -> &'static str {
         "Reset" => "Back to the start: vehicle, speeds and panels; the view dials stay.",
         "Exit" => "End the session (a stream being written is finished first).",
         "Execute Mission" => "Fly the Mission Planner's plan from where the vehicle is now.",
+        "Time" => "The simulated time since the start or the last Reset (s).",
         _ => "",
     }
 }

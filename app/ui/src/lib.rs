@@ -17,6 +17,8 @@ pub mod coefficients;
 pub mod console;
 pub mod control;
 pub mod help;
+pub mod instruments;
+pub mod layout;
 pub mod plan_file;
 pub mod planner;
 pub mod recorder;

@@ -546,7 +546,8 @@ impl PlannerPanel {
         ui.horizontal(|ui| {
             let l = ui.label("Scenario file");
             ui.text_edit_singleline(&mut self.save_path)
-                .labelled_by(l.id);
+                .labelled_by(l.id)
+                .on_hover_text("Where Save writes the plan as a scenario file (a path).");
             if ui
                 .add_enabled(!self.waypoints.is_empty(), egui::Button::new("Save"))
                 .on_hover_text("Write the plan as a scenario file that `dynasim run` accepts.")

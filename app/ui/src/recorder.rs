@@ -72,7 +72,7 @@ impl RecorderPanel {
         });
         if ui
             .add(egui::Slider::new(&mut self.speed, 0.0..=5.0).text("Speed"))
-            .on_hover_text("Playback speed: 0 pauses, else 0.25 to 5 times real time.")
+            .on_hover_text("Playback speed: 0 pauses, else 0.01 to 5 times real time.")
             .changed()
         {
             out.push(Action::Host(HostAction::PlaySpeed(self.speed)));

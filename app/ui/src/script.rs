@@ -5,12 +5,14 @@
 //! [[action]]
 //! at_s = 1.0
 //! press = "Box"              # a button: Box, Snake, Figure 8, Manual, Recover, Neutral, Reset, Exit,
-//!                            # Pool, Harbor, Bay, Screenshot
+//!                            # Pool, Harbor, Bay, Screenshot, Stern fins, Bow fins, Bow & stern,
+//!                            # Push (or Push surge, sway, heave, roll, pitch, yaw)
 //! [[action]]
 //! at_s = 3.0
-//! set = "Stern rudders"      # a bar or dial: Bow rudders, Stern rudders, Bow planes, Stern
-//! value = 20.0               # planes (deg), L. M. RPM ... R. V. RPM, Inclination, Azimuth,
-//!                            # Twist (deg), Near Distance, Far Distance, Distance (m), Warp (×)
+//! set = "Upper rudders"      # a bar or dial: Upper rudders, Lower rudders, Port planes,
+//! value = 20.0               # Starboard planes (deg), L. M. RPM ... R. V. RPM, Inclination,
+//!                            # Azimuth, Twist (deg), Near Distance, Far Distance, Distance (m),
+//!                            # Warp (×), Push amount (N or N·m), Push seconds (s)
 //! [[action]]
 //! at_s = 4.0
 //! check = "Sonar"            # a box: Velocities, Frames, Sonar, Control Panel, Help,
@@ -27,7 +29,7 @@
 //! the same run whatever the frame rate.
 
 use crate::console::Panel;
-use crate::control::{FinBar, Hold, RPM_BARS};
+use crate::control::{FinBar, FinSet, Hold, RPM_BARS};
 use dynasim_sim::mission::MissionKind;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -53,6 +55,10 @@ pub enum Press {
     Screenshot,
     /// Fit to log (the Coefficients panel's, with a log in the session).
     FitToLog,
+    /// Which fins the bars drive (Stern fins, Bow fins, Bow & stern).
+    FinSet(FinSet),
+    /// Push, along the panel's axis (`None`) or this one (0–5: surge … yaw).
+    Push(Option<usize>),
 }
 
 /// A box.
@@ -108,6 +114,10 @@ pub enum Setting {
     Dial(Dial),
     /// The time warp (×).
     Warp,
+    /// The Push's force (N) or moment (N·m).
+    PushAmount,
+    /// How long the Push acts (s).
+    PushSeconds,
 }
 
 /// One thing the operator does.
@@ -152,14 +162,15 @@ struct ActionSpec {
     value: Option<f64>,
 }
 
-const PRESSES: &str =
-    "Box, Snake, Figure 8, Manual, Recover, Neutral, Reset, Exit, Pool, Harbor, Bay, Screenshot";
+const PRESSES: &str = "Box, Snake, Figure 8, Manual, Recover, Neutral, Reset, Exit, Pool, Harbor, Bay, \
+                       Screenshot, Fit to log, Stern fins, Bow fins, Bow & stern, Push, Push surge, \
+                       Push sway, Push heave, Push roll, Push pitch, Push yaw";
 const CHECKS: &str = "Velocities, Frames, Sonar, Control Panel, Help, Dynamics, Cockpit View, AUV Center, \
                       Sep Ruds, Sep Planes, Sep RPM, Auto Depth, Auto Course, Auto Speed, Sonar 1 to Sonar 5, Pause, \
                       Recorder, Coefficients, Mission Planner";
-const SETS: &str = "Bow rudders, Stern rudders, Bow planes, Stern planes, L. M. RPM, R. M. RPM, F. H. RPM, \
+const SETS: &str = "Upper rudders, Lower rudders, Port planes, Starboard planes, L. M. RPM, R. M. RPM, F. H. RPM, \
                     R. H. RPM, F. V. RPM, R. V. RPM, Inclination, Azimuth, Near Distance, Far Distance, \
-                    Distance, Twist, Warp";
+                    Distance, Twist, Warp, Push amount, Push seconds";
 
 fn same(a: &str, b: &str) -> bool {
     a.trim().eq_ignore_ascii_case(b)
@@ -180,11 +191,22 @@ fn press(name: &str) -> Option<Press> {
         ("Bay", Press::Terrain("bay")),
         ("Screenshot", Press::Screenshot),
         ("Fit to log", Press::FitToLog),
+        ("Stern fins", Press::FinSet(FinSet::Stern)),
+        ("Bow fins", Press::FinSet(FinSet::Bow)),
+        ("Bow & stern", Press::FinSet(FinSet::Both)),
+        ("Push", Press::Push(None)),
     ];
-    found
+    if let Some(p) = found
         .into_iter()
         .find(|(l, _)| same(name, l))
         .map(|(_, p)| p)
+    {
+        return Some(p);
+    }
+    crate::control::PUSH_AXES
+        .iter()
+        .position(|(axis, _)| same(name, &format!("Push {axis}")))
+        .map(|k| Press::Push(Some(k)))
 }
 
 fn check(name: &str) -> Option<Toggle> {
@@ -230,6 +252,8 @@ fn setting(name: &str) -> Option<Setting> {
         ("Distance", Setting::Dial(Dial::Distance)),
         ("Twist", Setting::Dial(Dial::Twist)),
         ("Warp", Setting::Warp),
+        ("Push amount", Setting::PushAmount),
+        ("Push seconds", Setting::PushSeconds),
     ];
     found
         .into_iter()
@@ -367,7 +391,7 @@ mod tests {
     #[test]
     fn actions_read_by_their_labels_in_time_order() {
         let s = parse(
-            "[[action]]\nat_s = 3\nset = \"stern rudders\"\nvalue = 20\n\
+            "[[action]]\nat_s = 3\nset = \"upper rudders\"\nvalue = 20\n\
              [[action]]\nat_s = 1\npress = \"Box\"\n\
              [[action]]\nat_s = 2\ncheck = \"Sonar 3\"\non = false\n\
              [[action]]\nat_s = 4\ntune = \"yaw.N_r\"\nvalue = -0.02\n\
@@ -379,7 +403,7 @@ mod tests {
             vec![
                 (1.0, Operation::Press(Press::Mission(MissionKind::Box))),
                 (2.0, Operation::Check(Toggle::Sonar(2), false)),
-                (3.0, Operation::Set(Setting::Fin(FinBar::SternRudder), 20.0)),
+                (3.0, Operation::Set(Setting::Fin(FinBar::UpperRudder), 20.0)),
                 (4.0, Operation::Tune("yaw.N_r".into(), -0.02)),
                 (5.0, Operation::Check(Toggle::Panel(Panel::Planner), true)),
             ]

@@ -1,7 +1,7 @@
 //! DYNASIM's Sonar panel (Magrino 1991, App. C §H): the five sonar boxes, each sonar's range,
-//! speed and heading, the floor's and the vehicle's depth as readouts, and the bottom contour
-//! (the floor in blue, the vehicle's depth in red) drawn while the panel is open and cleared
-//! when it closes.
+//! the speed and heading dials and the Floor and Depth bar graphs (each with its value above
+//! it; [`crate::instruments`]), and the bottom contour (the floor in blue, the vehicle's depth
+//! in red) drawn while the panel is open and cleared when it closes.
 
 use crate::chart::Strip;
 use crate::Action;
@@ -25,7 +25,14 @@ pub struct SonarPanel {
     pub floor: Strip,
     /// Vehicle depth history (m).
     pub depth: Strip,
+    /// The bar graphs' depth at their bottom (m): 8 ft in the pool, as the manual's.
+    pub bar_scale_m: f64,
+    /// The speed dial's full scale (m/s).
+    pub full_scale_mps: f64,
 }
+
+/// The manual's floor bar bottoms out at 8 ft.
+pub const POOL_BAR_SCALE_M: f64 = 8.0 * 0.3048;
 
 impl SonarPanel {
     /// The panel with `span_s` seconds of contour.
@@ -38,6 +45,8 @@ impl SonarPanel {
             ranges_m: Vec::new(),
             floor: Strip::new(span_s),
             depth: Strip::new(span_s),
+            bar_scale_m: POOL_BAR_SCALE_M,
+            full_scale_mps: 3.0,
         }
     }
 
@@ -87,13 +96,11 @@ impl SonarPanel {
             }
         });
         ui.horizontal(|ui| {
-            ui.label(format!("Speed {:.2} m/s", self.speed_mps));
-            ui.label(format!("Heading {:.1}°", self.heading_deg));
-        });
-        ui.horizontal(|ui| {
-            let floor = self.floor_m.map_or("—".into(), |f| format!("{f:.2} m"));
-            ui.label(format!("Floor {floor}"));
-            ui.label(format!("Depth {:.2} m", self.depth_m));
+            use crate::instruments::{depth_bar, heading_dial, speed_dial};
+            speed_dial(ui, self.speed_mps, self.full_scale_mps, SPEED_HELP);
+            heading_dial(ui, self.heading_deg, HEADING_HELP);
+            depth_bar(ui, self.floor_m, self.bar_scale_m, true, FLOOR_HELP);
+            depth_bar(ui, Some(self.depth_m), self.bar_scale_m, false, DEPTH_HELP);
         });
         self.contour(
             ui,
@@ -107,6 +114,7 @@ impl SonarPanel {
     fn contour(&self, ui: &mut Ui, size: Vec2) {
         let (response, painter) = ui.allocate_painter(size, Sense::hover());
         let rect = response.rect;
+        response.on_hover_text(CONTOUR_HELP);
         painter.rect_filled(rect, 2.0, Color32::from_gray(245));
         let deepest = self.floor.scale(0.0).max(self.depth.scale(0.0)).max(0.5) * 1.1;
         let Some(now) = self.depth.samples().last().map(|s| s.0) else {
@@ -126,6 +134,19 @@ impl SonarPanel {
         line(&self.depth, Color32::from_rgb(220, 30, 30));
     }
 }
+
+const SPEED_HELP: &str = "Speed over ground (m/s), the value above the dial; 0 to full scale \
+    clockwise from the lower left.";
+const HEADING_HELP: &str =
+    "Heading (deg, 0 to 360, north up, clockwise), the value above the dial.";
+const FLOOR_HELP: &str = "Depth of the floor under the vehicle (m) as the altimeter sees it: the \
+    ground rises from the bar's bottom as a solid fill to the floor; the bar bottoms out at its \
+    scale (8 ft in the pool, as the manual's).";
+const DEPTH_HELP: &str =
+    "Depth of the vehicle (m), as its depth sensor reads it, filled down from \
+    the surface on the floor bar's scale.";
+const CONTOUR_HELP: &str = "The bottom contour: the floor (blue) and the vehicle's depth (red) \
+    over the last minute, the surface at the top; drawn while this panel is open.";
 
 /// Where depth `d` at `t` goes: the surface at the top, `deepest` at the bottom.
 fn at(rect: Rect, now: f64, span_s: f64, deepest: f64, t: f64, d: f64) -> egui::Pos2 {

@@ -118,14 +118,16 @@ impl ViewDials {
         );
         dial(ui, &mut self.far_m, 0.0..=FAR_FT * FT, "Far Distance", " m");
         dial(ui, &mut self.twist_deg, -180.0..=180.0, "Twist", "°");
-        changed |= ui
-            .checkbox(&mut self.cockpit, "Cockpit View")
-            .on_hover_text(help::dial("Cockpit View"))
-            .changed();
-        changed |= ui
-            .checkbox(&mut self.auv_center, "AUV Center")
-            .on_hover_text(help::dial("AUV Center"))
-            .changed();
+        ui.horizontal(|ui| {
+            changed |= ui
+                .checkbox(&mut self.cockpit, "Cockpit View")
+                .on_hover_text(help::dial("Cockpit View"))
+                .changed();
+            changed |= ui
+                .checkbox(&mut self.auv_center, "AUV Center")
+                .on_hover_text(help::dial("AUV Center"))
+                .changed();
+        });
         changed
     }
 }

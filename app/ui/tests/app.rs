@@ -187,7 +187,7 @@ fn a_bar_drag_deflects_the_fin() {
     h.get_by_role_and_label(Role::CheckBox, "Control Panel")
         .click();
     h.run();
-    h.get_by_role_and_label(Role::Slider, "Stern rudders")
+    h.get_by_role_and_label(Role::Slider, "Upper rudders")
         .set_value_accesskit(20.0);
     h.run();
     for _ in 0..20 {
@@ -248,7 +248,7 @@ set = \"L. M. RPM\"
 value = 700.0
 [[action]]
 at_s = 3.0
-set = \"Stern rudders\"
+set = \"Upper rudders\"
 value = 25.0
 [[action]]
 at_s = 6.0
@@ -453,9 +453,69 @@ fn the_recover_button_starts_the_scenarios_approach_now() {
         .contains("ended: the operator (Manual or Neutral) took the vehicle")));
 }
 
-/// Without a `[recovery]` there is no Recover button.
+/// A scenario with a `[platform]` and no `[recovery]` has the Recover button too: pressed, the
+/// study's planner and controllers fly the default approach from where the vehicle is, into
+/// the moving cage, and the press is kept as a `recovery_start` command that replays it.
 #[test]
-fn no_recover_button_without_a_recovery() {
+fn the_recover_button_flies_the_default_approach_on_a_platform_only_scenario() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/platform-cage.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(!text.contains("[recovery]"));
+    let s = Scenario::from_toml(&path, &text).unwrap();
+    let mut h = harness(App::new(Start::prepare(s).unwrap()));
+    h.get_by_role_and_label(Role::CheckBox, "Control Panel")
+        .click();
+    h.run();
+    for _ in 0..10 {
+        h.state_mut().advance(0.05);
+        h.run();
+    }
+    let waiting = h
+        .state()
+        .world
+        .run
+        .approach
+        .as_ref()
+        .expect("an approach on request");
+    assert!(!waiting.flying(), "it waits for the button");
+    h.get_by_label("Recover").click();
+    h.run();
+    for _ in 0..20 {
+        h.state_mut().advance(0.25);
+        h.run();
+    }
+    let app = h.state();
+    assert!(app.world.run.approach.as_ref().unwrap().flying());
+    assert!(app.changes.iter().any(|c| c.recovery_start));
+    assert!(app
+        .world
+        .events
+        .iter()
+        .any(|e| e.to_string().contains("recovery: approach planned")));
+    // The press replays: the scenario with the recorded command starts the same approach.
+    let mut replay = App::new(
+        Start::prepare(
+            Scenario::from_toml(
+                &path,
+                &format!(
+                    "{text}\n[[commands]]\nat_s = {}\nrecovery_start = true\n",
+                    app.changes.iter().find(|c| c.recovery_start).unwrap().at_s
+                ),
+            )
+            .unwrap(),
+        )
+        .unwrap(),
+    );
+    for _ in 0..30 {
+        replay.advance(0.25);
+    }
+    assert!(replay.world.run.approach.as_ref().unwrap().flying());
+}
+
+/// Without a `[platform]` there is no Recover button.
+#[test]
+fn no_recover_button_without_a_platform() {
     let mut h = harness(App::new(session()));
     h.get_by_role_and_label(Role::CheckBox, "Control Panel")
         .click();

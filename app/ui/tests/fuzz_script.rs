@@ -47,7 +47,7 @@ fn fuzzed_operator_scripts_end_in_a_session_or_a_one_line_error() {
             "Inclination",
             "Twist",
             "R. V. RPM",
-            "Bow planes",
+            "Port planes",
             "Recorder",
             "Coefficients",
             "mass.mass_kg",

@@ -87,24 +87,79 @@ fn commanded(b: &Bench, group: &str) -> Vec<f64> {
         .collect()
 }
 
+/// Each fin's commanded deflection (deg), by actuator name.
+fn fin_deg(b: &Bench, name: &str) -> f64 {
+    let m = &b.world.run.sim.model;
+    let i = m.actuators.iter().position(|a| a.name == name).unwrap();
+    b.world.run.sim.actuators.actuators[i].command.to_degrees()
+}
+
 #[test]
-fn rudder_bars_move_both_rudders_unless_sep_ruds() {
+fn rudder_bars_move_both_sides_unless_sep_ruds() {
     let mut h = harness(bench());
     open(&mut h, "Control Panel");
-    set_bar(&mut h, "Stern rudders", 10.0);
+    set_bar(&mut h, "Upper rudders", 10.0);
     let ten = 10f64.to_radians();
+    // Bow & stern is the NPS AUV III's default set: all four rudders turn it alike.
     assert_eq!(commanded(h.state(), "stern_rudder"), vec![ten, ten]);
     assert_eq!(commanded(h.state(), "bow_rudder"), vec![ten, ten], "paired");
     h.get_by_label("Sep Ruds").click();
     h.run();
-    set_bar(&mut h, "Stern rudders", -5.0);
-    let five = (-5f64).to_radians();
-    assert_eq!(commanded(h.state(), "stern_rudder"), vec![five, five]);
-    assert_eq!(
-        commanded(h.state(), "bow_rudder"),
-        vec![ten, ten],
-        "separate"
-    );
+    set_bar(&mut h, "Upper rudders", -5.0);
+    for (fin, deg) in [
+        ("rudder_bow_top", -5.0),
+        ("rudder_stern_top", -5.0),
+        ("rudder_bow_bottom", 10.0),
+        ("rudder_stern_bottom", 10.0),
+    ] {
+        assert!((fin_deg(h.state(), fin) - deg).abs() < 1e-9, "{fin}");
+    }
+}
+
+#[test]
+fn a_port_plane_set_alone_reaches_only_the_port_plane() {
+    let mut h = harness(bench());
+    open(&mut h, "Control Panel");
+    h.get_by_label("Stern fins").click();
+    h.run();
+    h.get_by_label("Sep Planes").click();
+    h.run();
+    set_bar(&mut h, "Port planes", 8.0);
+    for (fin, deg) in [
+        ("stern_plane_port", 8.0),
+        ("stern_plane_stbd", 0.0),
+        ("bow_plane_port", 0.0),
+        ("bow_plane_stbd", 0.0),
+    ] {
+        assert!((fin_deg(h.state(), fin) - deg).abs() < 1e-9, "{fin}");
+    }
+    // The bow set's starboard plane alone, too: every fin can be reached.
+    h.get_by_label("Bow fins").click();
+    h.run();
+    set_bar(&mut h, "Starboard planes", -4.0);
+    assert!((fin_deg(h.state(), "bow_plane_stbd") + 4.0).abs() < 1e-9);
+    assert!((fin_deg(h.state(), "bow_plane_port")).abs() < 1e-9);
+    assert!((fin_deg(h.state(), "stern_plane_port") - 8.0).abs() < 1e-9);
+}
+
+#[test]
+fn with_bow_and_stern_the_bow_planes_pitch_the_same_way_as_the_stern_planes() {
+    let mut h = harness(bench());
+    open(&mut h, "Control Panel");
+    set_bar(&mut h, "Port planes", 6.0);
+    // Stern planes positive pitch the nose down; bow planes positive push the bow up.
+    for (fin, deg) in [
+        ("stern_plane_port", 6.0),
+        ("stern_plane_stbd", 6.0),
+        ("bow_plane_port", -6.0),
+        ("bow_plane_stbd", -6.0),
+    ] {
+        assert!((fin_deg(h.state(), fin) - deg).abs() < 1e-9, "{fin}");
+    }
+    // The bars read as the stern planes.
+    let c = &h.state().console.control;
+    assert_eq!(c.fins[2].value, 6.0);
+    assert_eq!(c.fins[3].value, 6.0);
 }
 
 #[test]
@@ -228,7 +283,7 @@ fn console_snapshot() {
         open(&mut h, panel);
     }
     advance_quietly(&mut h, 1000);
-    set_bar(&mut h, "Stern rudders", 12.5);
+    set_bar(&mut h, "Upper rudders", 12.5);
     h.run();
     if common::skip_without_adapter() {
         return;

@@ -15,6 +15,7 @@ use dynasim_sim::{Scenario, VehicleModel};
 use dynasim_ui::script::{Operation, Press, Setting, Toggle};
 use dynasim_ui::{Action, App, HostAction, Start};
 use dynasim_world::{prepare, WorldRun};
+use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use std::path::{Path, PathBuf};
@@ -59,7 +60,7 @@ fn a_recorded_session_replays_headless_to_the_same_csv_byte_for_byte() {
         ),
         (
             150,
-            Operation::Set(Setting::Fin(dynasim_ui::control::FinBar::SternRudder), 12.5),
+            Operation::Set(Setting::Fin(dynasim_ui::control::FinBar::UpperRudder), 12.5),
         ),
         (
             300,
@@ -70,6 +71,8 @@ fn a_recorded_session_replays_headless_to_the_same_csv_byte_for_byte() {
             600,
             Operation::Press(Press::Mission(dynasim_sim::mission::MissionKind::Box)),
         ),
+        // A push while the box flies: recorded, and replayed as the same force.
+        (1000, Operation::Press(Press::Push(Some(1)))),
         (1500, Operation::Press(Press::Manual)),
         (1700, Operation::Check(Toggle::Dynamics, false)),
         (1800, Operation::Check(Toggle::Dynamics, true)),
@@ -153,6 +156,68 @@ fn play_at_two_times_covers_twice_the_simulated_time_a_frame() {
     let _ = std::fs::remove_file(&file);
 }
 
+/// The Control Panel's Push: the force set beside it acts on the body for the time set, then
+/// stops; the press is kept as a `push` command.
+#[test]
+fn the_push_button_pushes_the_vehicle_for_the_time_set() {
+    let mut app = open_water();
+    app.console.open.control = true;
+    let mut h = harness(app);
+    h.get_by_role_and_label(Role::SpinButton, "Push amount")
+        .set_value_accesskit(80.0);
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "Push seconds")
+        .set_value_accesskit(1.5);
+    h.run();
+    h.get_by_label("Push").click();
+    h.run();
+    let start = h.state().world.run.sim.state.position_ned_m;
+    for _ in 0..10 {
+        h.state_mut().advance(0.1);
+    }
+    let app = h.state();
+    let sway = app.world.run.sim.state.nu[1];
+    assert!(sway > 0.02, "pushed to starboard: v = {sway} m/s");
+    assert!(app.world.run.sim.push.is_some(), "still acting at 1 s");
+    let c = app.changes.iter().find_map(|c| c.push).expect("recorded");
+    assert_eq!((c.sway_n, c.surge_n, c.for_s), (80.0, 0.0, 1.5));
+    for _ in 0..10 {
+        h.state_mut().advance(0.1);
+    }
+    let app = h.state();
+    assert!(app.world.run.sim.push.is_none(), "over after 1.5 s");
+    let moved = app.world.run.sim.state.position_ned_m - start;
+    assert!(moved.y > 0.02 && moved.y > 5.0 * moved.x.abs(), "{moved:?}");
+}
+
+#[test]
+fn the_recorders_speed_bar_plays_from_a_pause_to_below_a_quarter() {
+    let file = tmp("play-slow.toml");
+    let mut app = pool();
+    app.act(Action::Host(HostAction::Record(file.clone())));
+    for _ in 0..40 {
+        app.advance(0.05);
+    }
+    app.act(Action::Host(HostAction::RecorderOff));
+    app.act(Action::Host(HostAction::Play(file.clone())));
+    app.console.open.recorder = true;
+    let mut h = harness(app);
+    let speed = |h: &mut Harness<'_, App>, v: f64| {
+        h.get_by_role_and_label(Role::Slider, "Speed")
+            .set_value_accesskit(v);
+        h.run();
+    };
+    speed(&mut h, 0.0);
+    assert_eq!(h.state_mut().advance(0.1), 0, "0× pauses the playback");
+    speed(&mut h, 0.1);
+    // A tenth of real time: 0.1 s of wall time is one 0.01 s step (a quarter would be two).
+    assert_eq!(h.state_mut().advance(0.1), 1);
+    assert_eq!(h.state_mut().advance(0.1), 1);
+    speed(&mut h, 5.0);
+    assert_eq!(h.state_mut().advance(0.1), 50);
+    let _ = std::fs::remove_file(&file);
+}
+
 fn harness(app: App) -> Harness<'static, App> {
     common::harness(app, 1500.0, 1000.0)
 }
@@ -181,7 +246,7 @@ fn a_coefficient_slider_changes_the_turning_circle_as_the_figures_predict() {
     let req = tuned.request;
     app.perform(Operation::Set(Setting::Rpm(0), req.rpm));
     app.perform(Operation::Set(
-        Setting::Fin(dynasim_ui::control::FinBar::SternRudder),
+        Setting::Fin(dynasim_ui::control::FinBar::UpperRudder),
         req.rudder_deg,
     ));
     for _ in 0..1500 {
@@ -293,7 +358,7 @@ fn the_ghost_flies_the_base_vehicle_on_the_same_commands() {
         value: -0.02,
     }));
     app.perform(Operation::Set(
-        Setting::Fin(dynasim_ui::control::FinBar::SternRudder),
+        Setting::Fin(dynasim_ui::control::FinBar::UpperRudder),
         15.0,
     ));
     for _ in 0..200 {

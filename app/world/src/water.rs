@@ -15,7 +15,7 @@
 use crate::terrain::Terrain;
 use dynasim_sim::error::{Fields, InputError};
 use dynasim_sim::guidance::path::Segment;
-use dynasim_sim::mission::{pattern_segments, MissionSpec, RaySpec};
+use dynasim_sim::mission::{MissionSpec, RaySpec};
 use dynasim_sim::Scenario;
 use glam::DVec3;
 
@@ -160,7 +160,7 @@ fn mission(e: &Extent, f: &Fields, m: &MissionSpec) -> Result<(), InputError> {
         let depth = m.depth_m.unwrap_or(1.0);
         e.depth(f, "depth_m", depth)?;
         let scale = m.pattern_scale.unwrap_or(1.0);
-        for s in pattern_segments(m.kind, depth, scale) {
+        for s in m.pattern_path(depth) {
             let (lo, hi) = match s {
                 Segment::Line { from, to } => (from.min(to), from.max(to)),
                 Segment::Arc {

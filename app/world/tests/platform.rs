@@ -402,7 +402,9 @@ fn a_recovery_start_command_starts_the_approach_then() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.contains("commands[0].recovery_start: the scenario has no [recovery]"),
+        e.contains(
+            "commands[0].recovery_start: the scenario has no [platform] to be recovered into"
+        ),
         "{e}"
     );
 }

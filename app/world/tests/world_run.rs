@@ -320,3 +320,80 @@ fn box_and_snake_pressed_in_the_pool_session_keep_off_the_walls_and_floor() {
         }
     }
 }
+
+/// The Box, Snake and Figure 8 buttons outside the pool: enlarged to the vehicle's turning
+/// circle (REMUS 100: 6 m at full rudder, ×1.8; Healey & Lienard's NPS AUV: 20 m, ×6) and put
+/// where the whole pattern has water under it, then flown for a while without touching
+/// anything for three minutes. In the pool the NPS AUV III's patterns are the pool's, as before; in open water
+/// they are centred on the vehicle.
+#[test]
+fn patterns_are_sized_to_the_vehicle_and_put_in_free_water() {
+    use dynasim_world::patterns::{pattern_here, pattern_scale_for, PATTERN_FLOOR_CLEARANCE_M};
+    // Cruising (the guidance tests' speeds and rpm), as an operator presses the buttons.
+    for (vehicle, terrain, rpm, speed, turn_m) in [
+        ("remus100", "harbor", 1500.0, 1.5, 6.0),
+        ("nps-auv", "bay", 1500.0, 1.88, 20.0),
+    ] {
+        let text = format!(
+            "vehicle = \"{vehicle}\"\nterrain = \"{terrain}\"\nduration_s = 185.0\n\
+             [initial]\nrpm = {rpm}\nu_mps = {speed}\n"
+        );
+        let (s, t) = load(&text);
+        for kind in [MissionKind::Box, MissionKind::Snake, MissionKind::Figure8] {
+            let mut w = WorldRun::new(&s, t.clone());
+            while w.run.sim.time_s() < 5.0 {
+                w.step().unwrap();
+            }
+            let spec = pattern_here(&w, kind);
+            let scale = spec.pattern_scale.expect("scaled");
+            assert!(
+                (scale - pattern_scale_for(turn_m)).abs() < 1e-12,
+                "{vehicle}: {scale}"
+            );
+            assert!(
+                scale > 1.5,
+                "{vehicle}: the pool's patterns are too tight for it"
+            );
+            let depth = spec.depth_m.unwrap();
+            let terrain = w.terrain.clone().unwrap();
+            for seg in spec.pattern_path(depth) {
+                for k in 0..=40 {
+                    let p = seg.point_at(seg.length_m() * f64::from(k) / 40.0);
+                    let floor = terrain.depth_at_ned(p.x, p.y);
+                    assert!(
+                        floor >= depth + w.hull_half_m.z + PATTERN_FLOOR_CLEARANCE_M - 1e-9,
+                        "{vehicle} {kind:?}: floor {floor:.2} m under ({:.1}, {:.1})",
+                        p.x,
+                        p.y
+                    );
+                }
+            }
+            w.run.start_mission(&spec, Path::new("panel")).unwrap();
+            while !w.finished() {
+                w.step().unwrap();
+            }
+            let contacts: Vec<String> = w.contacts().map(|c| c.to_string()).collect();
+            assert!(contacts.is_empty(), "{vehicle} {kind:?}: {contacts:?}");
+        }
+    }
+    // The pool keeps the pool's patterns.
+    let session = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/session.toml"),
+    )
+    .unwrap();
+    let (s, t) = load(&session);
+    let w = WorldRun::new(&s, t);
+    let spec = pattern_here(&w, MissionKind::Box);
+    assert_eq!((spec.pattern_scale, spec.pattern_origin_m), (None, None));
+    // Open water: centred on the vehicle.
+    let (s, t) = load("vehicle = \"remus100\"\nduration_s = 10.0\n[initial]\nx_m = 100.0\ny_m = -50.0\nz_m = 5.0\n");
+    let w = WorldRun::new(&s, t);
+    let spec = pattern_here(&w, MissionKind::Figure8);
+    let scale = spec.pattern_scale.unwrap();
+    let o = spec.pattern_origin_m.unwrap();
+    let centre = [o[0] + 9.2 * scale, o[1] + 17.92 * scale];
+    assert!(
+        (centre[0] - 100.0).abs() < 1e-9 && (centre[1] + 50.0).abs() < 1e-9,
+        "{centre:?}"
+    );
+}

@@ -2,7 +2,7 @@
 //! [`Mission`]: the waypoints, the guidance law (built in `law`), the switching rule and the
 //! path with its follower.
 
-use super::patterns::{pattern_segments, segment_start};
+use super::patterns::{pattern_segments_at, segment_start};
 use super::rays::ray_segments;
 use super::{
     Mission, MissionKind, MissionSpec, PathMethodName, PathSpec, SwitchingName,
@@ -49,8 +49,13 @@ impl MissionSpec {
     fn check_kind_fields(&self, f: &Fields) -> Result<(), InputError> {
         use MissionKind::{Box, Figure8, Snake, Waypoints};
         const PATTERNS: &[MissionKind] = &[Box, Snake, Figure8];
-        let fields: [(&str, bool, &[MissionKind]); 6] = [
+        let fields: [(&str, bool, &[MissionKind]); 7] = [
             ("pattern_scale", self.pattern_scale.is_some(), PATTERNS),
+            (
+                "pattern_origin_m",
+                self.pattern_origin_m.is_some(),
+                PATTERNS,
+            ),
             ("path", self.path.is_some(), &[Waypoints]),
             (
                 "leg_from_start",
@@ -309,7 +314,9 @@ impl MissionSpec {
     ) -> Result<PathFollower, InputError> {
         let depth = f.non_negative("depth_m", self.depth_m.unwrap_or(1.0))?;
         let scale = f.positive("pattern_scale", self.pattern_scale.unwrap_or(1.0))?;
-        let mut pattern = pattern_segments(self.kind, depth, scale);
+        let origin = self.pattern_origin_m.unwrap_or([0.0, 0.0]);
+        f.finite_each("pattern_origin_m", &origin)?;
+        let mut pattern = pattern_segments_at(self.kind, depth, scale, origin);
         // The pattern is joined where the vehicle is nearest to it: the loop starts with the
         // segment after the nearest one, reached straight from the start (a start on the
         // pattern flies the rest of its segment). Joining at a fixed first corner could ask

@@ -31,7 +31,7 @@ mod run;
 mod spec;
 
 pub use path_spec::{PathMethodName, PathSpec};
-pub use patterns::pattern_segments;
+pub use patterns::{pattern_segments, pattern_segments_at};
 pub use rays::RaySpec;
 pub use run::MissionRun;
 pub use spec::{MissionSpec, WaypointSpec};

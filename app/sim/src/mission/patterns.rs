@@ -103,6 +103,49 @@ fn along_length(kind: MissionKind, depth_m: f64, scale: f64) -> Vec<Segment> {
     }
 }
 
+/// The pattern `kind` at `depth_m`, enlarged by `scale` about the pool frame's origin and then
+/// moved so that origin is at `origin_ne_m` (north, east; m): the pattern in open water or a
+/// harbor, away from the NED origin.
+pub fn pattern_segments_at(
+    kind: MissionKind,
+    depth_m: f64,
+    scale: f64,
+    origin_ne_m: [f64; 2],
+) -> Vec<Segment> {
+    let by = DVec3::new(origin_ne_m[0], origin_ne_m[1], 0.0);
+    pattern_segments(kind, depth_m, scale)
+        .into_iter()
+        .map(|s| match s {
+            Segment::Line { from, to } => Segment::Line {
+                from: from + by,
+                to: to + by,
+            },
+            Segment::Arc {
+                center,
+                radius_m,
+                clockwise,
+                start_angle_rad,
+                sweep_rad,
+            } => Segment::Arc {
+                center: center + by,
+                radius_m,
+                clockwise,
+                start_angle_rad,
+                sweep_rad,
+            },
+            Segment::Circle {
+                center,
+                radius_m,
+                clockwise,
+            } => Segment::Circle {
+                center: center + by,
+                radius_m,
+                clockwise,
+            },
+        })
+        .collect()
+}
+
 /// Where a segment starts.
 pub(super) fn segment_start(s: &Segment) -> DVec3 {
     s.point_at(0.0)

@@ -112,6 +112,10 @@ pub struct MissionSpec {
     /// Enlarge a pool pattern by this factor (default 1: the real pool).
     #[serde(default)]
     pub pattern_scale: Option<f64>,
+    /// Where a pool pattern's frame (the pool's corner, about which it is enlarged) is put:
+    /// north and east (m; default the NED origin, where the real pool is).
+    #[serde(default)]
+    pub pattern_origin_m: Option<[f64; 2]>,
     /// How the waypoints are joined (straight legs when omitted).
     #[serde(default)]
     pub path: Option<PathSpec>,
@@ -195,6 +199,7 @@ impl MissionSpec {
             depth_control: DepthControl::default(),
             sliding_mode: None,
             pattern_scale: None,
+            pattern_origin_m: None,
             path: None,
             autopilot: None,
             s0_m: None,
@@ -234,6 +239,16 @@ impl MissionSpec {
             kind,
             speed_through_water_mps.max(PATTERN_MIN_SPEED_MPS),
             depth_m.max(PATTERN_MIN_DEPTH_M),
+        )
+    }
+
+    /// A pattern mission's segments at `depth_m`, at its scale and origin.
+    pub fn pattern_path(&self, depth_m: f64) -> Vec<crate::guidance::path::Segment> {
+        super::pattern_segments_at(
+            self.kind,
+            depth_m,
+            self.pattern_scale.unwrap_or(1.0),
+            self.pattern_origin_m.unwrap_or([0.0, 0.0]),
         )
     }
 

@@ -57,6 +57,19 @@ fn default_lost() -> f64 {
 }
 
 impl ApproachSpec {
+    /// The approach of a scenario with a `[platform]` but no `[recovery]`: the study's planner
+    /// and controllers, started only by the Recover button (or a `recovery_start` command),
+    /// the vehicle as the file gives it (no ballast).
+    pub fn on_request() -> ApproachSpec {
+        ApproachSpec {
+            at_s: f64::INFINITY,
+            neutral_buoyancy: false,
+            lost_m: default_lost(),
+            plan: PlanSpec::default(),
+            control: ControlGains::default(),
+        }
+    }
+
     /// Checks the table (`f`: the scenario's top level) for `model` (already ballasted if
     /// asked) and a run of `duration_s` at `dt_s`.
     pub fn check(

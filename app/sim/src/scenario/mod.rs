@@ -30,7 +30,8 @@ use crate::limits::MAX_START_M;
 pub use crate::simulation::Mode;
 pub use schedule::{MissionChange, TimedCasualty, TimedCommand, GROUP_KEYS};
 pub use spec::{
-    CasualtyKind, CasualtySpec, CommandSpec, CurrentSpec, InitialSpec, ScenarioSpec, WaterSpec,
+    CasualtyKind, CasualtySpec, CommandSpec, CurrentSpec, InitialSpec, PushSpec, ScenarioSpec,
+    WaterSpec,
 };
 
 use crate::catalog;
@@ -528,18 +529,58 @@ fn commands(
             settings: resolve_command(&cf, c, model)?,
             holds,
             sonars: operator::resolve_sonars(&cf, c, &sonar_names)?,
-            recovery_start: match (c.recovery_start, &spec.recovery) {
-                (true, None) => {
+            push: match &c.push {
+                None => None,
+                Some(p) => Some(check_push(&cf.table("push"), p)?),
+            },
+            recovery_start: match (c.recovery_start, &spec.recovery, &spec.platform) {
+                (true, None, None) => {
                     return Err(cf.invalid(
                         "recovery_start",
-                        "the scenario has no [recovery] approach to start",
+                        "the scenario has no [platform] to be recovered into",
                     ))
                 }
-                (on, _) => on,
+                (true, None, Some(_)) => {
+                    if let Err(why) = crate::recovery::fly::Drive::of(model) {
+                        return Err(cf.invalid(
+                            "recovery_start",
+                            format!("the recovery controller cannot fly it: {why}"),
+                        ));
+                    }
+                    true
+                }
+                (on, _, _) => on,
             },
         });
     }
     Ok(commands)
+}
+
+/// The largest push force (N) or moment (N·m) a command may give: a thousand times what any
+/// built-in vehicle's screws deliver, so a typo in the exponent is caught.
+pub const MAX_PUSH: f64 = 1.0e6;
+
+/// The longest push (s).
+pub const MAX_PUSH_S: f64 = 86_400.0;
+
+/// A `push` table checked: finite forces and moments within [`MAX_PUSH`], a duration above
+/// zero and within [`MAX_PUSH_S`].
+fn check_push(f: &Fields, p: &PushSpec) -> Result<PushSpec, InputError> {
+    let names = [
+        "surge_n", "sway_n", "heave_n", "roll_nm", "pitch_nm", "yaw_nm",
+    ];
+    for (name, v) in names.into_iter().zip(p.wrench()) {
+        f.in_range(
+            name,
+            v,
+            -MAX_PUSH,
+            MAX_PUSH,
+            if name.ends_with("nm") { "N·m" } else { "N" },
+        )?;
+    }
+    f.positive("for_s", p.for_s)?;
+    f.in_range("for_s", p.for_s, 0.0, MAX_PUSH_S, "s")?;
+    Ok(*p)
 }
 
 /// `[mission]`: built once to validate (each run builds its own), and the vehicle able to

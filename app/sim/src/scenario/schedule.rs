@@ -33,6 +33,8 @@ pub struct TimedCommand {
     pub sonars: Vec<(usize, bool)>,
     /// The `[recovery]` approach started now.
     pub recovery_start: bool,
+    /// A push started now.
+    pub push: Option<super::PushSpec>,
 }
 
 /// A mission started or stopped by a command.

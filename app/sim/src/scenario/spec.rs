@@ -162,6 +162,47 @@ pub struct CurrentSpec {
     pub time_constant_s: Option<f64>,
 }
 
+/// A push: a force (N) and a moment (N·m) in the body frame (x forward, y starboard, z down),
+/// held for `for_s` seconds from the command's time, added to the hydrodynamic step's forces.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PushSpec {
+    /// Along the body x axis (N).
+    #[serde(default)]
+    pub surge_n: f64,
+    /// Along the body y axis (N).
+    #[serde(default)]
+    pub sway_n: f64,
+    /// Along the body z axis (N).
+    #[serde(default)]
+    pub heave_n: f64,
+    /// About the body x axis (N·m).
+    #[serde(default)]
+    pub roll_nm: f64,
+    /// About the body y axis (N·m).
+    #[serde(default)]
+    pub pitch_nm: f64,
+    /// About the body z axis (N·m).
+    #[serde(default)]
+    pub yaw_nm: f64,
+    /// How long it acts (s).
+    pub for_s: f64,
+}
+
+impl PushSpec {
+    /// The force and moment as one body-frame vector (N, N·m).
+    pub fn wrench(&self) -> [f64; 6] {
+        [
+            self.surge_n,
+            self.sway_n,
+            self.heave_n,
+            self.roll_nm,
+            self.pitch_nm,
+            self.yaw_nm,
+        ]
+    }
+}
+
 /// One `[[commands]]` entry: what changes at `at_s`; fields not named keep their previous
 /// command. Besides open-loop actuator settings and the holds it carries out what DYNASIM's
 /// console can do (Magrino 1991, App. C): start or stop a mission, Neutral, the Dynamics box,
@@ -255,6 +296,11 @@ pub struct CommandSpec {
     /// Control Panel's Recover button; again after an earlier approach ended). Last of all.
     #[serde(default, skip_serializing_if = "is_false")]
     pub recovery_start: bool,
+    /// Push the vehicle: a force and moment on the body for a while (the Control Panel's
+    /// Push; Magrino 1991 lists a disrupting force among the simulator's uses). A later push
+    /// replaces one still acting.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub push: Option<PushSpec>,
     /// Neutral: the mission stops, every hold and hover ends, every fin and screw is commanded
     /// to zero ([`crate::ScenarioRun::neutral`]).
     #[serde(default, skip_serializing_if = "is_false")]

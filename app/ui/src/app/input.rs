@@ -167,15 +167,17 @@ impl App {
         if !focused {
             let fin = |app: &App, bar: FinBar| app.console.control.fins[bar as usize].value;
             let nudges = [
-                (Key::ArrowLeft, FinBar::SternRudder, 2.0),
-                (Key::ArrowRight, FinBar::SternRudder, -2.0),
-                (Key::ArrowUp, FinBar::SternPlane, -2.0),
-                (Key::ArrowDown, FinBar::SternPlane, 2.0),
+                (Key::ArrowLeft, FinBar::UpperRudder, 2.0),
+                (Key::ArrowRight, FinBar::UpperRudder, -2.0),
+                (Key::ArrowUp, FinBar::PortPlane, -2.0),
+                (Key::ArrowDown, FinBar::PortPlane, 2.0),
             ];
             for (key, bar, by) in nudges {
                 if pressed(key) {
                     let v = fin(self, bar) + by;
-                    self.perform(Operation::Set(Setting::Fin(bar), v));
+                    for a in self.console.control.set_pair(bar, v) {
+                        self.act(a);
+                    }
                 }
             }
         }

@@ -392,6 +392,13 @@ impl App {
                 Press::Mission(kind) => self.act(Action::Mission(kind)),
                 Press::Manual => self.act(Action::Manual),
                 Press::Recover => self.act(Action::Recover),
+                Press::Push(axis) => {
+                    if let Some(k) = axis {
+                        self.console.control.push_axis = k;
+                    }
+                    let a = self.console.control.push();
+                    self.act(a);
+                }
                 Press::Neutral => {
                     let a = self.console.control.neutral();
                     self.act(a);
@@ -404,6 +411,21 @@ impl App {
                 }
                 Press::Screenshot => self.ask_screenshot(),
                 Press::FitToLog => self.host(HostAction::FitToLog),
+                Press::FinSet(set) => {
+                    if self.console.control.has_bow || set == crate::control::FinSet::Stern {
+                        self.console.control.choose_set(set);
+                        self.console.control.follow(&self.world.run);
+                    } else {
+                        self.say(
+                            format!(
+                                "{}: {} has no bow fins",
+                                set.label(),
+                                self.world.run.sim.model.spec.name
+                            ),
+                            true,
+                        );
+                    }
+                }
             },
             Operation::Check(t, on) => self.check(t, on),
             Operation::Set(s, v) => match s {
@@ -433,6 +455,11 @@ impl App {
                     }
                 }
                 Setting::Warp => self.clock.set_warp(v),
+                Setting::PushAmount => {
+                    let max = crate::control::MAX_PANEL_PUSH;
+                    self.console.control.push_amount = v.clamp(-max, max);
+                }
+                Setting::PushSeconds => self.console.control.push_for_s = v.clamp(0.01, 600.0),
             },
             Operation::Tune(key, value) => self.host(HostAction::Coefficient { key, value }),
         }
@@ -646,17 +673,17 @@ impl App {
 
     /// The Recorder and the Coefficients panels (bottom left, as the manual places them).
     fn tool_windows(&mut self, ctx: &egui::Context) -> Vec<Action> {
+        use crate::layout::{placed, Slot};
         let mut out = Vec::new();
-        let screen = ctx.content_rect();
         let area = crate::console::work_area(ctx);
         let mut open = self.console.open;
         let status = self.recorder_status();
-        egui::Window::new(Panel::Recorder.label())
+        let layout = &mut self.console.layout;
+        let win = egui::Window::new(Panel::Recorder.label())
             .constrain_to(area)
             .open(&mut open.recorder)
-            .pivot(egui::Align2::LEFT_BOTTOM)
-            .default_pos(screen.left_bottom() + egui::vec2(250.0, -34.0))
-            .resizable(false)
+            .resizable(false);
+        placed(win, layout, ctx, Slot::Panel(Panel::Recorder))
             .show(ctx, |ui| out.extend(self.recorder_panel.ui(ui, &status)));
         if open.coefficients {
             if let Err(e) = self.tuned() {
@@ -667,17 +694,21 @@ impl App {
         let error = self.tuning_error.clone();
         if let Some(tuned) = self.tuned.as_ref() {
             let panel = &mut self.coefficients_panel;
-            egui::Window::new(Panel::Coefficients.label())
+            let win = egui::Window::new(Panel::Coefficients.label())
                 .constrain_to(area)
-                .open(&mut open.coefficients)
-                .pivot(egui::Align2::LEFT_BOTTOM)
-                .default_pos(screen.left_bottom() + egui::vec2(8.0, -160.0))
-                .show(ctx, |ui| {
-                    if let Some(e) = &error {
-                        ui.colored_label(egui::Color32::from_rgb(230, 60, 60), e);
-                    }
-                    out.extend(panel.ui(ui, tuned));
-                });
+                .open(&mut open.coefficients);
+            placed(
+                win,
+                &mut self.console.layout,
+                ctx,
+                Slot::Panel(Panel::Coefficients),
+            )
+            .show(ctx, |ui| {
+                if let Some(e) = &error {
+                    ui.colored_label(egui::Color32::from_rgb(230, 60, 60), e);
+                }
+                out.extend(panel.ui(ui, tuned));
+            });
         }
         self.console.open = open;
         out
