@@ -1,12 +1,9 @@
 // The console's painter (app/dynasim/src/painter.rs): egui's triangles over the 3-D view.
 //
-// The same colour arithmetic as egui-wgpu's shader (vertex colours and textures in gamma
-// space, premultiplied; dithered to eight bits; converted to linear for an sRGB target), in two
-// pipelines: `fs_solid_*` for the triangles egui paints in a flat colour (window fills, frames,
-// charts, slider rails: most of the console's pixels), which need no texture, and
-// `fs_textured_*` for glyphs and pictures. On a software rasterizer the texture fetch is most
-// of a fragment's cost, and a flat fill multiplies by the atlas' white texel, 1.0 exactly, so
-// both give the same pixels as one textured pipeline would.
+// The same colour arithmetic as egui-wgpu's shader (vertex colours times the texture, in gamma
+// space, premultiplied; dithered to eight bits when asked; converted to linear for an sRGB
+// target), without its uniform branch to a manual bilinear filter, which a software rasterizer
+// evaluates beside the hardware sample.
 
 struct VertexOutput {
     @location(0) uv: vec2<f32>,
@@ -73,16 +70,6 @@ fn dithered(gamma: vec4<f32>, frag: vec4<f32>) -> vec4<f32> {
 
 fn to_linear(gamma: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(linear_from_gamma(gamma.rgb), gamma.a);
-}
-
-@fragment
-fn fs_solid_linear(in: VertexOutput) -> @location(0) vec4<f32> {
-    return to_linear(dithered(in.colour, in.position));
-}
-
-@fragment
-fn fs_solid_gamma(in: VertexOutput) -> @location(0) vec4<f32> {
-    return dithered(in.colour, in.position);
 }
 
 @fragment

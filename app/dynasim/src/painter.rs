@@ -1,43 +1,35 @@
 //! The console's painter: egui's triangles drawn over the 3-D view with `shaders/console.wgsl`.
 //!
-//! egui-wgpu draws every triangle with one pipeline that samples egui's texture atlas, flat
-//! fills included (they sample its white texel). On a software rasterizer (lavapipe, llvmpipe)
-//! that texture fetch is most of a fragment's cost, and the console's flat fills (window
-//! backgrounds, frames, slider rails, the strip charts' lines) are most of its pixels: with the
-//! Control Panel, Velocities and Sonar open at 1280×720 egui-wgpu's pass took 48 ms of a frame
-//! there, of which 35 ms were texture fetches of white. This painter splits each of egui's
-//! meshes, in paint order, into runs of flat triangles (every corner at
-//! [`egui::epaint::WHITE_UV`] of the font atlas) drawn by a pipeline without a texture, and runs
-//! of textured ones (glyphs, pictures) drawn as egui-wgpu would. The colour arithmetic is
-//! egui-wgpu's, so the pixels are the same; on a GPU, where a fetch costs nothing, it changes
-//! nothing but the number of draw calls.
+//! Why not egui-wgpu's own renderer: on a software rasterizer (lavapipe, llvmpipe) its shader
+//! costs most of a frame. Its fragment shader branches on a uniform to a manual four-tap
+//! bilinear filter that llvmpipe evaluates alongside the hardware sample, and into an sRGB
+//! target every pixel is converted to linear, encoded back and decoded again to blend. With
+//! the Control Panel, Velocities and Sonar open at 1280×720 its pass took 48 ms of an 80 ms
+//! frame on this project's 2-core machine. This painter has one pipeline with the same colour
+//! arithmetic as egui-wgpu (premultiplied vertex colours times the texture, in gamma space),
+//! and the window gives it, on a software rasterizer, a view of the surface without the sRGB
+//! encoding (egui's preferred gamma-space target, no dithering), which brings that pass to
+//! about 17 ms; on a GPU it draws through the sRGB view with dithering, pixel for pixel as
+//! egui-wgpu does. (Splitting flat fills into a pipeline without the texture fetch paid only
+//! while the target was sRGB; in gamma space the extra draw calls cost more than it saves.)
 //!
 //! egui-wgpu's [`egui_wgpu::Renderer`] still owns the textures (uploads, frees, bind groups):
-//! this painter's textured pipeline declares the same bind group layout, which wgpu
-//! deduplicates, so egui-wgpu's bind groups bind to it.
+//! this painter's pipeline declares the same bind group layout, which wgpu deduplicates, so
+//! egui-wgpu's bind groups bind to it.
 
 use dynasim_render::wgpu;
-use egui::epaint::{Primitive, Vertex, WHITE_UV};
+use egui::epaint::{Primitive, Vertex};
 use egui::{ClippedPrimitive, TextureId};
 use std::num::NonZeroU64;
 use std::ops::Range;
-
-/// How a run of triangles is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    /// In a flat colour (every corner at the atlas' white texel).
-    Flat,
-    /// Sampled from a texture (glyphs, pictures).
-    Textured(TextureId),
-}
 
 /// One draw: a run of triangles of one kind under one clip rectangle.
 #[derive(Debug, Clone, PartialEq)]
 struct Draw {
     /// x, y, width, height in pixels.
     scissor: [u32; 4],
-    /// How.
-    kind: Kind,
+    /// The texture.
+    texture: TextureId,
     /// Into the frame's index buffer.
     indices: Range<u32>,
 }
@@ -53,13 +45,15 @@ struct Locals {
 
 /// Draws egui's output with two pipelines (flat and textured).
 pub struct Painter {
-    solid: wgpu::RenderPipeline,
-    textured: wgpu::RenderPipeline,
+    pipeline: wgpu::RenderPipeline,
     locals: wgpu::Buffer,
     locals_group: wgpu::BindGroup,
     vertices: Option<wgpu::Buffer>,
     indices: Option<wgpu::Buffer>,
     draws: Vec<Draw>,
+    /// Dither to eight bits (egui-wgpu's default); off on a software rasterizer, where it is
+    /// a per-pixel cost that moves a colour by at most one level.
+    pub dithering: bool,
     /// The frame's vertices and indices, kept to reuse their allocations.
     vertex_data: Vec<Vertex>,
     index_data: Vec<u32>,
@@ -186,15 +180,8 @@ impl Painter {
             })
         };
         Painter {
-            solid: pipeline(
-                "console flat",
-                &[Some(&locals_layout)],
-                "vs_main".into(),
-                format!("fs_solid_{linear}"),
-                Some(blend),
-            ),
-            textured: pipeline(
-                "console textured",
+            pipeline: pipeline(
+                "console",
                 &[Some(&locals_layout), Some(&texture_layout)],
                 "vs_main".into(),
                 format!("fs_textured_{linear}"),
@@ -205,6 +192,7 @@ impl Painter {
             vertices: None,
             indices: None,
             draws: Vec::new(),
+            dithering: true,
             vertex_data: Vec::new(),
             index_data: Vec::new(),
         }
@@ -224,13 +212,14 @@ impl Painter {
                 size_px[0] as f32 / pixels_per_point,
                 size_px[1] as f32 / pixels_per_point,
             ],
-            dithering: 1,
+            dithering: u32::from(self.dithering),
             unused: 0,
         };
         queue.write_buffer(&self.locals, 0, bytemuck::bytes_of(&locals));
         let (draws, vertices, indices) =
             (&mut self.draws, &mut self.vertex_data, &mut self.index_data);
         split(jobs, size_px, pixels_per_point, draws, vertices, indices);
+
         upload(
             device,
             queue,
@@ -254,24 +243,13 @@ impl Painter {
         };
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-        // The pipeline set: flat (0) or textured (1).
-        let mut set = None;
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.locals_group, &[]);
         for d in &self.draws {
-            let (which, pipeline) = match d.kind {
-                Kind::Flat => (0, &self.solid),
-                Kind::Textured(_) => (1, &self.textured),
+            let Some(t) = egui.texture(&d.texture) else {
+                continue;
             };
-            if set != Some(which) {
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &self.locals_group, &[]);
-                set = Some(which);
-            }
-            if let Kind::Textured(id) = d.kind {
-                let Some(t) = egui.texture(&id) else {
-                    continue;
-                };
-                pass.set_bind_group(1, &t.bind_group, &[]);
-            }
+            pass.set_bind_group(1, &t.bind_group, &[]);
             let [x, y, w, h] = d.scissor;
             pass.set_scissor_rect(x, y, w, h);
             pass.draw_indexed(d.indices.clone(), 0, 0..1);
@@ -372,8 +350,8 @@ fn scissor(clip: egui::Rect, ppp: f32, size_px: [u32; 2]) -> [u32; 4] {
     [x0, y0, x1 - x0, y1 - y0]
 }
 
-/// Splits `jobs` into runs of flat and textured triangles, in paint order: the draws, and
-/// one vertex and one index list for all of them.
+/// `jobs` as draws in paint order, one per texture and clip rectangle, with one vertex and
+/// one index list for all of them (each mesh's indices moved to its place in the list).
 fn split(
     jobs: &[ClippedPrimitive],
     size_px: [u32; 2],
@@ -394,31 +372,27 @@ fn split(
             continue;
         }
         let base = vertices.len() as u32;
+        let n = mesh.vertices.len() as u32;
         vertices.extend_from_slice(&mesh.vertices);
-        let atlas = mesh.texture_id == TextureId::default();
+        let at = indices.len() as u32;
+        // An index past the mesh's vertices would read another mesh's: such a triangle is
+        // left out.
         for tri in mesh.indices.chunks_exact(3) {
-            let corners = tri.iter().map(|&i| mesh.vertices.get(i as usize));
-            let Some(corners) = corners.collect::<Option<Vec<&Vertex>>>() else {
-                continue;
-            };
-            let flat = atlas && corners.iter().all(|v| v.uv == WHITE_UV);
-            let kind = if flat {
-                Kind::Flat
-            } else {
-                Kind::Textured(mesh.texture_id)
-            };
-            let at = indices.len() as u32;
-            indices.extend(tri.iter().map(|&i| base + i));
-            match draws.last_mut() {
-                Some(d) if d.kind == kind && d.scissor == rect && d.indices.end == at => {
-                    d.indices.end = at + 3;
-                }
-                _ => draws.push(Draw {
-                    scissor: rect,
-                    kind,
-                    indices: at..at + 3,
-                }),
+            if tri.iter().all(|&i| i < n) {
+                indices.extend(tri.iter().map(|&i| base + i));
             }
+        }
+        let end = indices.len() as u32;
+        match draws.last_mut() {
+            Some(d) if d.texture == mesh.texture_id && d.scissor == rect && d.indices.end == at => {
+                d.indices.end = end;
+            }
+            _ if end > at => draws.push(Draw {
+                scissor: rect,
+                texture: mesh.texture_id,
+                indices: at..end,
+            }),
+            _ => {}
         }
     }
 }
@@ -426,7 +400,7 @@ fn split(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use egui::epaint::Mesh;
+    use egui::epaint::{Mesh, WHITE_UV};
     use egui::{pos2, Color32, Rect};
 
     fn mesh(texture: TextureId, corners: &[(egui::Pos2, Color32)]) -> Mesh {
@@ -453,51 +427,54 @@ mod tests {
     }
 
     #[test]
-    fn triangles_split_into_flat_and_textured_runs_in_paint_order() {
-        let o = (WHITE_UV, Color32::from_rgb(27, 27, 27));
-        let edge = (WHITE_UV, Color32::TRANSPARENT);
-        let glyph = (pos2(0.5, 0.5), Color32::WHITE);
+    fn meshes_join_into_one_draw_per_texture_and_clip_in_paint_order() {
+        let w = (WHITE_UV, Color32::from_gray(27));
         let all = Rect::from_min_max(pos2(0.0, 0.0), pos2(100.0, 50.0));
         let font = TextureId::default();
         let picture = TextureId::User(7);
+        let mut broken = mesh(font, &[w, w, w, w, w, w]);
+        broken.indices[4] = 99;
         let jobs = [
-            // two fills, a glyph, a feathered edge and a fill
+            job(mesh(font, &[w, w, w, w, w, w]), all),
+            // the same texture and clip: the same draw
+            job(mesh(font, &[w, w, w]), all),
+            job(mesh(picture, &[w, w, w]), all),
+            // another clip rectangle starts another draw
             job(
-                mesh(font, &[o, o, o, o, o, o, o, glyph, o, o, o, edge, o, o, o]),
-                all,
-            ),
-            // a picture's triangles are textured even at uv (0, 0)
-            job(mesh(picture, &[o, o, o]), all),
-            // another clip rectangle starts another run
-            job(
-                mesh(font, &[o, o, o]),
+                mesh(font, &[w, w, w]),
                 Rect::from_min_max(pos2(10.0, 10.0), pos2(20.0, 20.0)),
             ),
             // an empty clip rectangle draws nothing
             job(
-                mesh(font, &[o, o, o]),
+                mesh(font, &[w, w, w]),
                 Rect::from_min_max(pos2(5.0, 5.0), pos2(5.0, 9.0)),
             ),
+            // a triangle indexing past its mesh is left out, the rest drawn
+            job(broken, all),
         ];
         let (mut d, mut v, mut i) = (Vec::new(), Vec::new(), Vec::new());
         split(&jobs, [200, 100], 2.0, &mut d, &mut v, &mut i);
-        let kinds: Vec<_> = d.iter().map(|d| (d.kind, d.indices.clone())).collect();
+        let kinds: Vec<_> = d.iter().map(|d| (d.texture, d.indices.clone())).collect();
         assert_eq!(
             kinds,
             [
-                (Kind::Flat, 0..6),
-                (Kind::Textured(font), 6..9),
-                (Kind::Flat, 9..15),
-                (Kind::Textured(picture), 15..18),
-                (Kind::Flat, 18..21),
+                (font, 0..9),
+                (picture, 9..12),
+                (font, 12..15),
+                (font, 15..18),
             ]
         );
         assert_eq!(d[0].scissor, [0, 0, 200, 100]);
-        assert_eq!(d[4].scissor, [20, 20, 20, 20]);
-        assert_eq!(v.len(), 21, "the empty clip's vertices are left out");
+        assert_eq!(d[2].scissor, [20, 20, 20, 20]);
         // Indices point at each mesh's own vertices in the joined list.
-        assert_eq!(&i[15..18], &[15, 16, 17]);
-        assert_eq!(&i[18..21], &[18, 19, 20]);
+        assert_eq!(&i[9..12], &[9, 10, 11]);
+        assert_eq!(&i[12..15], &[12, 13, 14]);
+        assert_eq!(
+            &i[15..18],
+            &[15, 16, 17],
+            "the broken mesh's first triangle"
+        );
+        assert_eq!(v.len(), 21, "the empty clip's vertices are left out");
     }
 
     #[test]

@@ -202,6 +202,8 @@ struct Live {
     egui: egui_wgpu::Renderer,
     /// egui's triangles.
     painter: Painter,
+    /// The format the console is drawn through (the surface's, or its non-sRGB twin).
+    console_format: wgpu::TextureFormat,
     scenery_generation: u64,
     /// The last frame's picture, kept only when a screenshot at the end is asked for.
     last_picture: Option<Picture>,
@@ -246,6 +248,14 @@ impl Live {
             .or_else(|| caps.formats.first().copied())
             .ok_or_else(|| cannot_open("the surface offers no texture format"))?;
         let size = window.inner_size();
+        // On a software rasterizer the console is drawn through a view of the surface without
+        // its sRGB encoding, in gamma space as egui paints (its preferred target): no colour
+        // conversions per pixel on the CPU. A GPU draws it as before, through the sRGB view.
+        let console_format = if gpu.software && format.is_srgb() {
+            format.remove_srgb_suffix()
+        } else {
+            format
+        };
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             format,
@@ -262,7 +272,11 @@ impl Live {
                 .first()
                 .copied()
                 .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![],
+            view_formats: if console_format != format {
+                vec![console_format]
+            } else {
+                vec![]
+            },
             color_space: wgpu::SurfaceColorSpace::Auto,
         };
         surface.configure(&gpu.device, &config);
@@ -276,7 +290,8 @@ impl Live {
             .unwrap_or(if gpu.software || !supported { 1 } else { 4 });
         let egui =
             egui_wgpu::Renderer::new(&gpu.device, format, egui_wgpu::RendererOptions::default());
-        let painter = Painter::new(&gpu.device, format);
+        let mut painter = Painter::new(&gpu.device, console_format);
+        painter.dithering = !gpu.software;
         let egui_ctx = egui::Context::default();
         let egui_state = egui_winit::State::new(
             egui_ctx,
@@ -297,6 +312,7 @@ impl Live {
             egui_state,
             egui,
             painter,
+            console_format,
             scenery_generation: app.scenery_generation,
             last_picture: None,
         })
@@ -386,11 +402,13 @@ impl Live {
             let view = frame
                 .texture
                 .create_view(&wgpu::TextureViewDescriptor::default());
+            let console = self.console_view(&frame.texture);
+            let views = (&view, &console);
             match split.as_deref_mut() {
                 None => {
                     self.update_textures(&mut out.textures_delta);
                     let mut encoder = encoder(&gpu, "window");
-                    self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
+                    self.encode(&mut encoder, views, (&camera, &f), &jobs, &screen);
                     gpu.queue.submit([encoder.finish()]);
                 }
                 Some(s) => {
@@ -406,7 +424,7 @@ impl Live {
                     let mut e = encoder(&gpu, "egui");
                     self.painter
                         .prepare(&gpu.device, &gpu.queue, &jobs, size_px(&screen), ppp);
-                    self.egui_pass(&mut e, &view);
+                    self.egui_pass(&mut e, &console);
                     gpu.queue.submit([e.finish()]);
                     wait(&gpu);
                     s.egui_ms = ms_since(t0);
@@ -435,11 +453,18 @@ impl Live {
                 dimension: wgpu::TextureDimension::D2,
                 format: self.config.format,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
+                view_formats: &[self.console_format],
             });
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let console = self.console_view(&texture);
             let mut encoder = encoder(&gpu, "screenshot");
-            self.encode(&mut encoder, &view, (&camera, &f), &jobs, &screen);
+            self.encode(
+                &mut encoder,
+                (&view, &console),
+                (&camera, &f),
+                &jobs,
+                &screen,
+            );
             self.last_picture = Some(read_back(&gpu, encoder, &texture)?);
         }
         self.free_textures(&mut out.textures_delta);
@@ -463,11 +488,20 @@ impl Live {
         }
     }
 
-    /// Encodes the scene (`frame` seen from its camera) and the console over it into `view`.
+    /// A view of `texture` in the console's format.
+    fn console_view(&self, texture: &wgpu::Texture) -> wgpu::TextureView {
+        texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.console_format),
+            ..Default::default()
+        })
+    }
+
+    /// Encodes the scene (`frame` seen from its camera) into the first view and the console
+    /// over it into the second (two views of one texture).
     fn encode(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
-        view: &wgpu::TextureView,
+        views: (&wgpu::TextureView, &wgpu::TextureView),
         frame: (&dynasim_scene::Camera, &dynasim_scene::FrameMeshes),
         jobs: &[egui::ClippedPrimitive],
         screen: &egui_wgpu::ScreenDescriptor,
@@ -481,8 +515,8 @@ impl Live {
             screen.pixels_per_point,
         );
         let size = (screen.size_in_pixels[0], screen.size_in_pixels[1]);
-        self.scene_pass(encoder, view, size, frame);
-        self.egui_pass(encoder, view);
+        self.scene_pass(encoder, views.0, size, frame);
+        self.egui_pass(encoder, views.1);
     }
 
     /// The 3-D pass into `view`.
