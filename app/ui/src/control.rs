@@ -513,12 +513,12 @@ impl ControlPanel {
             for k in 0..6 {
                 let b = self.rpm[k];
                 let mut v = b.value;
-                ui.spacing_mut().slider_width = 70.0;
+                ui.spacing_mut().slider_width = 60.0;
                 let r = ui
                     .add_enabled(
                         b.present && !self.flying,
                         Slider::new(&mut v, -b.limit..=b.limit)
-                            .fixed_decimals(0)
+                            .fixed_decimals(1)
                             .text(RPM_BARS[k].0),
                     )
                     .on_hover_text(help::rpm_bar(k))

@@ -25,7 +25,10 @@ fn harness() -> Harness<'static, App> {
     h.run();
     h.get_by_role_and_label(Role::CheckBox, "Mission Planner")
         .click();
-    h.run();
+    // The window is measured, then put in its place (the layout), then drawn there.
+    for _ in 0..4 {
+        h.run();
+    }
     h
 }
 

@@ -51,7 +51,9 @@ fn coefficients_panel_snapshot() {
 fn recorder_panel_snapshot() {
     let mut h = harness(pool());
     h.get_by_role_and_label(Role::CheckBox, "Recorder").click();
-    h.run();
+    for _ in 0..4 {
+        h.run();
+    }
     snapshot(&mut h, "recorder");
 }
 
@@ -60,7 +62,10 @@ fn mission_planner_snapshot() {
     let mut h = harness(pool());
     h.get_by_role_and_label(Role::CheckBox, "Mission Planner")
         .click();
-    h.run();
+    // Measured, put in its place by the layout, then drawn there.
+    for _ in 0..4 {
+        h.run();
+    }
     let v = h.state().console.planner.view.unwrap();
     for (n, e) in [(4.0, 8.0), (14.0, 12.0), (14.0, 28.0), (4.0, 30.0)] {
         let p = v.to_screen(n, e);

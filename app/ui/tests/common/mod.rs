@@ -59,7 +59,10 @@ pub const N_UR: &str = "hydro.N.\"u*r\"";
 pub fn double_yaw_damping(h: &mut Harness<'_, App>) -> f64 {
     h.get_by_role_and_label(Role::CheckBox, "Coefficients")
         .click();
-    h.run();
+    // Measured, put in its place by the layout, then drawn there.
+    for _ in 0..4 {
+        h.run();
+    }
     h.get_by_label("Yaw").click();
     h.run();
     let base = h
