@@ -63,6 +63,38 @@ pub struct PathErrors {
 }
 
 impl Segment {
+    /// The segment moved by `by` (m, NED).
+    pub fn translated(self, by: DVec3) -> Segment {
+        match self {
+            Segment::Line { from, to } => Segment::Line {
+                from: from + by,
+                to: to + by,
+            },
+            Segment::Arc {
+                center,
+                radius_m,
+                clockwise,
+                start_angle_rad,
+                sweep_rad,
+            } => Segment::Arc {
+                center: center + by,
+                radius_m,
+                clockwise,
+                start_angle_rad,
+                sweep_rad,
+            },
+            Segment::Circle {
+                center,
+                radius_m,
+                clockwise,
+            } => Segment::Circle {
+                center: center + by,
+                radius_m,
+                clockwise,
+            },
+        }
+    }
+
     /// Length (m); infinite for a circle.
     pub fn length_m(&self) -> f64 {
         match self {

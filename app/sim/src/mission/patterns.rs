@@ -115,34 +115,7 @@ pub fn pattern_segments_at(
     let by = DVec3::new(origin_ne_m[0], origin_ne_m[1], 0.0);
     pattern_segments(kind, depth_m, scale)
         .into_iter()
-        .map(|s| match s {
-            Segment::Line { from, to } => Segment::Line {
-                from: from + by,
-                to: to + by,
-            },
-            Segment::Arc {
-                center,
-                radius_m,
-                clockwise,
-                start_angle_rad,
-                sweep_rad,
-            } => Segment::Arc {
-                center: center + by,
-                radius_m,
-                clockwise,
-                start_angle_rad,
-                sweep_rad,
-            },
-            Segment::Circle {
-                center,
-                radius_m,
-                clockwise,
-            } => Segment::Circle {
-                center: center + by,
-                radius_m,
-                clockwise,
-            },
-        })
+        .map(|s| s.translated(by))
         .collect()
 }
 
