@@ -66,13 +66,18 @@ pub fn pattern(kind: MissionKind) -> &'static str {
     match kind {
         MissionKind::Box => {
             "Fly DYNASIM's box round the pool from where the vehicle is, at its present depth \
-             and speed, with Kanayama's spatial tracking. The bars follow the mission."
+             and speed, with Kanayama's spatial tracking. The bars follow the mission. Outside \
+             the pool the pattern is enlarged to the vehicle's turning circle and put where it \
+             has water under it."
         }
         MissionKind::Snake => {
             "Fly DYNASIM's snake (back and forth along the pool) from where the vehicle is, \
-             with spatial tracking."
+             with spatial tracking; enlarged and put in free water outside the pool."
         }
-        _ => "Fly DYNASIM's figure 8 in the pool from where the vehicle is, with spatial tracking.",
+        _ => {
+            "Fly DYNASIM's figure 8 in the pool from where the vehicle is, with spatial \
+             tracking; enlarged and put in free water outside the pool."
+        }
     }
 }
 
@@ -81,7 +86,8 @@ pub const MANUAL: &str =
     "Stop the mission and take the bars back; the fins and screws stay where the mission left them.";
 /// Recover.
 pub const RECOVER: &str = "Fly the recovery study's approach into the platform's cage from here: \
-    planned now from where the bow is, the study's controllers, held in the cage at the arrival.";
+    planned now from where the bow is, the study's controllers (the scenario's [recovery], or \
+    the study's defaults), held in the cage at the arrival.";
 /// Push.
 pub const PUSH: &str = "Push the vehicle: the force or moment set beside this button, on the \
     body, for the time set (a disrupting force, as Magrino 1991 lists among the simulator's uses: \
