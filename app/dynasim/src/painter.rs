@@ -308,6 +308,65 @@ pub fn opaque_rects(shapes: &[egui::epaint::ClippedShape], ppp: f32) -> Vec<[f32
     out
 }
 
+/// Drops from `shapes` every shape that an opaque fill painted after it covers completely (a
+/// panel's contents under another panel): its pixels would all be painted over, so the picture
+/// is the same with less to draw when windows overlap. Returns how many were dropped.
+pub fn cull_covered(shapes: &mut Vec<egui::epaint::ClippedShape>) -> usize {
+    // The opaque interiors, each with the index of the shape that paints it.
+    let mut covers: Vec<(usize, egui::Rect)> = Vec::new();
+    for (k, s) in shapes.iter().enumerate() {
+        if let Some(r) = opaque_interior(s) {
+            covers.push((k, r));
+        }
+    }
+    if covers.is_empty() {
+        return 0;
+    }
+    let before = shapes.len();
+    let mut k = 0;
+    shapes.retain(|s| {
+        let index = k;
+        k += 1;
+        let seen = s.shape.visual_bounding_rect().intersect(s.clip_rect);
+        // Nothing of it shows anyway, or a later opaque interior hides all of it.
+        let hidden = covers
+            .iter()
+            .any(|&(j, r)| j > index && seen.is_positive() && r.contains_rect(seen));
+        !hidden
+    });
+    before - shapes.len()
+}
+
+/// The interior of `s` if it is an opaque flat rectangle (points): inside its rounded corners
+/// and its anti-aliased edge, within its clip; at least [`MIN_COVER_AREA`].
+fn opaque_interior(s: &egui::epaint::ClippedShape) -> Option<egui::Rect> {
+    let egui::Shape::Rect(r) = &s.shape else {
+        return None;
+    };
+    let flat = s.transform_after_tessellation == egui::emath::TSTransform::IDENTITY
+        && r.fill.a() == 255
+        && r.brush.is_none()
+        && r.blur_width == 0.0
+        && r.angle == 0.0;
+    if !flat {
+        return None;
+    }
+    let corner = [
+        r.corner_radius.nw,
+        r.corner_radius.ne,
+        r.corner_radius.sw,
+        r.corner_radius.se,
+    ]
+    .into_iter()
+    .map(f32::from)
+    .fold(0.0, f32::max);
+    let inner = r.rect.shrink(corner + 1.0).intersect(s.clip_rect);
+    (inner.is_positive() && inner.area() >= MIN_COVER_AREA).then_some(inner)
+}
+
+/// Smaller opaque fills (points²) are not counted as covering anything.
+const MIN_COVER_AREA: f32 = 2000.0;
+
 /// Writes `data` into `buffer`, growing it (to a power of two) when it is too small.
 fn upload(
     device: &wgpu::Device,
@@ -475,6 +534,41 @@ mod tests {
             "the broken mesh's first triangle"
         );
         assert_eq!(v.len(), 21, "the empty clip's vertices are left out");
+    }
+
+    #[test]
+    fn shapes_hidden_under_a_later_opaque_fill_are_dropped_and_no_others() {
+        use egui::epaint::{ClippedShape, CornerRadius, Shape};
+        let screen = Rect::from_min_max(pos2(0.0, 0.0), pos2(800.0, 600.0));
+        let at = |x0: f32, y0: f32, x1: f32, y1: f32, c: Color32| ClippedShape {
+            clip_rect: screen,
+            shape: Shape::rect_filled(
+                Rect::from_min_max(pos2(x0, y0), pos2(x1, y1)),
+                CornerRadius::same(6),
+                c,
+            ),
+            transform_after_tessellation: egui::emath::TSTransform::IDENTITY,
+        };
+        let grey = Color32::from_gray(27);
+        let half = Color32::from_rgba_premultiplied(10, 10, 10, 128);
+        let mut shapes = vec![
+            at(20.0, 20.0, 60.0, 40.0, grey), // a lower window's widget, hidden below
+            at(150.0, 150.0, 260.0, 190.0, grey), // partly outside the upper window: kept
+            at(0.0, 0.0, 200.0, 200.0, grey), // the upper window's opaque fill
+            at(30.0, 30.0, 50.0, 50.0, grey), // its own contents, painted after: kept
+            at(300.0, 300.0, 500.0, 500.0, half), // translucent: covers nothing
+            at(320.0, 320.0, 330.0, 330.0, grey), // under a translucent fill: kept
+        ];
+        let keep: Vec<Rect> = [1, 2, 3, 4, 5]
+            .iter()
+            .map(|&k| shapes[k].shape.visual_bounding_rect())
+            .collect();
+        assert_eq!(cull_covered(&mut shapes), 1);
+        let left: Vec<Rect> = shapes
+            .iter()
+            .map(|s| s.shape.visual_bounding_rect())
+            .collect();
+        assert_eq!(left, keep);
     }
 
     #[test]

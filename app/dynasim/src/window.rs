@@ -381,9 +381,11 @@ impl Live {
         let ctx = self.egui_state.egui_ctx().clone();
         let ppp = out.pixels_per_point;
         let t0 = Instant::now();
+        let mut shapes = out.shapes;
+        crate::painter::cull_covered(&mut shapes);
         self.scene
-            .cover(&crate::painter::opaque_rects(&out.shapes, ppp));
-        let jobs = ctx.tessellate(out.shapes, ppp);
+            .cover(&crate::painter::opaque_rects(&shapes, ppp));
+        let jobs = ctx.tessellate(shapes, ppp);
         let gpu = self.gpu().clone();
         if let Some(s) = split.as_deref_mut() {
             s.tessellate_ms = ms_since(t0);
