@@ -263,8 +263,6 @@ impl Painter {
 /// where the fill is fully opaque now (a panel fading in or out is not), so the 3-D pass may
 /// leave these pixels unshaded without changing the picture. Small rectangles are left out.
 pub fn opaque_rects(shapes: &[egui::epaint::ClippedShape], ppp: f32) -> Vec<[f32; 4]> {
-    /// Smaller fills (points²) are not worth a rectangle.
-    const MIN_AREA: f32 = 2000.0;
     const MAX_RECTS: usize = 64;
     let mut out = Vec::new();
     let mut stack: Vec<(&egui::Shape, egui::Rect)> = shapes
@@ -276,24 +274,8 @@ pub fn opaque_rects(shapes: &[egui::epaint::ClippedShape], ppp: f32) -> Vec<[f32
     while let Some((shape, clip)) = stack.pop() {
         match shape {
             egui::Shape::Vec(v) => stack.extend(v.iter().rev().map(|s| (s, clip))),
-            egui::Shape::Rect(r)
-                if r.fill.a() == 255
-                    && r.brush.is_none()
-                    && r.blur_width == 0.0
-                    && r.angle == 0.0 =>
-            {
-                let corner = [
-                    r.corner_radius.nw,
-                    r.corner_radius.ne,
-                    r.corner_radius.sw,
-                    r.corner_radius.se,
-                ]
-                .into_iter()
-                .map(f32::from)
-                .fold(0.0, f32::max);
-                // Inside the rounded corners and the feathered edge.
-                let inner = r.rect.shrink(corner + 1.0).intersect(clip);
-                if inner.is_positive() && inner.area() >= MIN_AREA && out.len() < MAX_RECTS {
+            egui::Shape::Rect(r) => {
+                if let Some(inner) = interior(r, clip).filter(|_| out.len() < MAX_RECTS) {
                     out.push([
                         (inner.min.x * ppp).ceil(),
                         (inner.min.y * ppp).ceil(),
@@ -306,6 +288,26 @@ pub fn opaque_rects(shapes: &[egui::epaint::ClippedShape], ppp: f32) -> Vec<[f32
         }
     }
     out
+}
+
+/// The interior of `r` within `clip` if it is an opaque flat fill (points): inside its
+/// rounded corners and its anti-aliased edge; at least [`MIN_COVER_AREA`].
+fn interior(r: &egui::epaint::RectShape, clip: egui::Rect) -> Option<egui::Rect> {
+    let flat = r.fill.a() == 255 && r.brush.is_none() && r.blur_width == 0.0 && r.angle == 0.0;
+    if !flat {
+        return None;
+    }
+    let corner = [
+        r.corner_radius.nw,
+        r.corner_radius.ne,
+        r.corner_radius.sw,
+        r.corner_radius.se,
+    ]
+    .into_iter()
+    .map(f32::from)
+    .fold(0.0, f32::max);
+    let inner = r.rect.shrink(corner + 1.0).intersect(clip);
+    (inner.is_positive() && inner.area() >= MIN_COVER_AREA).then_some(inner)
 }
 
 /// Drops from `shapes` every shape that an opaque fill painted after it covers completely (a
@@ -337,31 +339,16 @@ pub fn cull_covered(shapes: &mut Vec<egui::epaint::ClippedShape>) -> usize {
     before - shapes.len()
 }
 
-/// The interior of `s` if it is an opaque flat rectangle (points): inside its rounded corners
-/// and its anti-aliased edge, within its clip; at least [`MIN_COVER_AREA`].
+/// The interior of `s` if it is an opaque flat rectangle drawn as it is (points).
 fn opaque_interior(s: &egui::epaint::ClippedShape) -> Option<egui::Rect> {
-    let egui::Shape::Rect(r) = &s.shape else {
-        return None;
-    };
-    let flat = s.transform_after_tessellation == egui::emath::TSTransform::IDENTITY
-        && r.fill.a() == 255
-        && r.brush.is_none()
-        && r.blur_width == 0.0
-        && r.angle == 0.0;
-    if !flat {
-        return None;
+    match &s.shape {
+        egui::Shape::Rect(r)
+            if s.transform_after_tessellation == egui::emath::TSTransform::IDENTITY =>
+        {
+            interior(r, s.clip_rect)
+        }
+        _ => None,
     }
-    let corner = [
-        r.corner_radius.nw,
-        r.corner_radius.ne,
-        r.corner_radius.sw,
-        r.corner_radius.se,
-    ]
-    .into_iter()
-    .map(f32::from)
-    .fold(0.0, f32::max);
-    let inner = r.rect.shrink(corner + 1.0).intersect(s.clip_rect);
-    (inner.is_positive() && inner.area() >= MIN_COVER_AREA).then_some(inner)
 }
 
 /// Smaller opaque fills (points²) are not counted as covering anything.
