@@ -455,7 +455,12 @@ impl Live {
                 dimension: wgpu::TextureDimension::D2,
                 format: self.config.format,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[self.console_format],
+                // The console's view of it, when that is another format (a software rasterizer).
+                view_formats: if self.console_format != self.config.format {
+                    std::slice::from_ref(&self.console_format)
+                } else {
+                    &[]
+                },
             });
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
             let console = self.console_view(&texture);
