@@ -37,7 +37,15 @@ fn polar(c: Pos2, r: f32, rad: f32) -> Pos2 {
 const DIAL: f32 = 64.0;
 const FACE: Color32 = Color32::from_gray(245);
 const INK: Color32 = Color32::from_gray(20);
-const NEEDLE: Color32 = Color32::from_rgb(210, 30, 30);
+/// The Depth bar's fill.
+pub const DEPTH_FILL: Color32 = Color32::from_rgb(220, 60, 40);
+/// The Floor bar's ground (the manual's solid fill).
+pub const GROUND_FILL: Color32 = Color32::from_rgb(110, 80, 50);
+/// The bars' height (points).
+pub const BAR_H: f32 = DIAL - 4.0;
+
+/// The needles' colour.
+pub const NEEDLE: Color32 = Color32::from_rgb(210, 30, 30);
 
 /// The value above an instrument and the space for it; the instrument's rectangle.
 fn with_value(ui: &mut Ui, value: &str, size: Vec2, help: &str) -> (Response, Rect) {
@@ -127,7 +135,7 @@ pub fn depth_bar(
     let value = depth_m.map_or("—".to_string(), |d| format!("{d:.2} m"));
     let (response, body) = with_value(ui, &value, vec2(46.0, DIAL), help);
     let p = ui.painter_at(body);
-    let bar = Rect::from_center_size(body.center(), vec2(18.0, DIAL - 4.0));
+    let bar = Rect::from_center_size(body.center(), vec2(18.0, BAR_H));
     p.rect_filled(bar, 0.0, FACE);
     if let Some(d) = depth_m {
         let y = bar.top() + bar_fraction(d, scale_m) * bar.height();
@@ -135,10 +143,10 @@ pub fn depth_bar(
             let water = Rect::from_min_max(bar.min, pos2(bar.right(), y));
             p.rect_filled(water, 0.0, Color32::from_rgb(120, 190, 230));
             let ground = Rect::from_min_max(pos2(bar.left(), y), bar.max);
-            p.rect_filled(ground, 0.0, Color32::from_rgb(110, 80, 50));
+            p.rect_filled(ground, 0.0, GROUND_FILL);
         } else {
             let fill = Rect::from_min_max(bar.min, pos2(bar.right(), y));
-            p.rect_filled(fill, 0.0, Color32::from_rgb(220, 60, 40));
+            p.rect_filled(fill, 0.0, DEPTH_FILL);
         }
     }
     p.rect_stroke(bar, 0.0, Stroke::new(1.0, INK), egui::StrokeKind::Outside);

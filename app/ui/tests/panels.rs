@@ -290,3 +290,96 @@ fn console_snapshot() {
     }
     h.snapshot("console");
 }
+
+/// The needles' directions on the Sonar panel as drawn (clockwise from up, rad, −π to π), in
+/// the order drawn: the speed dial's, then the heading dial's.
+fn needles(h: &Harness<'_, Bench>) -> Vec<f32> {
+    use dynasim_ui::instruments::NEEDLE;
+    h.output()
+        .shapes
+        .iter()
+        .filter_map(|s| match &s.shape {
+            egui::Shape::LineSegment { points, stroke } if stroke.color == NEEDLE => {
+                let d = points[1] - points[0];
+                Some(d.x.atan2(-d.y))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// The Sonar panel's dials as drawn: the speed needle where the run's speed puts it, moving
+/// when the vehicle speeds up; the heading needle east at 90°.
+#[test]
+fn the_sonar_dials_needles_follow_the_run() {
+    use dynasim_ui::instruments::{heading_needle_rad, speed_needle_rad};
+    let mut h = harness(bench());
+    open(&mut h, "Sonar");
+    advance(&mut h, 10);
+    let at_start = needles(&h);
+    assert_eq!(at_start.len(), 2, "{at_start:?}");
+    let sonar = &h.state().console.sonar;
+    let expect = speed_needle_rad(sonar.speed_mps, sonar.full_scale_mps);
+    assert!(
+        (at_start[0] - expect).abs() < 1e-3,
+        "speed {} m/s: needle {} rad, expected {expect}",
+        sonar.speed_mps,
+        at_start[0]
+    );
+    let east = heading_needle_rad(sonar.heading_deg);
+    assert!((at_start[1] - east).abs() < 0.02 && (east - std::f32::consts::FRAC_PI_2).abs() < 0.02);
+    // Faster: the speed needle turns clockwise, to where the new speed puts it.
+    h.state_mut().world.run.sim.state.nu[0] = 1.2;
+    advance(&mut h, 10);
+    let faster = needles(&h);
+    let sonar = &h.state().console.sonar;
+    let expect = speed_needle_rad(sonar.speed_mps, sonar.full_scale_mps);
+    assert!(
+        (faster[0] - expect).abs() < 1e-3,
+        "{} vs {expect}",
+        faster[0]
+    );
+    assert!(
+        faster[0] > at_start[0] + 0.5,
+        "{} -> {} rad",
+        at_start[0],
+        faster[0]
+    );
+}
+
+/// The heights (points) of the rectangles filled with `colour` as drawn.
+fn filled(h: &Harness<'_, Bench>, colour: egui::Color32) -> Vec<f32> {
+    h.output()
+        .shapes
+        .iter()
+        .filter_map(|s| match &s.shape {
+            egui::Shape::Rect(r) if r.fill == colour => Some(r.rect.height()),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The Sonar panel's bar graphs as drawn: the Depth bar filled from the surface down to the
+/// vehicle's depth, the Floor bar's ground rising from its bottom to the floor, on the 8 ft
+/// scale, and the Depth bar deepening as the vehicle dives.
+#[test]
+fn the_sonar_bar_graphs_fill_to_the_depths() {
+    use dynasim_ui::instruments::{bar_fraction, BAR_H, DEPTH_FILL, GROUND_FILL};
+    let mut h = harness(bench());
+    open(&mut h, "Sonar");
+    advance(&mut h, 10);
+    let sonar = h.state().console.sonar.clone();
+    let depth = filled(&h, DEPTH_FILL);
+    assert_eq!(depth.len(), 1);
+    let want = bar_fraction(sonar.depth_m, sonar.bar_scale_m) * BAR_H;
+    assert!((depth[0] - want).abs() < 0.01, "{} vs {want}", depth[0]);
+    let floor = sonar.floor_m.expect("the altimeter sees the pool's floor");
+    let ground = filled(&h, GROUND_FILL);
+    let want = (1.0 - bar_fraction(floor, sonar.bar_scale_m)) * BAR_H;
+    assert!((ground[0] - want).abs() < 0.01, "{} vs {want}", ground[0]);
+    // Deeper: the Depth bar's fill grows.
+    h.state_mut().world.run.sim.state.position_ned_m.z += 0.6;
+    advance(&mut h, 10);
+    let deeper = filled(&h, DEPTH_FILL)[0];
+    assert!(deeper > depth[0] + 0.2 * BAR_H, "{} -> {deeper}", depth[0]);
+}
