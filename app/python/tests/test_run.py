@@ -105,6 +105,25 @@ def test_session_commands_move_the_fins_and_the_vehicle():
     assert sim.step(10_000) == 1500 and sim.finished and sim.step() == 0
 
 
+def test_a_manual_command_while_a_mission_flies_warns_and_after_stop_mission_does_not():
+    import warnings
+
+    s = dynasim.Scenario.build(vehicle="remus100", duration_s=60.0, z_m=5.0, u_mps=1.5, rpm=1500)
+    sim = dynasim.Session(s)
+    sim.start_mission(kind="waypoints", law="los", speed_mps=1.5, lookahead_m=8.0,
+                      waypoints=[{"x_m": 0.0, "y_m": 0.0, "z_m": 5.0},
+                                 {"x_m": 80.0, "y_m": 0.0, "z_m": 5.0}])
+    sim.step(10)
+    with pytest.warns(dynasim.MissionOverrideWarning, match="stop_mission"):
+        sim.command(rudder_deg=10.0)
+    sim.stop_mission()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sim.command(rudder_deg=10.0)
+    sim.step(1)
+    assert sim.state.commands["rudder_top"] == pytest.approx(np.radians(10.0))
+
+
 def test_a_mission_started_from_python_is_flown():
     s = dynasim.Scenario.build(vehicle="remus100", duration_s=120.0, z_m=5.0, u_mps=1.5, rpm=1500)
     sim = dynasim.Session(s)

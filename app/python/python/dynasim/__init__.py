@@ -26,6 +26,7 @@ import json as _json
 import math as _math
 import os as _os
 import tempfile as _tempfile
+import warnings as _warnings
 from dataclasses import dataclass as _dataclass
 from pathlib import Path as _Path
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
@@ -35,8 +36,14 @@ import numpy as np
 from . import _dynasim
 from ._dynasim import DynasimError, InputError, Scenario, SimulationError, __version__
 
+class MissionOverrideWarning(UserWarning):
+    """A manual command given while a mission flies: the mission takes the fins and screws
+    back at its next update (`Session.stop_mission()` first to fly them by hand)."""
+
+
 __all__ = [
     "DynasimError",
+    "MissionOverrideWarning",
     "InputError",
     "SimulationError",
     "Scenario",
@@ -319,7 +326,15 @@ class Session:
         """Commands actuator groups and actuators: `rudder_deg`/`rudder_rad`,
         `stern_plane_deg`/`_rad`, `bow_plane_deg`/`_rad`, `rpm` (the main screws),
         `lateral_rpm`, `vertical_rpm`, or any actuator by its name in the vehicle file (rad or
-        rpm). A mission in flight takes fins and screws back at its next update."""
+        rpm). A mission in flight takes fins and screws back at its next update, so a command
+        given while one flies warns (`MissionOverrideWarning`); `stop_mission()` first."""
+        if commands and self.mission_active:
+            _warnings.warn(
+                f"command({', '.join(commands)}): a mission is flying and takes the fins and "
+                "screws back at its next update; call stop_mission() first to fly them by hand",
+                MissionOverrideWarning,
+                stacklevel=2,
+            )
         for key, value in commands.items():
             if key in _GROUP_KEYWORDS:
                 group, factor = _GROUP_KEYWORDS[key]
