@@ -269,7 +269,8 @@ impl Renderer {
                     buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
                     blend: Option<wgpu::BlendState>,
                     depth_write: bool,
-                    depth_compare: wgpu::CompareFunction| {
+                    depth_compare: wgpu::CompareFunction,
+                    writes: wgpu::ColorWrites| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&pipeline_layout),
@@ -301,7 +302,7 @@ impl Renderer {
                     targets: &[Some(wgpu::ColorTargetState {
                         format,
                         blend,
-                        write_mask: wgpu::ColorWrites::ALL,
+                        write_mask: writes,
                     })],
                     compilation_options: Default::default(),
                 }),
@@ -318,6 +319,7 @@ impl Renderer {
             None,
             true,
             less,
+            wgpu::ColorWrites::ALL,
         );
         let water = make(
             "water",
@@ -327,6 +329,7 @@ impl Renderer {
             Some(wgpu::BlendState::ALPHA_BLENDING),
             false,
             less,
+            wgpu::ColorWrites::ALL,
         );
         let glass = make(
             "glass",
@@ -336,6 +339,7 @@ impl Renderer {
             Some(wgpu::BlendState::ALPHA_BLENDING),
             false,
             less,
+            wgpu::ColorWrites::ALL,
         );
         let sky = make(
             "sky",
@@ -345,6 +349,7 @@ impl Renderer {
             None,
             false,
             wgpu::CompareFunction::LessEqual,
+            wgpu::ColorWrites::ALL,
         );
         // Depth only, nearer than anything: what an opaque console panel will cover is not
         // shaded.
@@ -353,40 +358,16 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x2],
         })];
-        let cover_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("cover"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_cover"),
-                buffers: &cover_layout,
-                compilation_options: Default::default(),
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Always),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: samples,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_cover"),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::empty(),
-                })],
-                compilation_options: Default::default(),
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let cover_pipeline = make(
+            "cover",
+            "vs_cover",
+            "fs_cover",
+            &cover_layout,
+            None,
+            true,
+            wgpu::CompareFunction::Always,
+            wgpu::ColorWrites::empty(),
+        );
         Renderer {
             cover_pipeline,
             covered_px: Vec::new(),

@@ -401,16 +401,16 @@ fn a_session_given_an_end_ends_when_the_step_guard_stops_its_run() {
     assert!(open.world.run.sim.fault().is_some() && !open.exit);
 }
 
-/// The Control Panel's Recover button, shown for a scenario with a `[recovery]`: the approach
-/// starts when pressed (not at its `at_s`), the status line says so, and the press is kept for
-/// a recording as a `recovery_start` command.
-#[test]
-fn the_recover_button_starts_the_scenarios_approach_now() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/platform-recovery.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("at_s = 0.0 ", "at_s = 400.0 ");
+/// The example scenario `name` (its text edited by `edit`) in a session with the Control Panel
+/// open, a second in: its path, its text and the harness.
+fn platform_session(
+    name: &str,
+    edit: impl Fn(String) -> String,
+) -> (std::path::PathBuf, String, Harness<'static, App>) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/scenarios")
+        .join(name);
+    let text = edit(std::fs::read_to_string(&path).unwrap());
     let s = Scenario::from_toml(&path, &text).unwrap();
     let mut h = harness(App::new(Start::prepare(s).unwrap()));
     h.get_by_role_and_label(Role::CheckBox, "Control Panel")
@@ -420,6 +420,17 @@ fn the_recover_button_starts_the_scenarios_approach_now() {
         h.state_mut().advance(0.05);
         h.run();
     }
+    (path, text, h)
+}
+
+/// The Control Panel's Recover button, shown for a scenario with a `[recovery]`: the approach
+/// starts when pressed (not at its `at_s`), the status line says so, and the press is kept for
+/// a recording as a `recovery_start` command.
+#[test]
+fn the_recover_button_starts_the_scenarios_approach_now() {
+    let (_, _, mut h) = platform_session("platform-recovery.toml", |t| {
+        t.replace("at_s = 0.0 ", "at_s = 400.0 ")
+    });
     assert!(!h.state().world.run.approach.as_ref().unwrap().flying());
     h.get_by_label("Recover").click();
     h.run();
@@ -458,19 +469,8 @@ fn the_recover_button_starts_the_scenarios_approach_now() {
 /// the moving cage, and the press is kept as a `recovery_start` command that replays it.
 #[test]
 fn the_recover_button_flies_the_default_approach_on_a_platform_only_scenario() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/platform-cage.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let (path, text, mut h) = platform_session("platform-cage.toml", |t| t);
     assert!(!text.contains("[recovery]"));
-    let s = Scenario::from_toml(&path, &text).unwrap();
-    let mut h = harness(App::new(Start::prepare(s).unwrap()));
-    h.get_by_role_and_label(Role::CheckBox, "Control Panel")
-        .click();
-    h.run();
-    for _ in 0..10 {
-        h.state_mut().advance(0.05);
-        h.run();
-    }
     let waiting = h
         .state()
         .world
