@@ -116,6 +116,7 @@ fn kirchhoff(nu: &Vec6, p: &Vec6) -> Vec6 {
 
 impl VehicleModel {
     /// All forces on the vehicle for relative body velocity `nu_r`, attitude and actuators.
+    #[inline]
     pub fn forces(
         &self,
         nu_r: &Vec6,
@@ -147,40 +148,11 @@ impl VehicleModel {
         let hydro = self.polynomial.eval(&f);
 
         // Cross-flow drag: drag along each strip's cross-flow velocity.
-        let mut crossflow = [0.0; 6];
-        for s in &self.strips {
-            let vl = vr.y + s.x_m * wr.z;
-            let wl = vr.z - s.x_m * wr.y;
-            let ucf = (vl * vl + wl * wl).sqrt();
-            if ucf > 0.0 {
-                let k = (s.ky * vl * vl + s.kz * wl * wl) / ucf;
-                let fy = -k * vl;
-                let fz = -k * wl;
-                crossflow[1] += fy;
-                crossflow[2] += fz;
-                crossflow[4] -= s.x_m * fz;
-                crossflow[5] += s.x_m * fy;
-            }
-        }
+        let mut crossflow = self.kernel.crossflow(vr, wr);
         crossflow[3] -= self.roll_drag_nms2 * wr.x * wr.x.abs();
 
         // Fins as lifting surfaces.
-        let mut fin_force = DVec3::ZERO;
-        let mut fin_moment = DVec3::ZERO;
-        for l in &self.fin_lifts {
-            let local = vr + wr.cross(l.position_m);
-            let ux = local.x;
-            let mut alpha = act.fin_rad[l.fin];
-            if l.incidence {
-                alpha -= local.dot(l.force_axis).atan2(ux.abs());
-            }
-            alpha = alpha.clamp(-l.stall_rad, l.stall_rad);
-            let q = ux * ux;
-            let force = l.force_axis * (l.lift_gain * alpha * q)
-                - DVec3::X * (l.drag_gain * alpha * alpha * q * ux.signum());
-            fin_force += force;
-            fin_moment += l.position_m.cross(force);
-        }
+        let (fin_force, fin_moment) = self.kernel.fins(vr, wr, &act.fin_rad);
 
         // Propellers and thrusters.
         let mut prop_force = DVec3::ZERO;

@@ -3,6 +3,7 @@
 //! slipstream, groups) are compiled in [`super::actuator_tables`].
 
 use super::actuator_tables::{fins, groups, propellers, slipstream};
+use super::kernel::ForceKernel;
 use super::spec::{AddedMassSpec, CrossflowSpec, HydroSpec, KinematicSpec, MassSpec};
 use super::spec::{FinSpec, PerStrip, Scaling, VehicleSpec};
 use super::terms::{parse_monomial, Polynomial, Term, MAX_FINS};
@@ -60,6 +61,8 @@ impl VehicleModel {
         };
         debug_assert_eq!(fin_names.len() + propellers.len(), actuators.len());
         let roll_drag_nms2 = fin_roll_drag(&spec.fins, half_rho);
+        let polynomial = Polynomial::from_terms(&terms);
+        let kernel = ForceKernel::new(&strips, &fin_lifts);
         Ok(VehicleModel {
             roll_drag_nms2,
             water,
@@ -72,7 +75,8 @@ impl VehicleModel {
             m_a,
             m_inv,
             added_mass_coriolis: spec.added_mass.coriolis,
-            polynomial: Polynomial::from_terms(&terms),
+            polynomial,
+            kernel,
             terms,
             strips,
             fin_lifts,

@@ -5,6 +5,7 @@
 
 mod actuator_tables;
 pub(crate) mod compile;
+pub mod kernel;
 /// The actuator groups a vehicle file may define and the console, the scenario's commands,
 /// the autopilots, trim, the manoeuvres and the recovery flight drive by name (the scenario's
 /// command keys for them are [`crate::scenario::GROUP_KEYS`]).
@@ -179,6 +180,9 @@ pub struct VehicleModel {
     pub groups: Vec<(String, Vec<usize>)>,
     /// Kinematic calibration.
     pub kinematic: Option<Kinematic>,
+    /// The strips and fins above laid out for the step: built by [`VehicleModel::compile`]; a model whose fields are
+    /// changed one by one must call [`VehicleModel::refresh_kernel`].
+    pub kernel: kernel::ForceKernel,
 }
 
 impl VehicleModel {
@@ -195,6 +199,11 @@ impl VehicleModel {
     pub fn from_toml(path: &Path, text: &str, water: Water) -> Result<VehicleModel, InputError> {
         let spec: VehicleSpec = parse_toml(path, text)?;
         Self::compile(path, spec, water)
+    }
+
+    /// Rebuilds [`VehicleModel::kernel`] from the model's fields (after editing them).
+    pub fn refresh_kernel(&mut self) {
+        self.kernel = kernel::ForceKernel::new(&self.strips, &self.fin_lifts);
     }
 
     /// Number of fins.

@@ -142,6 +142,25 @@ pub struct Polynomial {
     pub factors: Vec<[u8; MAX_TERM_FACTORS]>,
     /// SI coefficient of each monomial in X, Y, Z, K, M, N.
     pub coefs: Vec<[f64; 6]>,
+    /// The monomials of one or two factors (they come first), as evaluated.
+    short: Vec<ShortMonomial>,
+    /// The monomials of three or more factors (padded with [`F_ONE`]), as evaluated.
+    long: Vec<LongMonomial>,
+}
+
+/// A monomial of one or two factors (one padded with [`F_ONE`]) and its coefficients, laid out
+/// for [`Polynomial::eval`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ShortMonomial {
+    factors: [u8; 2],
+    coefs: [f64; 6],
+}
+
+/// A monomial of three to five factors and its coefficients.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LongMonomial {
+    factors: [u8; MAX_TERM_FACTORS],
+    coefs: [f64; 6],
 }
 
 impl Polynomial {
@@ -170,9 +189,29 @@ impl Polynomial {
                 .filter(|&&f| f as usize != F_ONE)
                 .count()
         });
+        let factors: Vec<_> = order.iter().map(|&i| poly.factors[i]).collect();
+        let coefs: Vec<_> = order.iter().map(|&i| poly.coefs[i]).collect();
+        let mut short = Vec::new();
+        let mut long = Vec::new();
+        for (k, c) in factors.iter().zip(&coefs) {
+            let masked = k.map(|f| (f as usize & FACTOR_MASK) as u8);
+            if k[2] as usize == F_ONE {
+                short.push(ShortMonomial {
+                    factors: [masked[0], masked[1]],
+                    coefs: *c,
+                });
+            } else {
+                long.push(LongMonomial {
+                    factors: masked,
+                    coefs: *c,
+                });
+            }
+        }
         Polynomial {
-            factors: order.iter().map(|&i| poly.factors[i]).collect(),
-            coefs: order.iter().map(|&i| poly.coefs[i]).collect(),
+            factors,
+            coefs,
+            short,
+            long,
         }
     }
 
@@ -186,20 +225,23 @@ impl Polynomial {
         self.factors.is_empty()
     }
 
-    /// The generalised force for the factor table `f`.
+    /// The generalised force for the factor table `f`: the monomials in order (fewest factors
+    /// first), each one's product spread over the degrees of freedom.
     #[inline]
     pub fn eval(&self, f: &[f64; N_FACTORS]) -> [f64; 6] {
         let mut tau = [0.0; 6];
-        for (k, c) in self.factors.iter().zip(&self.coefs) {
-            let x = |i: usize| f[k[i] as usize & FACTOR_MASK];
-            // Monomials are sorted by factor count, so this branch is well predicted.
-            let p = if k[2] as usize == F_ONE {
-                x(0) * x(1)
-            } else {
-                x(0) * x(1) * x(2) * x(3) * x(4)
-            };
+        let x = |i: u8| f[i as usize & FACTOR_MASK];
+        for m in &self.short {
+            let p = x(m.factors[0]) * x(m.factors[1]);
             for i in 0..6 {
-                tau[i] += c[i] * p;
+                tau[i] += m.coefs[i] * p;
+            }
+        }
+        for m in &self.long {
+            let k = m.factors;
+            let p = x(k[0]) * x(k[1]) * x(k[2]) * x(k[3]) * x(k[4]);
+            for i in 0..6 {
+                tau[i] += m.coefs[i] * p;
             }
         }
         tau
