@@ -438,7 +438,7 @@ mod tests {
     use crate::sensors::{default_sonars, SonarReading};
 
     /// A law that only counts how often it is told of a new path.
-    #[derive(Debug, Default)]
+    #[derive(Debug, Default, Clone)]
     struct CountingLaw {
         changes: usize,
     }

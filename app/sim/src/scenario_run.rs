@@ -38,8 +38,10 @@ impl std::fmt::Display for CommandRefused {
     }
 }
 
-/// A scenario being run: the simulation plus what is still to happen.
-#[derive(Debug)]
+/// A scenario being run: the simulation plus what is still to happen. A clone is the run at
+/// this instant, every part of its state copied: stepped on, it goes exactly where the
+/// original goes.
+#[derive(Debug, Clone)]
 pub struct ScenarioRun {
     /// The simulation.
     pub sim: Simulation,
@@ -398,6 +400,11 @@ impl ScenarioRun {
             r_radps,
             depth_rate_mps: nav.velocity_ned_mps.z,
         }
+    }
+
+    /// Whether the vehicle has the autopilot DYNASIM's holds fly (its file's `[autopilot]`).
+    pub fn can_hold(&self) -> bool {
+        self.hold_autopilot.is_some()
     }
 
     /// Switches DYNASIM's holds (Auto Depth, Course, Speed, hover) as `c` says; a hold switched

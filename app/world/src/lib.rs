@@ -18,5 +18,5 @@ pub mod terrain;
 pub mod water;
 
 pub use grid::ElevationGrid;
-pub use run::{prepare, WorldRun};
+pub use run::{prepare, WorldRun, WorldSnapshot};
 pub use terrain::Terrain;

@@ -197,6 +197,33 @@ pub struct WorldRun {
     unlogged_contact: Option<ContactEvent>,
 }
 
+/// Everything of a [`WorldRun`] that changes as it runs (the scenario run, the sensors, the
+/// avoider, the events and contacts so far): [`WorldRun::snapshot`] takes it,
+/// [`WorldRun::restore`] puts the run back to it. The terrain, the colliders and the
+/// platform's motion never change in a run, so they are not copied.
+#[derive(Debug, Clone)]
+pub struct WorldSnapshot {
+    run: ScenarioRun,
+    sensors: Sensors,
+    avoider: Option<Avoider>,
+    events: Vec<WorldEvent>,
+    contact_steps: u64,
+    last_contact_s: Vec<(Surface, f64)>,
+    unlogged_contact: Option<ContactEvent>,
+}
+
+impl WorldSnapshot {
+    /// Simulated time of the snapshot (s).
+    pub fn t_s(&self) -> f64 {
+        self.run.sim.time_s()
+    }
+
+    /// The scenario run as it was.
+    pub fn run(&self) -> &ScenarioRun {
+        &self.run
+    }
+}
+
 /// The moving recovery platform: where it is at any time and the colliders of its cage and
 /// forbidden zones, fixed in its frame.
 #[derive(Debug)]
@@ -334,6 +361,32 @@ impl WorldRun {
     /// Whether the run is over.
     pub fn finished(&self) -> bool {
         self.run.finished()
+    }
+
+    /// The run's state at this instant ([`WorldSnapshot`]); [`WorldRun::restore`] of it puts
+    /// this run back there, and steps from it go exactly where steps from here go.
+    pub fn snapshot(&self) -> WorldSnapshot {
+        WorldSnapshot {
+            run: self.run.clone(),
+            sensors: self.sensors.clone(),
+            avoider: self.avoider.clone(),
+            events: self.events.clone(),
+            contact_steps: self.contact_steps,
+            last_contact_s: self.last_contact_s.clone(),
+            unlogged_contact: self.unlogged_contact,
+        }
+    }
+
+    /// Puts the run back to `snapshot`, taken of this run (or of another run of the same
+    /// scenario: the terrain, colliders and platform are this run's).
+    pub fn restore(&mut self, snapshot: &WorldSnapshot) {
+        self.run.clone_from(&snapshot.run);
+        self.sensors.clone_from(&snapshot.sensors);
+        self.avoider.clone_from(&snapshot.avoider);
+        self.events.clone_from(&snapshot.events);
+        self.contact_steps = snapshot.contact_steps;
+        self.last_contact_s.clone_from(&snapshot.last_contact_s);
+        self.unlogged_contact = snapshot.unlogged_contact;
     }
 
     fn sense(&mut self) {

@@ -397,3 +397,56 @@ fn patterns_are_sized_to_the_vehicle_and_put_in_free_water() {
         "{centre:?}"
     );
 }
+
+/// Every number a run shows: the vehicle's state and time, the sensors' readings, the
+/// contacts and events so far.
+fn fingerprint(w: &WorldRun) -> String {
+    format!(
+        "{:?} {} {:?} {} {:?} {:?}",
+        w.run.sim.state,
+        w.run.sim.time_s(),
+        w.sensors.readings,
+        w.contact_steps,
+        w.events,
+        w.run.mission.as_ref().map(|m| &m.last)
+    )
+}
+
+#[test]
+fn a_restored_snapshot_steps_on_exactly_as_the_run_did() {
+    // The avoider round the pillar (sonars, the avoider's state, the mission) and, without
+    // it, the run into the pillar (contacts): snapshots before each's eventful part.
+    for avoider in [true, false] {
+        let (s, t) = load(&obstacle_scenario(avoider));
+        let mut w = WorldRun::new(&s, t);
+        for _ in 0..1500 {
+            w.step().unwrap();
+        }
+        let snap = w.snapshot();
+        let mut first = Vec::new();
+        for k in 0..6000 {
+            if w.step().is_err() {
+                break;
+            }
+            if k % 500 == 0 {
+                first.push(fingerprint(&w));
+            }
+        }
+        assert!(
+            !w.events.is_empty(),
+            "something happened (avoider {avoider})"
+        );
+        w.restore(&snap);
+        assert_eq!(w.run.sim.time_s(), snap.t_s());
+        let mut again = Vec::new();
+        for k in 0..6000 {
+            if w.step().is_err() {
+                break;
+            }
+            if k % 500 == 0 {
+                again.push(fingerprint(&w));
+            }
+        }
+        assert_eq!(first, again, "avoider {avoider}");
+    }
+}

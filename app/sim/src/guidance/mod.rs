@@ -76,8 +76,9 @@ pub struct GuidanceOutput {
     pub forerunner_ned_m: Option<DVec3>,
 }
 
-/// A guidance law: called at the guidance rate with the errors on the active segment.
-pub trait GuidanceLaw: std::fmt::Debug + Send + Sync {
+/// A guidance law: called at the guidance rate with the errors on the active segment. Every
+/// law is `Clone` (through [`CloneLaw`]), so a run in flight can be copied whole.
+pub trait GuidanceLaw: std::fmt::Debug + Send + Sync + CloneLaw {
     /// Short name, as in scenario files.
     fn name(&self) -> &'static str;
     /// One guidance update of `dt_s` seconds, with the errors on the active segment.
@@ -90,6 +91,24 @@ pub trait GuidanceLaw: std::fmt::Debug + Send + Sync {
     ) -> GuidanceOutput;
     /// Forget internal state (integrators) when the active segment changes.
     fn on_segment_change(&mut self) {}
+}
+
+/// A boxed law's copy: implemented for every `Clone` guidance law.
+pub trait CloneLaw {
+    /// A copy of the law, its internal state (integrators) included.
+    fn clone_law(&self) -> Box<dyn GuidanceLaw>;
+}
+
+impl<T: GuidanceLaw + Clone + 'static> CloneLaw for T {
+    fn clone_law(&self) -> Box<dyn GuidanceLaw> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn GuidanceLaw> {
+    fn clone(&self) -> Self {
+        self.clone_law()
+    }
 }
 
 /// When to go on to the next segment.

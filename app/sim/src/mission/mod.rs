@@ -150,7 +150,7 @@ pub enum VerticalName {
 }
 
 /// A mission ready to fly.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Mission {
     /// The path and its switching.
     pub follower: PathFollower,

@@ -9,7 +9,7 @@ use glam::DVec3;
 use std::path::Path;
 
 /// A mission being flown: guidance at its rate, autopilots every step.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct MissionRun {
     /// Path, law, rate.
     pub mission: Mission,
