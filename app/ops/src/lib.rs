@@ -40,6 +40,7 @@ pub fn write_stdout(args: std::fmt::Arguments) {
     }
 }
 
+pub mod batch;
 pub mod check;
 pub mod compare;
 pub mod figures;

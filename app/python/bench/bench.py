@@ -8,7 +8,13 @@
 3. the same REMUS 100 straight run (fins at zero, the screw at 1525 rpm from rest, 0.02 s
    steps) in dynasim and in PythonVehicleSimulator's `remus100` (Fossen; a checkout given by
    `--pvs DIR`, e.g. `git clone https://github.com/cybergalactic/PythonVehicleSimulator`; it
-   imports matplotlib), its loop written without the demo's per-step `np.vstack`.
+   imports matplotlib), its loop written without the demo's per-step `np.vstack`;
+4. Gymnasium: DepthHeading-v0 env steps a second with a random policy, one env and the native
+   vector env (`make_vec(..., vectorization_mode="vector_entry_point")`, `--num-envs`), and
+   what a reset costs (`--rl-only` runs only this part).
+
+The first line says which cargo profile built the module (`maturin develop` builds dev, as
+tests/python.sh does; `--release` builds release): the figures are that profile's.
 
 Build both sides with the same profile: `maturin develop --release` (or `pip install
 ./app/python`) and `cargo build --release`, then
@@ -145,6 +151,47 @@ def straight_run(pvs: Path, duration_s: float, dt_s: float, repeat: int) -> None
     )
 
 
+def module_profile() -> str:
+    """The cargo profile the native module was built with (`maturin develop` builds dev,
+    `--release` release)."""
+    return dynasim._dynasim.build_profile
+
+
+def rl(num_envs: int, seconds: float) -> None:
+    import gymnasium
+
+    import dynasim.gym  # noqa: F401
+
+    env = gymnasium.make("dynasim/DepthHeading-v0")
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        _, _, term, trunc, _ = env.step(env.action_space.sample())
+        steps += 1
+        if term or trunc:
+            env.reset()
+    single = steps / (time.perf_counter() - start)
+    t_reset = fastest(lambda: env.reset(), 50)
+    print(f"DepthHeading-v0, 1 env     {single:10.0f} env steps/s; reset {t_reset * 1e6:8.1f} us")
+    venv = gymnasium.make_vec(
+        "dynasim/DepthHeading-v0", num_envs=num_envs, vectorization_mode="vector_entry_point"
+    )
+    venv.reset(seed=0)
+    actions = [venv.action_space.sample() for _ in range(16)]
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        venv.step(actions[steps % 16])
+        steps += 1
+    vector = steps * num_envs / (time.perf_counter() - start)
+    inner = venv.unwrapped
+    t_vreset = fastest(lambda: inner._reset_one(0, None), 200)
+    print(
+        f"DepthHeading-v0, {num_envs} envs   {vector:10.0f} env steps/s (native vector env); "
+        f"reset of one {t_vreset * 1e6:8.1f} us (target >= 200 000, <= 50 us)"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cli", default=str(REPO / "target" / "release" / "dynasim"))
@@ -152,11 +199,21 @@ def main() -> None:
     ap.add_argument("--calls", type=int, default=200_000)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--straight-s", type=float, default=600.0)
+    ap.add_argument("--num-envs", type=int, default=64)
+    ap.add_argument("--rl-seconds", type=float, default=5.0)
+    ap.add_argument("--rl-only", action="store_true")
     args = ap.parse_args()
-    print(f"dynasim {dynasim.__version__}, Python {sys.version.split()[0]}, numpy {np.__version__}")
+    print(
+        f"dynasim {dynasim.__version__} ({module_profile()} profile), Python "
+        f"{sys.version.split()[0]}, numpy {np.__version__}"
+    )
+    if args.rl_only:
+        rl(args.num_envs, args.rl_seconds)
+        return
     step_overhead(args.calls)
     one_hour(args.cli, args.repeat)
     straight_run(args.pvs, args.straight_s, 0.02, args.repeat)
+    rl(args.num_envs, args.rl_seconds)
 
 
 if __name__ == "__main__":

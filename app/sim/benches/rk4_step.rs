@@ -6,12 +6,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use dynasim_sim::catalog::{builtin_text, BUILTIN};
-use dynasim_sim::dynamics::{ActuatorValues, VehicleState};
+use dynasim_sim::dynamics::benchmark_case;
 use dynasim_sim::environment::{Current, Water};
 use dynasim_sim::guard;
-use dynasim_sim::math::quat_from_euler_zyx;
 use dynasim_sim::{Mode, Simulation, VehicleModel};
-use glam::DVec3;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -20,19 +18,7 @@ fn bench(c: &mut Criterion) {
         let text = builtin_text(name).expect("built-in");
         let model = VehicleModel::from_toml(Path::new(name), text, Water::default())
             .expect("built-in vehicle loads");
-        let state = VehicleState {
-            position_ned_m: DVec3::new(0.0, 0.0, 10.0),
-            world_from_body: quat_from_euler_zyx(0.05, 0.02, 0.3),
-            nu: [1.5, 0.1, 0.05, 0.01, 0.02, 0.1],
-        };
-        let mut act = ActuatorValues::default();
-        for v in act.fin_rad.iter_mut().take(model.fin_count()) {
-            *v = 0.2;
-        }
-        for v in act.rpm.iter_mut().take(model.propellers.len()) {
-            *v = 900.0;
-        }
-        let current = DVec3::new(0.2, 0.1, 0.0);
+        let (state, act, current) = benchmark_case(&model);
         c.bench_function(&format!("rk4_step/{name}"), |b| {
             b.iter(|| {
                 model.rk4_step(

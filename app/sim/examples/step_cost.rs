@@ -1,5 +1,5 @@
 //! The cost of one RK4 step of a built-in vehicle, as a count a profiler can read: runs `N`
-//! steps of the same state (in a turn, every term active, as the `rk4_step` bench) and prints
+//! steps of `dynamics::benchmark_case` (the `rk4_step` bench's: in a turn, every term active) and prints
 //! the wall time per step. Under `valgrind --tool=cachegrind` two runs of different `N` give the
 //! instructions per step, a figure the machine's load does not move:
 //!
@@ -10,11 +10,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use dynasim_sim::catalog::builtin_text;
-use dynasim_sim::dynamics::{ActuatorValues, VehicleState};
+use dynasim_sim::dynamics::benchmark_case;
 use dynasim_sim::environment::Water;
-use dynasim_sim::math::quat_from_euler_zyx;
 use dynasim_sim::VehicleModel;
-use glam::DVec3;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -27,19 +25,7 @@ fn main() {
     let n: u64 = n.parse().expect("STEPS: a whole number");
     let text = builtin_text(&name).expect("a built-in vehicle");
     let model = VehicleModel::from_toml(Path::new(&name), text, Water::default()).unwrap();
-    let state = VehicleState {
-        position_ned_m: DVec3::new(0.0, 0.0, 10.0),
-        world_from_body: quat_from_euler_zyx(0.05, 0.02, 0.3),
-        nu: [1.5, 0.1, 0.05, 0.01, 0.02, 0.1],
-    };
-    let mut act = ActuatorValues::default();
-    for v in act.fin_rad.iter_mut().take(model.fin_count()) {
-        *v = 0.2;
-    }
-    for v in act.rpm.iter_mut().take(model.propellers.len()) {
-        *v = 900.0;
-    }
-    let current = DVec3::new(0.2, 0.1, 0.0);
+    let (state, act, current) = benchmark_case(&model);
     let start = std::time::Instant::now();
     let mut sum = 0.0;
     for _ in 0..n {

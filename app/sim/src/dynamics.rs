@@ -298,6 +298,26 @@ fn advance(s: &VehicleState, d: &StateDot, h: f64) -> VehicleState {
     }
 }
 
+/// The case the step's benchmarks time (`benches/rk4_step.rs`, `examples/step_cost.rs`): the
+/// vehicle 10 m deep in a turn (roll 0.05, pitch 0.02, yaw 0.3 rad; 1.5 m/s ahead and every
+/// other velocity non-zero), every fin at 0.2 rad and every screw at 900 rpm, in a current of
+/// (0.2, 0.1, 0) m/s NED: every term of the model active.
+pub fn benchmark_case(model: &VehicleModel) -> (VehicleState, ActuatorValues, DVec3) {
+    let state = VehicleState {
+        position_ned_m: DVec3::new(0.0, 0.0, 10.0),
+        world_from_body: crate::math::quat_from_euler_zyx(0.05, 0.02, 0.3),
+        nu: [1.5, 0.1, 0.05, 0.01, 0.02, 0.1],
+    };
+    let mut act = ActuatorValues::default();
+    for v in act.fin_rad.iter_mut().take(model.fin_count()) {
+        *v = 0.2;
+    }
+    for v in act.rpm.iter_mut().take(model.propellers.len()) {
+        *v = 900.0;
+    }
+    (state, act, DVec3::new(0.2, 0.1, 0.0))
+}
+
 /// One RK4 step of pure kinematics: body velocities `nu_body_rel` (relative to the water)
 /// held, plus drift with the current.
 pub fn kinematic_step(

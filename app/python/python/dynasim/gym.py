@@ -22,14 +22,63 @@ from typing import Any, Dict, List, Optional, Tuple
 import gymnasium
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
 
 import dynasim
 
-__all__ = ["DepthHeadingEnv", "PathFollowingEnv", "RecoveryEnv", "register"]
+__all__ = [
+    "DepthHeadingEnv",
+    "DepthHeadingVectorEnv",
+    "PathFollowingEnv",
+    "RecoveryEnv",
+    "register",
+]
 
 
-#: Generous bounds of the observations: distances (m), angles (rad), speeds (m/s), rates (rad/s).
-_M, _RAD, _MPS, _RADPS = 5000.0, math.pi, 50.0, 50.0
+#: Bounds of the observations where nothing tighter holds: speeds (m/s) and body rates (rad/s)
+#: as the step guard bounds them (a step past either ends the episode), angles (rad), and a
+#: distance (m) no run of the environments' length can pass at the guard's speed.
+_MPS, _RADPS, _RAD = 50.0, 20.0, math.pi
+_M = 50.0 * 300.0 + 100.0
+
+
+def _depth_heading_space(control_period_s: float) -> spaces.Box:
+    """DepthHeading's observations: the depth error ends the episode past 50 m, so it stays
+    within 50 m and one control period's travel at the guard's speed; heading error and roll
+    within pi, pitch within pi/2."""
+    e_z = 50.0 + _MPS * control_period_s
+    return _box(e_z, _RAD, _RAD, _RAD / 2.0, _MPS, _MPS, _MPS, _RADPS, _RADPS)
+
+
+def _targets(options: Optional[dict], n: int, depth: np.ndarray, heading: np.ndarray) -> None:
+    """`reset(options=...)`'s targets over the drawn ones: `target_depth_m` (5 to 30 m is
+    what is drawn) and `target_heading_rad`, each a number or one per environment."""
+    for key, out in (("target_depth_m", depth), ("target_heading_rad", heading)):
+        if options and key in options:
+            v = np.broadcast_to(np.asarray(options[key], dtype=np.float64), (n,))
+            if not np.all(np.isfinite(v)):
+                raise dynasim.InputError(f"reset: options: {key}: expected finite numbers")
+            out[:] = v
+
+
+#: The initial-state fields `reset(options={"initial": {...}})` may set, with DepthHeading's.
+_DEPTH_HEADING_INITIAL = {"z_m": 10.0, "yaw_deg": 0.0, "u_mps": 1.5}
+
+
+def _initial(options: Optional[dict], rpm: float) -> Dict[str, Any]:
+    initial = dict(_DEPTH_HEADING_INITIAL)
+    extra = (options or {}).get("initial") or {}
+    unknown = set(extra) - {"x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "u_mps"}
+    if unknown:
+        raise dynasim.InputError(
+            f"reset: options: initial: unknown {', '.join(sorted(unknown))}: expected x_m, y_m, "
+            "z_m, roll_deg, pitch_deg, yaw_deg, u_mps"
+        )
+    initial.update({k: float(v) for k, v in extra.items()})
+    initial["rpm"] = rpm
+    return initial
 
 
 def _box(*highs: float) -> spaces.Box:
@@ -40,6 +89,29 @@ def _box(*highs: float) -> spaces.Box:
 def _wrap(a: float) -> float:
     """An angle wrapped to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _fin_timing(env: Any, vehicle: str, rpm: float, control_period_s: float, max_time_s: float,
+                dt_s: float) -> None:
+    """The fin environments' common settings: vehicle, screw rpm, the physics step, the
+    control period (whole steps of it) and the episode's length."""
+    env.vehicle = vehicle
+    env.rpm = float(rpm)
+    env.dt_s = float(dt_s)
+    env.steps_per_action = max(1, round(control_period_s / dt_s))
+    env.control_period_s = env.steps_per_action * env.dt_s
+    env.max_time_s = float(max_time_s)
+
+
+def _fin_scenario(env: Any, initial: Dict[str, Any]) -> "dynasim.Scenario":
+    """The scenario a fin environment's episodes start from (nothing random in it)."""
+    return dynasim.Scenario.build(
+        vehicle=env.vehicle,
+        duration_s=env.max_time_s,
+        dt_s=env.dt_s,
+        seed=0,
+        initial=initial,
+    )
 
 
 class _FinEnv(gymnasium.Env):
@@ -62,24 +134,24 @@ class _FinEnv(gymnasium.Env):
                 f"render_mode: expected None or 'rgb_array', got {render_mode!r}"
             )
         self.render_mode = render_mode
-        self.vehicle = vehicle
-        self.rpm = float(rpm)
-        self.dt_s = float(dt_s)
-        self.steps_per_action = max(1, round(control_period_s / dt_s))
-        self.control_period_s = self.steps_per_action * self.dt_s
-        self.max_time_s = float(max_time_s)
+        _fin_timing(self, vehicle, rpm, control_period_s, max_time_s, dt_s)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.sim: Optional[dynasim.Session] = None
         self._fin_limits: Tuple[float, float] = (0.0, 0.0)
 
     def _start(self, initial: Dict[str, Any], seed: int) -> None:
-        scenario = dynasim.Scenario.build(
-            vehicle=self.vehicle,
-            duration_s=self.max_time_s,
-            dt_s=self.dt_s,
-            seed=seed,
-            initial=initial,
-        )
+        # The scenario has nothing random in it (no current, no sensor noise), so one built
+        # for these initial fields serves every episode that starts from them: a reset costs
+        # a new session, not a new scenario (`seed` is kept for the day one is random).
+        key = tuple(sorted(initial.items()))
+        cache = getattr(self, "_scenarios", None)
+        if cache is None:
+            cache = self._scenarios = {}
+        scenario = cache.get(key)
+        if scenario is None:
+            scenario = _fin_scenario(self, initial)
+            if len(cache) < 64:
+                cache[key] = scenario
         self.sim = dynasim.Session(scenario, endless=True)
         lim = self.sim.actuator_limits
         rudder = self.sim.groups.get("rudder", [])
@@ -120,6 +192,11 @@ class DepthHeadingEnv(_FinEnv):
     Reward: -(e_z / 10 m)^2 - (e_psi / pi)^2 - 0.01 |a|^2 per control period (0.1 s).
     Ends: terminated if the depth error passes 50 m or the guard stops a step; truncated after
     `max_time_s` (60 s).
+    `reset(options=...)`: `target_depth_m`, `target_heading_rad` (instead of the drawn ones),
+    `initial` (a dict of x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg, u_mps over the start
+    above). The observation space's bounds hold: the depth error within 50 m plus one control
+    period at the guard's 50 m/s, angles within pi (pitch pi/2), speeds within the guard's
+    50 m/s, rates within its 20 rad/s.
     """
 
     def __init__(
@@ -131,7 +208,7 @@ class DepthHeadingEnv(_FinEnv):
         render_mode: Optional[str] = None,
     ):
         super().__init__(vehicle, rpm, control_period_s, max_time_s, render_mode)
-        self.observation_space = _box(_M, _RAD, _RAD, _RAD, _MPS, _MPS, _MPS, _RADPS, _RADPS)
+        self.observation_space = _depth_heading_space(self.control_period_s)
         self.target_depth_m = 10.0
         self.target_heading_rad = 0.0
 
@@ -158,12 +235,11 @@ class DepthHeadingEnv(_FinEnv):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
-        self.target_depth_m = float(self.np_random.uniform(5.0, 30.0))
-        self.target_heading_rad = float(self.np_random.uniform(-math.pi, math.pi))
-        self._start(
-            {"z_m": 10.0, "yaw_deg": 0.0, "u_mps": 1.5, "rpm": self.rpm},
-            int(self.np_random.integers(0, 2**31)),
-        )
+        depth = np.array([self.np_random.uniform(5.0, 30.0)])
+        heading = np.array([self.np_random.uniform(-math.pi, math.pi)])
+        _targets(options, 1, depth, heading)
+        self.target_depth_m, self.target_heading_rad = float(depth[0]), float(heading[0])
+        self._start(_initial(options, self.rpm), int(self.np_random.integers(0, 2**31)))
         return self._obs(), {"target_depth_m": self.target_depth_m,
                              "target_heading_rad": self.target_heading_rad}
 
@@ -180,6 +256,167 @@ class DepthHeadingEnv(_FinEnv):
         terminated = abs(e_z) > 50.0
         truncated = self.sim.t_s >= self.max_time_s - 1e-9
         return obs, reward, terminated, truncated, {"t_s": self.sim.t_s}
+
+
+class DepthHeadingVectorEnv(VectorEnv):
+    """`num_envs` DepthHeading-v0 environments stepped together in Rust (one
+    `dynasim.VectorSession`; the physics of the whole batch runs across the cores with the GIL
+    released), observations, rewards, terminations and truncations computed for the batch at
+    once with numpy into arrays the environment keeps. Environment i after `reset(seed=s)` is
+    `DepthHeading-v0` after `reset(seed=s + i)`, bit for bit, under the same actions
+    (`gymnasium.make_vec("dynasim/DepthHeading-v0", num_envs=64,
+    vectorization_mode="vector_entry_point")`).
+
+    Autoreset as Gymnasium's vector API has it by default (`AutoresetMode.NEXT_STEP`): the step
+    after an environment's episode ends resets it (its action is ignored; reward 0, not
+    terminated or truncated) and returns the new episode's first observation. A reset reuses
+    the environment's run (its scenario is built once), so it costs a restart, not a new
+    session (an environment reset by autoreset starts from where `reset(options=...)` last
+    put it). `reset(options=...)` as DepthHeading-v0's, `target_depth_m` and
+    `target_heading_rad` a number or one per environment. `info["t_s"]` holds each
+    environment's time.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        vehicle: str = "remus100",
+        rpm: float = 1500.0,
+        control_period_s: float = 0.1,
+        max_time_s: float = 60.0,
+        max_episode_steps: Optional[int] = None,
+        dt_s: float = 0.01,
+    ):
+        if int(num_envs) < 1:
+            raise dynasim.InputError(f"num_envs: expected at least 1, got {num_envs}")
+        self.num_envs = int(num_envs)
+        _fin_timing(self, vehicle, rpm, control_period_s, max_time_s, dt_s)
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = None
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.single_observation_space = _depth_heading_space(self.control_period_s)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        # The scenario every episode starts from (DepthHeadingEnv's), built once.
+        self._scenario = _fin_scenario(self, _initial(None, self.rpm))
+        self._initial = [self._scenario] * self.num_envs
+        self.sim = dynasim.VectorSession([self._scenario] * self.num_envs, endless=True)
+        groups, acts = self.sim.groups[0], self.sim.actuators[0]
+        if not groups.get("rudder") or not groups.get("stern_plane"):
+            raise dynasim.InputError(
+                f"vehicle {vehicle}: the environment needs rudder and stern_plane groups"
+            )
+        self._limits = np.array(
+            [acts[groups["rudder"][0]][2], acts[groups["stern_plane"][0]][2]]
+        )
+        self._rngs: List[Optional[np.random.Generator]] = [None] * self.num_envs
+        self.target_depth_m = np.full(self.num_envs, 10.0)
+        self.target_heading_rad = np.zeros(self.num_envs)
+        self._steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._states = np.empty((self.num_envs, len(dynasim.VectorSession.STATE_COLUMNS)))
+        self._obs = np.empty((self.num_envs, 9), dtype=np.float32)
+        c = dynasim.VectorSession.column
+        self._cols = [c(n) for n in ("z", "yaw", "roll", "pitch", "u", "v", "w", "q", "r")]
+        self._t = c("t_s")
+        self._groups = ["rudder", "stern_plane"]
+
+    def _reset_one(self, i: int, seed: Optional[int], scenario: Any = None) -> None:
+        """Env i's new episode: DepthHeadingEnv.reset's draws from env i's generator, its run
+        restarted (from `scenario` when given: a new start)."""
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = seeding.np_random(seed)
+        rng = self._rngs[i]
+        self.target_depth_m[i] = float(rng.uniform(5.0, 30.0))
+        self.target_heading_rad[i] = float(rng.uniform(-math.pi, math.pi))
+        # DepthHeadingEnv draws its scenario's seed next; the scenario has nothing random, so
+        # the draw only keeps the two generators in step.
+        rng.integers(0, 2**31)
+        if scenario is not None and scenario is not self._initial[i]:
+            self._initial[i] = scenario
+            self.sim._v.restart(i, scenario)
+        else:
+            self.sim._v.restart(i, None)
+        self._steps[i] = 0
+
+    def _observe(self, raw: Optional[bytes] = None) -> np.ndarray:
+        if raw is None:
+            s = self.sim.states(self._states)
+        else:
+            s = self._states
+            np.copyto(s, np.frombuffer(raw, dtype=np.float64).reshape(self.num_envs, -1))
+        obs = self._obs
+        obs[:] = s[:, self._cols]  # z, yaw, roll, pitch, u, v, w, q, r
+        obs[:, 0] = s[:, self._cols[0]] - self.target_depth_m
+        obs[:, 1] = (s[:, self._cols[1]] - self.target_heading_rad + math.pi) % (
+            2.0 * math.pi
+        ) - math.pi
+        return obs
+
+    def reset(self, *, seed: Optional[Any] = None, options: Optional[dict] = None):
+        if seed is None:
+            seeds: List[Optional[int]] = [None] * self.num_envs
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise dynasim.InputError(
+                    f"reset: seed: expected an int or {self.num_envs} seeds, got {len(seeds)}"
+                )
+        scenario = None
+        if options and options.get("initial"):
+            scenario = _fin_scenario(self, _initial(options, self.rpm))
+        elif any(s is not self._scenario for s in self._initial):
+            scenario = self._scenario
+        for i, si in enumerate(seeds):
+            self._reset_one(i, si, scenario)
+        _targets(options, self.num_envs, self.target_depth_m, self.target_heading_rad)
+        self._autoreset[:] = False
+        return self._observe().copy(), {
+            "target_depth_m": self.target_depth_m.copy(),
+            "target_heading_rad": self.target_heading_rad.copy(),
+        }
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        fins = np.clip(a, -1.0, 1.0) * self._limits
+        raw, stopped = self.sim._v.drive(self._groups, fins.tobytes(), self.steps_per_action)
+        self._steps += 1
+        resetting = self._autoreset
+        if resetting.any():
+            for i in np.flatnonzero(resetting):
+                self._reset_one(int(i), None)
+            raw = None  # the restarted runs' states are new
+        obs = self._observe(raw)
+        e_z = obs[:, 0].astype(np.float64)
+        e_psi = obs[:, 1].astype(np.float64)
+        rewards = -((e_z / 10.0) ** 2) - (e_psi / math.pi) ** 2 - 0.01 * np.einsum("ij,ij->i", a, a)
+        terminated = np.abs(e_z) > 50.0
+        t = self._states[:, self._t].copy()
+        truncated = t >= self.max_time_s - 1e-9
+        if self.max_episode_steps is not None:
+            truncated |= self._steps >= self.max_episode_steps
+        info: Dict[str, Any] = {"t_s": t}
+        if stopped:
+            errors = self.sim._v.errors()
+            failed = [i for i, e in enumerate(errors) if e is not None and not resetting[i]]
+            if failed:
+                info["error"] = np.array([e or "" for e in errors], dtype=object)
+                info["_error"] = np.array([e is not None for e in errors])
+                rewards[failed] = -100.0
+                terminated[failed] = True
+                truncated[failed] = False
+        rewards[resetting] = 0.0
+        terminated[resetting] = False
+        truncated[resetting] = False
+        self._autoreset = terminated | truncated
+        return obs.copy(), rewards, terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.sim = None  # type: ignore[assignment]
 
 
 class PathFollowingEnv(_FinEnv):
@@ -467,15 +704,18 @@ class RecoveryEnv(gymnasium.Env):
 def register() -> None:
     """Registers the environments with Gymnasium (done on import)."""
     ids = {
-        "dynasim/DepthHeading-v0": (DepthHeadingEnv, 600),
-        "dynasim/PathFollowing-v0": (PathFollowingEnv, 3000),
-        "dynasim/Recovery-v0": (RecoveryEnv, None),
+        "dynasim/DepthHeading-v0": (DepthHeadingEnv, DepthHeadingVectorEnv, 600),
+        "dynasim/PathFollowing-v0": (PathFollowingEnv, None, 3000),
+        "dynasim/Recovery-v0": (RecoveryEnv, None, None),
     }
-    for env_id, (cls, steps) in ids.items():
+    for env_id, (cls, vector_cls, steps) in ids.items():
         if env_id not in gymnasium.registry:
             gymnasium.register(
                 id=env_id,
                 entry_point=f"{__name__}:{cls.__name__}",
+                vector_entry_point=(
+                    f"{__name__}:{vector_cls.__name__}" if vector_cls is not None else None
+                ),
                 max_episode_steps=steps,
             )
 
