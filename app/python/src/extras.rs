@@ -196,7 +196,8 @@ pub fn identify_json(
     })
 }
 
-/// `dynasim sweep STUDY --out OUT [--shard K/N] [--threads N]`, the GIL released.
+/// `dynasim sweep STUDY --out OUT [--shard K/N] [--threads N]`, the GIL released; returns
+/// the lines the CLI would print (nothing is printed).
 #[pyfunction]
 #[pyo3(signature = (study, out, shard = None, threads = None))]
 pub fn sweep_to(
@@ -205,7 +206,7 @@ pub fn sweep_to(
     out: PathBuf,
     shard: Option<(u64, u64)>,
     threads: Option<usize>,
-) -> PyResult<()> {
+) -> PyResult<Vec<String>> {
     let shard = shard
         .map(|(k, n)| dynasim_ops::sweep::Shard::new(k, n))
         .transpose()
@@ -217,8 +218,66 @@ pub fn sweep_to(
             "expected at least 1",
         ));
     }
+    let lines = std::sync::Mutex::new(Vec::new());
+    let keep = |l: &str| {
+        lines
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(l.to_string())
+    };
+    let report = dynasim_ops::sweep::Report::To(&keep);
     crate::errors::interruptible(py, |cancel| {
-        dynasim_ops::sweep::sweep_until(&study, &out, shard, threads, cancel)
+        dynasim_ops::sweep::sweep_until(&study, &out, shard, threads, cancel, &report)
     })?
-    .or_py(py)
+    .or_py(py)?;
+    Ok(lines
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner))
+}
+
+/// The vehicle trimmed for straight and level flight at `rpm` (Newton's method from surge
+/// `u_guess_mps`): body velocities u, v, w (m/s), roll and pitch (rad), the rudder and stern
+/// plane groups' angles (rad) and the largest residual acceleration left. An `InputError` for
+/// an unknown vehicle, a bad rpm or one it does not trim at.
+#[pyfunction]
+#[pyo3(signature = (vehicle, rpm, u_guess_mps = 1.5))]
+pub fn trim<'py>(
+    py: Python<'py>,
+    vehicle: &str,
+    rpm: f64,
+    u_guess_mps: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    for (name, v) in [("rpm", rpm), ("u_guess_mps", u_guess_mps)] {
+        if !v.is_finite() {
+            return Err(crate::errors::argument(
+                py,
+                name,
+                format!("expected a finite number, got {v}"),
+            ));
+        }
+    }
+    let water = dynasim_sim::environment::Water::default();
+    let (model, _) = dynasim_sim::catalog::resolve(std::path::Path::new("."), vehicle, water)
+        .map_err(|e| crate::errors::input(py, &e))?;
+    let t = py
+        .detach(|| dynasim_sim::trim::trim(&model, rpm, u_guess_mps))
+        .ok_or_else(|| {
+            crate::errors::argument(
+                py,
+                "rpm",
+                format!(
+                    "vehicle {vehicle} does not trim at {rpm} rpm from u = {u_guess_mps} m/s \
+                     (Newton's method did not converge, or the fins would pass their limits)"
+                ),
+            )
+        })?;
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("velocity_body_mps", t.velocity_mps.to_vec())?;
+    d.set_item("roll_rad", t.roll_rad)?;
+    d.set_item("pitch_rad", t.pitch_rad)?;
+    d.set_item("rudder_rad", t.rudder_rad)?;
+    d.set_item("stern_plane_rad", t.stern_plane_rad)?;
+    d.set_item("residual", t.residual)?;
+    d.set_item("rpm", rpm)?;
+    Ok(d)
 }

@@ -11,10 +11,12 @@
 
 mod convert;
 mod errors;
+mod examples;
 mod extras;
 mod flight;
 mod scenario;
 mod session;
+mod vector;
 
 use pyo3::prelude::*;
 
@@ -33,10 +35,23 @@ fn _dynasim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("DynasimError", py.get_type::<DynasimError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // Which cargo profile built the module: benchmarks say what they measured.
+    m.add(
+        "build_profile",
+        if cfg!(debug_assertions) {
+            "dev"
+        } else {
+            "release"
+        },
+    )?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<session::Session>()?;
+    m.add_class::<session::SessionState>()?;
     m.add_class::<flight::RecoveryFlight>()?;
+    m.add_class::<vector::VectorSession>()?;
     m.add_function(wrap_pyfunction!(extras::vehicles, m)?)?;
+    m.add_function(wrap_pyfunction!(extras::trim, m)?)?;
+    m.add_function(wrap_pyfunction!(examples::example_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(extras::group_keys, m)?)?;
     m.add_function(wrap_pyfunction!(extras::manoeuvres_json, m)?)?;
     m.add_function(wrap_pyfunction!(extras::linearize_json, m)?)?;

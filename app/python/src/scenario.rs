@@ -93,6 +93,13 @@ impl PyScenario {
             .map_err(|e| crate::errors::DynasimError::new_err(e.to_string()))
     }
 
+    /// Pickling: the scenario goes as its TOML text and its path (which anchors relative
+    /// vehicle and terrain paths), and comes back through `from_toml`.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let from_toml = py.get_type::<PyScenario>().getattr("from_toml")?;
+        Ok((from_toml, (self.to_toml()?, self.path())))
+    }
+
     /// Checks the scenario in its world (terrain, start inside its water, mission inside it)
     /// and returns `dynasim check`'s line.
     fn check(&self, py: Python<'_>) -> PyResult<String> {

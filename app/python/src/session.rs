@@ -230,6 +230,28 @@ pub fn run_columns<'py>(
     Ok(d)
 }
 
+/// A session's run at one instant (`Session.get_state()`); `Session.set_state` puts a session
+/// of the same scenario back to it, and it steps on from there exactly as it did the first
+/// time.
+#[pyclass(module = "dynasim._dynasim", frozen)]
+pub struct SessionState {
+    snapshot: dynasim_world::WorldSnapshot,
+    spec: dynasim_sim::scenario::ScenarioSpec,
+}
+
+#[pymethods]
+impl SessionState {
+    /// Simulated time of the state (s).
+    #[getter]
+    fn t_s(&self) -> f64 {
+        self.snapshot.t_s()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<dynasim.SessionState at t = {} s>", self.snapshot.t_s())
+    }
+}
+
 /// Steps between two looks for a pending signal (Ctrl-C) in `Session.step`: a few
 /// milliseconds of stepping, so an interrupt is answered at once and the look costs nothing.
 const STEPS_BETWEEN_SIGNAL_CHECKS: u64 = 2_000;
@@ -248,21 +270,44 @@ pub struct Session {
     stream: Option<Mutex<RerunStream>>,
 }
 
+/// The members of `model`'s actuator group `name`, or an error naming the groups it has.
+pub(crate) fn group_members(
+    py: Python<'_>,
+    model: &dynasim_sim::VehicleModel,
+    name: &str,
+) -> PyResult<Vec<usize>> {
+    model.group(name).map(<[usize]>::to_vec).ok_or_else(|| {
+        let known: Vec<&str> = model.groups.iter().map(|(n, _)| n.as_str()).collect();
+        errors::argument(
+            py,
+            name,
+            format!(
+                "vehicle {} has no actuator group `{name}` (it has {})",
+                model.spec.name,
+                known.join(", ")
+            ),
+        )
+    })
+}
+
+/// Each of `model`'s actuators: (name, "fin" or "propeller", limit in rad or rpm).
+pub(crate) fn actuator_list(model: &dynasim_sim::VehicleModel) -> Vec<(String, &'static str, f64)> {
+    model
+        .actuators
+        .iter()
+        .map(|a| {
+            let kind = match a.kind {
+                ActuatorKind::Fin => "fin",
+                ActuatorKind::Propeller => "propeller",
+            };
+            (a.name.clone(), kind, a.limit)
+        })
+        .collect()
+}
+
 impl Session {
     fn group(&self, py: Python<'_>, name: &str) -> PyResult<Vec<usize>> {
-        let model = &self.world.run.sim.model;
-        model.group(name).map(<[usize]>::to_vec).ok_or_else(|| {
-            let known: Vec<&str> = model.groups.iter().map(|(n, _)| n.as_str()).collect();
-            errors::argument(
-                py,
-                name,
-                format!(
-                    "vehicle {} has no actuator group `{name}` (it has {})",
-                    model.spec.name,
-                    known.join(", ")
-                ),
-            )
-        })
+        group_members(py, &self.world.run.sim.model, name)
     }
 }
 
@@ -353,6 +398,37 @@ impl Session {
         Ok(taken)
     }
 
+    /// The run as it is now: every part of its state (vehicle, actuators, current, schedule,
+    /// mission, holds, navigation, sensors, contacts and events so far).
+    fn get_state(&self) -> SessionState {
+        SessionState {
+            snapshot: self.world.snapshot(),
+            spec: self.scenario.spec.clone(),
+        }
+    }
+
+    /// Puts the run back to `state` (from `get_state()` of a session of the same scenario);
+    /// the trail drawn by `render` is not rewound. Refused while a rerun recording is open
+    /// (its time would run backwards).
+    fn set_state(&mut self, py: Python<'_>, state: &SessionState) -> PyResult<()> {
+        if state.spec != self.scenario.spec {
+            return Err(errors::argument(
+                py,
+                "state",
+                "the state is of a session of another scenario",
+            ));
+        }
+        if self.stream.is_some() {
+            return Err(errors::argument(
+                py,
+                "state",
+                "a rerun recording is open: close_rerun() first (its time would run backwards)",
+            ));
+        }
+        self.world.restore(&state.snapshot);
+        Ok(())
+    }
+
     /// Simulated time (s).
     #[getter]
     fn t_s(&self) -> f64 {
@@ -415,20 +491,7 @@ impl Session {
 
     /// Each actuator: (name, "fin" or "propeller", limit in rad or rpm).
     fn actuators(&self) -> Vec<(String, &'static str, f64)> {
-        self.world
-            .run
-            .sim
-            .model
-            .actuators
-            .iter()
-            .map(|a| {
-                let kind = match a.kind {
-                    ActuatorKind::Fin => "fin",
-                    ActuatorKind::Propeller => "propeller",
-                };
-                (a.name.clone(), kind, a.limit)
-            })
-            .collect()
+        actuator_list(&self.world.run.sim.model)
     }
 
     /// The vehicle's actuator groups: name -> actuator names.
@@ -453,6 +516,63 @@ impl Session {
         let g = self.group(py, name)?;
         self.world.run.sim.actuators.command_all(&g, value);
         Ok(())
+    }
+
+    /// Switches one of DYNASIM's holds (the Control Panel's Auto Depth, Course, Speed):
+    /// `kind` "depth" (m), "course" (rad) or "speed" (m/s, through the water); `value` holds
+    /// it there, `current` holds what the vehicle has now, neither switches it off.
+    #[pyo3(signature = (kind, value = None, current = false))]
+    fn hold(
+        &mut self,
+        py: Python<'_>,
+        kind: &str,
+        value: Option<f64>,
+        current: bool,
+    ) -> PyResult<()> {
+        use dynasim_sim::holds::{HoldChange, HoldChanges};
+        if !self.world.run.can_hold() {
+            return Err(errors::argument(
+                py,
+                kind,
+                format!(
+                    "vehicle {} has no [autopilot] table, so it has no holds",
+                    self.world.run.sim.model.spec.name
+                ),
+            ));
+        }
+        let change = match (value, current) {
+            (Some(_), true) => {
+                return Err(errors::argument(
+                    py,
+                    kind,
+                    "give a value or current=True, not both",
+                ))
+            }
+            (Some(v), false) => HoldChange::Value(finite(py, kind, v)?),
+            (None, true) => HoldChange::Current,
+            (None, false) => HoldChange::Off,
+        };
+        let mut c = HoldChanges::default();
+        match kind {
+            "depth" => c.depth = Some(change),
+            "course" => c.course = Some(change),
+            "speed" => c.speed = Some(change),
+            other => {
+                return Err(errors::argument(
+                    py,
+                    "kind",
+                    format!("no hold `{other}`: expected depth, course or speed"),
+                ))
+            }
+        }
+        self.world.run.switch_holds(&c);
+        Ok(())
+    }
+
+    /// Which holds are on: (depth m, course rad, speed m/s), None where off.
+    fn holds(&self) -> (Option<f64>, Option<f64>, Option<f64>) {
+        let h = &self.world.run.holds;
+        (h.depth_m, h.heading_rad, h.speed_mps)
     }
 
     /// Commands one actuator by its name in the vehicle file (rad or rpm).

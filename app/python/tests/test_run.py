@@ -155,7 +155,9 @@ def test_sensors_and_contacts_of_a_pool_run(repo):
 def test_run_to_pandas_and_arrow(repo):
     run = dynasim.run(str(repo / "assets" / "scenarios" / "platform-cage.toml"))
     df = run.to_pandas()
-    assert list(df.columns) == run.columns and len(df) == len(run)
+    assert df.index.name == "t_s" and np.array_equal(df.index.to_numpy(), run["t_s"])
+    assert list(df.columns) == [c for c in run.columns if c != "t_s"] and len(df) == len(run)
+    assert list(run.to_pandas(index=None).columns) == run.columns
     table = run.to_arrow()
     assert table.num_rows == len(run)
     assert table.column("contact_surface").null_count < len(run)
@@ -255,3 +257,78 @@ def test_a_session_on_navigation_gives_its_estimate(repo):
     row = sim.row()
     assert row["nav_x_m"] == e["position_ned_m"][0]
     assert dynasim.Session(dynasim.Scenario.build(vehicle="remus100", duration_s=5.0)).estimate is None
+
+
+def test_a_session_is_a_context_manager_that_closes_its_recording(tmp_path):
+    rrd = tmp_path / "s.rrd"
+    with dynasim.Session(dynasim.Scenario.build("remus100", 1.0), rerun=rrd) as sim:
+        sim.step(20)
+    assert rrd.stat().st_size > 0
+    assert sim.close_rerun() is None  # already closed by the block
+
+
+def test_bad_step_counts_are_input_errors():
+    sim = dynasim.Session(dynasim.Scenario.build("remus100", 1.0))
+    for bad in (-1, 1.5, "3", True):
+        with pytest.raises(dynasim.InputError, match="step: n"):
+            sim.step(bad)
+    assert sim.step(np.int64(3)) == 3
+
+
+def test_one_session_stepped_from_two_threads_is_the_modules_error():
+    sim = dynasim.Session(dynasim.Scenario.build("remus100", 600.0), endless=True)
+    errors = []
+    started = threading.Event()
+
+    def long_step():
+        started.set()
+        sim.step(3_000_000)
+
+    t = threading.Thread(target=long_step)
+    t.start()
+    started.wait()
+    import time
+
+    time.sleep(0.05)
+    try:
+        sim.step(1)
+    except dynasim.DynasimError as e:
+        errors.append(str(e))
+    t.join()
+    assert errors and "another thread" in errors[0]
+
+
+def test_a_restored_state_steps_on_exactly_as_the_first_time():
+    # A mission, a varying current and noisy sensors: every part of the run's state matters.
+    s = dynasim.Scenario.from_toml(
+        dynasim.examples.text("pool-box")
+        + "\n[current]\nspeed_mps = 0.1\ndirection_deg = 30.0\nspeed_sigma_mps = 0.05\n"
+        "time_constant_s = 10.0\n[sensors.depth]\nnoise_sigma_m = 0.05\n"
+    )
+    sim = dynasim.Session(s)
+    sim.step(300)
+    snap = sim.get_state()
+    assert snap.t_s == pytest.approx(sim.t_s)
+    sim.step(700)
+    first = (sim.state_vector(), repr(sim.row()), sim.sensors)
+    sim.set_state(snap)
+    assert sim.t_s == snap.t_s
+    sim.step(700)
+    again = (sim.state_vector(), repr(sim.row()), sim.sensors)
+    assert np.array_equal(first[0], again[0])
+    assert first[1] == again[1]  # every CSV column, to the last bit (repr is exact)
+    assert first[2] == again[2]
+    other = dynasim.Session(dynasim.Scenario.build("remus100", 5.0))
+    with pytest.raises(dynasim.InputError, match="another scenario"):
+        other.set_state(snap)
+
+
+def test_scenarios_pickle_through_their_text():
+    import pickle
+
+    s = dynasim.examples.scenario("pool-box")
+    back = pickle.loads(pickle.dumps(s))
+    assert back.to_toml() == s.to_toml() and back.path == s.path
+    a = dynasim.run(s, log_hz=1.0)
+    b = dynasim.run(back, log_hz=1.0)
+    assert np.array_equal(a.to_numpy(), b.to_numpy(), equal_nan=True)

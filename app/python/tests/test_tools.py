@@ -89,6 +89,20 @@ def test_sweep_writes_the_cli_tables(repo, dynasim_bin, tmp_path):
     assert res.plots, "the sweep's PNG plots"
 
 
+def test_sweep_tables_have_fixed_dtypes(repo):
+    res = dynasim.sweep(repo / "assets" / "studies" / "recovery-reference.toml", workers=2)
+    runs, cells = res.runs, res.cells
+    assert runs["success"].dtype == bool
+    assert runs["seed"].dtype == np.uint64 and runs["index"].dtype == np.int64
+    assert runs["failure"].dtype == object
+    # Float columns stay float even where every value is whole (the platform's speed, 1 kn).
+    for c in ("platform_speed_kn", "radius_m", "refresh_s", "position_error_m", "arrival_time_s"):
+        assert runs[c].dtype == np.float64, c
+    assert cells["runs"].dtype == np.int64 and cells["success_rate"].dtype == np.float64
+    df = runs.to_pandas()
+    assert df["success"].dtype == bool and df["seed"].dtype == np.uint64
+
+
 def test_a_flight_left_to_the_controllers_is_the_sweeps_run(repo):
     study = repo / "assets" / "studies" / "recovery-reference.toml"
     res = dynasim.sweep(study, workers=2)
@@ -98,7 +112,7 @@ def test_a_flight_left_to_the_controllers_is_the_sweeps_run(repo):
         outcome = None
         while outcome is None:
             outcome = f.advance()
-        assert outcome["success"] == (res.runs["success"][i] == "true")
+        assert outcome["success"] == res.runs["success"][i]
         assert outcome["steps"] == res.runs["steps"][i]
         assert outcome["position_error_h_m"] == res.runs["position_error_h_m"][i]
         assert outcome["bearing_error_yaw_deg"] == res.runs["bearing_error_yaw_deg"][i]
@@ -168,3 +182,68 @@ def test_identify_is_the_cli_json(dynasim_bin, tmp_path):
         dynasim.identify([log], ["hydro.N.zz"], vehicle="nps-auv")
     with pytest.raises(ValueError, match="no method"):
         dynasim.identify([log], [key], vehicle="nps-auv", method="guess")
+
+
+def test_trim_holds_the_vehicle_level(repo):
+    t = dynasim.trim("remus100", 1500.0)
+    assert t["velocity_body_mps"].shape == (3,) and 1.0 < t["velocity_body_mps"][0] < 2.5
+    assert abs(t["residual"]) < 1e-6
+    # Started in the trim with its fins there, the vehicle flies on level and straight (its
+    # pitch is open-loop unstable, so only for a while: 2 s).
+    u, v, w = (float(x) for x in t["velocity_body_mps"])
+    s = dynasim.Scenario.build(
+        "remus100", 2.0, z_m=10.0, u_mps=u, v_mps=v, w_mps=w, rpm=1500.0,
+        pitch_deg=float(np.degrees(t["pitch_rad"])), roll_deg=float(np.degrees(t["roll_rad"])),
+    )
+    sim = dynasim.Session(s)
+    sim.command(rudder_rad=t["rudder_rad"], stern_plane_rad=t["stern_plane_rad"])
+    sim.step(200)
+    st = sim.state
+    assert abs(st.velocity_body_mps[0] - u) < 0.01
+    assert abs(st.attitude_rad[1] - t["pitch_rad"]) < np.radians(1.0)
+    with pytest.raises(dynasim.InputError, match="unknown vehicle|no vehicle|expected one of"):
+        dynasim.trim("no-such-vehicle", 1500.0)
+    with pytest.raises(dynasim.InputError, match="finite"):
+        dynasim.trim("remus100", float("nan"))
+
+
+def test_the_examples_are_the_repositorys_scenarios(repo):
+    files = sorted(p.stem for p in (repo / "assets" / "scenarios").glob("*.toml"))
+    assert dynasim.examples.names() == files
+    for name in files:
+        assert dynasim.examples.text(name) == (repo / "assets" / "scenarios" / f"{name}.toml").read_text()
+    s = dynasim.examples.scenario("pool-box")
+    assert s.has_mission and s.terrain == "pool"
+    with pytest.raises(dynasim.InputError, match="no example"):
+        dynasim.examples.scenario("nope")
+
+
+def test_holds_from_session_command():
+    s = dynasim.Scenario.build("remus100", 120.0, z_m=5.0, u_mps=1.5, rpm=1500.0)
+    sim = dynasim.Session(s)
+    sim.command(depth_m=12.0, heading_deg=90.0)
+    assert sim.holds["depth_m"] == 12.0 and sim.holds["heading_rad"] == pytest.approx(np.pi / 2)
+    sim.step(9000)
+    st = sim.state
+    assert abs(st.depth_m - 12.0) < 0.5
+    assert abs(st.attitude_rad[2] - np.pi / 2) < 0.05
+    sim.command(depth_m="off", heading_deg=None)
+    assert sim.holds == {"depth_m": None, "heading_rad": None, "speed_mps": None}
+    sim.command(speed_mps="current")
+    assert sim.holds["speed_mps"] == pytest.approx(st.velocity_body_mps[0], abs=0.2)
+    with pytest.raises(dynasim.InputError, match="'current' or 'off'"):
+        sim.command(depth_m="deep")
+
+
+def test_the_sweep_prints_nothing_and_logs_its_lines(repo, capfd, caplog):
+    import logging
+
+    with caplog.at_level(logging.INFO, logger="dynasim.sweep"):
+        dynasim.sweep(repo / "assets" / "studies" / "recovery-reference.toml", workers=2)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+    messages = [r.getMessage() for r in caplog.records if r.name == "dynasim.sweep"]
+    assert any(m.startswith("sweep ") and "runs/s" in m for m in messages)
+    assert any(m.startswith("results ") for m in messages)
+    dynasim.sweep(repo / "assets" / "studies" / "recovery-reference.toml", workers=2, verbose=True)
+    assert "results " in capfd.readouterr().out

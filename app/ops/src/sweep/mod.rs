@@ -95,6 +95,34 @@ pub fn parse_shard(text: &str) -> Result<Shard> {
 /// that threads only contend (and 10^5 of them took minutes to start before any run flew).
 pub const MAX_THREADS: usize = 256;
 
+/// Where a sweep's lines (its progress, figures and what it wrote) go: standard output, as
+/// the CLI prints them, or a function (the Python module hands them to `logging`; nothing is
+/// printed and no progress bar drawn).
+pub enum Report<'a> {
+    /// Standard output (progress on standard error, or a progress bar on a terminal).
+    Stdout,
+    /// Each line to this function.
+    To(&'a (dyn Fn(&str) + Sync)),
+}
+
+impl Report<'_> {
+    /// One line of the sweep's report.
+    pub fn line(&self, text: &str) {
+        match self {
+            Report::Stdout => println!("{text}"),
+            Report::To(f) => f(text),
+        }
+    }
+
+    /// A progress line: standard error for the CLI.
+    fn progress(&self, text: &str) {
+        match self {
+            Report::Stdout => eprintln!("{text}"),
+            Report::To(f) => f(text),
+        }
+    }
+}
+
 /// Runs a study (or shard `K/N` of it) on `threads` threads (all cores when `None`; 1 to
 /// [`MAX_THREADS`]) and writes its results into `out`.
 pub fn sweep(
@@ -103,17 +131,26 @@ pub fn sweep(
     shard: Option<Shard>,
     threads: Option<usize>,
 ) -> Result<()> {
-    sweep_until(study_path, out, shard, threads, &AtomicBool::new(false))
+    sweep_until(
+        study_path,
+        out,
+        shard,
+        threads,
+        &AtomicBool::new(false),
+        &Report::Stdout,
+    )
 }
 
 /// As [`sweep`], stopping with an error as soon as `cancel` is set (the runs in flight end,
-/// no new one starts; nothing is written): the Python module sets it on Ctrl-C.
+/// no new one starts; nothing is written): the Python module sets it on Ctrl-C. Its lines go
+/// to `report`.
 pub fn sweep_until(
     study_path: &Path,
     out: &Path,
     shard: Option<Shard>,
     threads: Option<usize>,
     cancel: &AtomicBool,
+    report: &Report,
 ) -> Result<()> {
     if let Some(n) = threads {
         if !(1..=MAX_THREADS).contains(&n) {
@@ -135,7 +172,10 @@ pub fn sweep_until(
         .build()
         .context("starting the worker threads")?;
     let n_threads = pool.current_num_threads();
-    let bar = indicatif::ProgressBar::new(runs.len() as u64);
+    let bar = match report {
+        Report::Stdout => indicatif::ProgressBar::new(runs.len() as u64),
+        Report::To(_) => indicatif::ProgressBar::hidden(),
+    };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{prefix} [{bar:40}] {pos}/{len} runs, {per_sec}, ETA {eta}",
@@ -152,7 +192,8 @@ pub fn sweep_until(
     // In blocks of runs, each written as it ends: progress on disk, and on standard error
     // where no progress bar is drawn (a batch job's log).
     let block = (16 * n_threads).max(1024);
-    let logged = !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let logged =
+        matches!(report, Report::To(_)) || !std::io::IsTerminal::is_terminal(&std::io::stderr());
     let started = Instant::now();
     let mut rows: Vec<RunRow> = Vec::with_capacity(runs.len());
     for chunk in runs.chunks(block) {
@@ -183,12 +224,12 @@ pub fn sweep_until(
         rows.extend(done);
         if logged && rows.len() < runs.len() {
             let t = started.elapsed().as_secs_f64();
-            eprintln!(
+            report.progress(&format!(
                 "sweep     {}/{} runs, {t:.0} s, about {:.0} s to go",
                 rows.len(),
                 runs.len(),
                 t * (runs.len() - rows.len()) as f64 / rows.len() as f64
-            );
+            ));
         }
     }
     bar.finish_and_clear();
@@ -196,23 +237,23 @@ pub fn sweep_until(
     drop(writer);
     write_runs_parquet(&out.join("runs.csv"), &rows)?;
     let steps: u64 = rows.iter().map(|r| r.steps).sum();
-    println!(
+    report.line(&format!(
         "sweep     {} runs in {wall_s:.1} s on {n_threads} threads: {:.1} runs/s, {:.1} ms per run, \
          {:.2} µs per step",
         rows.len(),
         rows.len() as f64 / wall_s,
         1e3 * wall_s * n_threads as f64 / rows.len().max(1) as f64,
         1e6 * wall_s * n_threads as f64 / steps.max(1) as f64
-    );
+    ));
     match shard {
         Some(shard) => {
             std::fs::write(
                 out.join("shard.txt"),
                 format!("{shard} {} of {} runs\n", rows.len(), all.len()),
             )?;
-            println!("shard     {shard} in {}", out.display());
+            report.line(&format!("shard     {shard} in {}", out.display()));
         }
-        None => finish(&study, &rows, out)?,
+        None => finish(&study, &rows, out, report)?,
     }
     Ok(())
 }
@@ -278,7 +319,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     std::fs::write(out.join("study.toml"), &text)?;
     write_runs(&out.join("runs.csv"), &rows)?;
     println!("merge     {} runs from {} shards", rows.len(), dirs.len());
-    finish(&study, &rows, out)
+    finish(&study, &rows, out, &Report::Stdout)
 }
 
 /// Saves the study's first run as a rerun recording at `rrd`.

@@ -10,7 +10,7 @@ type Factor<'a> = (&'a str, &'a str, &'a dyn Fn(&RunRow) -> f64, Vec<f64>);
 
 /// The plots: errors along the first run's path (Fig. 6) and final errors against each factor
 /// the study varies (Figs. 7–9).
-pub(super) fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
+pub(super) fn plots(study: &Study, rows: &[RunRow], out: &Path, report: &Report) -> Result<()> {
     let mut written = Vec::new();
     // Fig. 6: the first run flown again with its trace (the same run, bit for bit).
     if let Some(id) = study.runs().first() {
@@ -21,7 +21,7 @@ pub(super) fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
         // none: then one line says so and the rest is written).
         match crate::recovery_view::pictures(&setup, &trace, out, "run0") {
             Ok(files) => written.extend(files.into_iter().map(PathBuf::from)),
-            Err(e) => println!("pictures  not drawn: {e:#}"),
+            Err(e) => report.line(&format!("pictures  not drawn: {e:#}")),
         }
         let t = |f: &dyn Fn(&TraceRow) -> f64| trace.iter().map(|r| (r.t_s, f(r))).collect();
         let position = vec![
@@ -191,13 +191,13 @@ pub(super) fn plots(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
             written.push(p);
         }
     }
-    println!(
+    report.line(&format!(
         "plots     {}",
         written
             .iter()
             .map(|p| p.display().to_string())
             .collect::<Vec<_>>()
             .join(", ")
-    );
+    ));
     Ok(())
 }

@@ -14,7 +14,7 @@ pub(super) const METRICS: [&str; 5] = [
 ];
 
 /// `cells.csv`, the plots and the summary lines, from the rows in order.
-pub(super) fn finish(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
+pub(super) fn finish(study: &Study, rows: &[RunRow], out: &Path, report: &Report) -> Result<()> {
     let mut text = String::from(
         "cell,refresh_s,platform_speed_kn,radius_m,runs,successes,success_rate,arrived",
     );
@@ -56,13 +56,13 @@ pub(super) fn finish(study: &Study, rows: &[RunRow], out: &Path) -> Result<()> {
     }
     std::fs::write(out.join("cells.csv"), text)?;
     let ok = rows.iter().filter(|r| r.success).count();
-    println!(
+    report.line(&format!(
         "results   {} of {} runs within ±0.4 m and ±10° at the recovery point; {} written",
         ok,
         rows.len(),
         out.join("cells.csv").display()
-    );
-    plots(study, rows, out)?;
+    ));
+    plots(study, rows, out, report)?;
     Ok(())
 }
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv as _csv
 import json as _json
+import logging as _logging
 import math as _math
 import os as _os
 import tempfile as _tempfile
@@ -35,6 +36,10 @@ import numpy as np
 
 from . import _dynasim
 from ._dynasim import DynasimError, InputError, Scenario, SimulationError, __version__
+
+#: The cargo profile that built the native module: "dev" (`maturin develop`, as
+#: tests/python.sh builds it) or "release". Benchmarks print it.
+build_profile: str = _dynasim.build_profile
 
 class MissionOverrideWarning(UserWarning):
     """A manual command given while a mission flies: the mission takes the fins and screws
@@ -50,6 +55,10 @@ __all__ = [
     "Run",
     "Session",
     "State",
+    "VectorSession",
+    "examples",
+    "trim",
+    "build_profile",
     "Table",
     "SweepResult",
     "run",
@@ -177,11 +186,13 @@ class Run:
     def numeric_columns(self) -> List[str]:
         return [c for i, c in enumerate(self.columns) if i != self._surface_index]
 
-    def to_pandas(self):
-        """A pandas DataFrame of every column (needs pandas)."""
+    def to_pandas(self, index: Optional[str] = "t_s"):
+        """A pandas DataFrame of every column (needs pandas), indexed by `index` (the time,
+        `t_s`, by default; None for a plain range index, `t_s` then a column)."""
         import pandas as pd
 
-        return pd.DataFrame({c: self._data[c] for c in self.columns})
+        df = pd.DataFrame({c: self._data[c] for c in self.columns})
+        return df.set_index(index) if index is not None else df
 
     def to_arrow(self):
         """A pyarrow Table of every column (needs pyarrow); empty cells are nulls."""
@@ -251,6 +262,15 @@ for _key, _group in _dynasim.group_keys():
         _GROUP_KEYWORDS[_key] = (_group, 1.0)
 
 
+#: Hold keywords of `Session.command`: keyword -> (hold, factor to m, rad or m/s).
+_HOLD_KEYWORDS: Dict[str, Tuple[str, float]] = {
+    "depth_m": ("depth", 1.0),
+    "heading_deg": ("course", _math.pi / 180.0),
+    "heading_rad": ("course", 1.0),
+    "speed_mps": ("speed", 1.0),
+}
+
+
 class Session:
     """A scenario stepped from Python. `endless=True` steps past the scenario's duration (an
     interactive session, an environment). `rerun`: save the session for rerun's viewer to this
@@ -280,10 +300,30 @@ class Session:
         """Writes and closes the rerun recording; returns its frames (None without one)."""
         return self._s.close_rerun()
 
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        """Leaving a `with Session(...) as sim:` block writes and closes its rerun recording."""
+        self.close_rerun()
+
     def step(self, n: int = 1) -> int:
         """Takes up to `n` steps (fewer at the end of a scenario that is not endless); returns
-        how many. Raises SimulationError if the guard refuses a step."""
-        return self._s.step(n)
+        how many. Raises SimulationError if the guard refuses a step, InputError for `n` < 0,
+        DynasimError when another thread is stepping the same session."""
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool):
+            raise InputError(f"step: n: expected a whole number of steps, got {n!r}")
+        if n < 0:
+            raise InputError(f"step: n: expected a number of steps >= 0, got {n}")
+        try:
+            return self._s.step(int(n))
+        except RuntimeError as e:
+            if "borrow" in str(e).lower():
+                raise DynasimError(
+                    "step: this Session is being used by another thread at the same time; a "
+                    "Session is one run: give each thread its own (or a VectorSession)"
+                ) from e
+            raise
 
     @property
     def t_s(self) -> float:
@@ -326,7 +366,10 @@ class Session:
         """Commands actuator groups and actuators: `rudder_deg`/`rudder_rad`,
         `stern_plane_deg`/`_rad`, `bow_plane_deg`/`_rad`, `rpm` (the main screws),
         `lateral_rpm`, `vertical_rpm`, or any actuator by its name in the vehicle file (rad or
-        rpm). A mission in flight takes fins and screws back at its next update, so a command
+        rpm); and DYNASIM's holds (the vehicle's autopilot, its file's `[autopilot]`):
+        `depth_m`, `heading_deg` (or `heading_rad`), `speed_mps`, each a number to hold,
+        "current" to hold what the vehicle has now, or "off" (None) to stop; a hold flies the
+        fins or screws it needs over the manual commands (`holds` says which are on). A mission in flight takes fins and screws back at its next update, so a command
         given while one flies warns (`MissionOverrideWarning`); `stop_mission()` first."""
         if commands and self.mission_active:
             _warnings.warn(
@@ -336,7 +379,19 @@ class Session:
                 stacklevel=2,
             )
         for key, value in commands.items():
-            if key in _GROUP_KEYWORDS:
+            if key in _HOLD_KEYWORDS:
+                kind, factor = _HOLD_KEYWORDS[key]
+                if value is None or value == "off":
+                    self._s.hold(kind)
+                elif value == "current":
+                    self._s.hold(kind, current=True)
+                elif isinstance(value, str):
+                    raise InputError(
+                        f"command: {key}: expected a number, 'current' or 'off', got {value!r}"
+                    )
+                else:
+                    self._s.hold(kind, float(value) * factor)
+            elif key in _GROUP_KEYWORDS:
                 group, factor = _GROUP_KEYWORDS[key]
                 self._s.command_group(group, float(value) * factor)
             elif key in self.actuator_limits:
@@ -348,6 +403,24 @@ class Session:
                     f"command: no `{key}`: expected one of {', '.join(_GROUP_KEYWORDS)}, a group "
                     f"({', '.join(self.groups)}) or an actuator ({', '.join(self.actuator_names)})"
                 )
+
+    def get_state(self) -> "_dynasim.SessionState":
+        """The run as it is now, every part of it (vehicle, actuators, current, schedule,
+        mission, holds, navigation, sensors, contacts, events): `set_state` puts the session
+        back to it and it steps on exactly as it did. `state.t_s` is its time."""
+        return self._s.get_state()
+
+    def set_state(self, state: "_dynasim.SessionState") -> None:
+        """Puts the session back to `state` (from `get_state()` of a session of the same
+        scenario). InputError for another scenario's state or while a rerun recording is
+        open; the trail `render` draws is not rewound."""
+        self._s.set_state(state)
+
+    @property
+    def holds(self) -> Dict[str, Optional[float]]:
+        """The holds that are on: depth_m, heading_rad, speed_mps (None where off)."""
+        d, c, v = self._s.holds()
+        return {"depth_m": d, "heading_rad": c, "speed_mps": v}
 
     def start_mission(self, mission: Optional[Dict[str, Any]] = None, **fields: Any) -> None:
         """Starts flying a mission from where the vehicle is (the `[mission]` table as a dict,
@@ -424,6 +497,139 @@ class Session:
 
     def __repr__(self) -> str:
         return f"Session({self.scenario!r}, t = {self.t_s:.2f} s)"
+
+
+class VectorSession:
+    """N scenarios stepped together: one run each, stepped across the cores with the GIL
+    released for the whole batch. Each run is the run a `Session` of its scenario would be, bit
+    for bit. A run the guard stops keeps its message (`errors()`) and takes no more steps until
+    `restart(i)`; the others go on. `endless=True` steps past the scenarios' duration.
+
+        vs = dynasim.VectorSession([dynasim.Scenario.build("remus100", z_m=10.0, u_mps=1.5,
+                                                           rpm=1500.0)] * 64, endless=True)
+        vs.command(rudder_deg=np.linspace(-10, 10, 64))
+        vs.step(100)
+        z = vs.states()[:, vs.column("z")]
+    """
+
+    #: The columns of `states()`, in order.
+    STATE_COLUMNS: Tuple[str, ...] = (
+        "t_s", "x", "y", "z", "roll", "pitch", "yaw", "qw", "qx", "qy", "qz",
+        "u", "v", "w", "p", "q", "r",
+    )
+
+    def __init__(self, scenarios: Sequence[Any], endless: bool = False):
+        self.scenarios: List[Scenario] = [_as_scenario(s) for s in scenarios]
+        self._v = _dynasim.VectorSession(self.scenarios, endless)
+        self._n = len(self.scenarios)
+        self._states = np.empty((self._n, _dynasim.VectorSession.state_width))
+        #: group name -> actuator indices, for each run
+        self.groups: List[Dict[str, List[int]]] = [dict(self._v.groups(i)) for i in range(self._n)]
+        #: (name, "fin" or "propeller", limit in rad or rpm) of each actuator, for each run
+        self.actuators: List[List[Tuple[str, str, float]]] = [
+            self._v.actuators(i) for i in range(self._n)
+        ]
+
+    def __len__(self) -> int:
+        return self._n
+
+    @classmethod
+    def column(cls, name: str) -> int:
+        """Where `name` stands among `states()`' columns."""
+        return cls.STATE_COLUMNS.index(name)
+
+    def step(self, n: int = 1) -> np.ndarray:
+        """Up to `n` steps of every run; returns the steps each took (int64 array)."""
+        if n < 0:
+            raise InputError(f"step: n: expected a number of steps >= 0, got {n}")
+        return np.array(self._v.step(int(n)), dtype=np.int64)
+
+    def command(self, **commands: Any) -> None:
+        """Commands actuator groups of every run, as `Session.command` does (`rudder_deg`,
+        `rudder_rad`, `stern_plane_deg`, `rpm`, ... or a group's name): each value one number
+        for all runs or one per run."""
+        for key, value in commands.items():
+            if key in _GROUP_KEYWORDS:
+                group, factor = _GROUP_KEYWORDS[key]
+            elif key in self.groups[0]:
+                group, factor = key, 1.0
+            else:
+                raise InputError(
+                    f"command: no `{key}`: expected one of {', '.join(_GROUP_KEYWORDS)} or a "
+                    f"group ({', '.join(self.groups[0])})"
+                )
+            values = np.broadcast_to(np.asarray(value, dtype=np.float64) * factor, (self._n,))
+            self._v.command_group(group, values.tolist())
+
+    def states(self, out: Optional[np.ndarray] = None) -> np.ndarray:
+        """Every run's state, (N, 17) float64, columns `STATE_COLUMNS`: t_s, x, y, z (m, NED),
+        roll, pitch, yaw (rad), the quaternion w, x, y, z, u, v, w (m/s), p, q, r (rad/s). Into
+        `out` when given (an (N, 17) float64 array), else into an array the session keeps and
+        overwrites at the next call."""
+        raw = np.frombuffer(self._v.states(), dtype=np.float64).reshape(self._n, -1)
+        target = self._states if out is None else out
+        np.copyto(target, raw)
+        return target
+
+    def errors(self) -> List[Optional[str]]:
+        """Why each run stopped: the guard's message, or None for one that goes on."""
+        return self._v.errors()
+
+    def restart(self, index: int, scenario: Any = None) -> None:
+        """Sets run `index` up again at time 0, from `scenario` when given (else its own)."""
+        if scenario is not None:
+            scenario = _as_scenario(scenario)
+            self.scenarios[index] = scenario
+        self._v.restart(int(index), scenario)
+        self.groups[index] = dict(self._v.groups(int(index)))
+        self.actuators[index] = self._v.actuators(int(index))
+
+    def __repr__(self) -> str:
+        return f"<dynasim.VectorSession of {self._n} runs>"
+
+
+def trim(vehicle: str, rpm: float, u_guess_mps: float = 1.5) -> Dict[str, Any]:
+    """`vehicle` trimmed for straight and level flight at `rpm` (main screws): its body
+    velocities `velocity_body_mps` (u, v, w), `roll_rad`, `pitch_rad`, the rudder and stern
+    plane angles that hold it (`rudder_rad`, `stern_plane_rad`) and the largest residual
+    acceleration left (`residual`). Newton's method from surge `u_guess_mps`; InputError where
+    it does not trim (no convergence, or fins past their limits)."""
+    d = dict(_dynasim.trim(vehicle, float(rpm), float(u_guess_mps)))
+    d["velocity_body_mps"] = np.array(d["velocity_body_mps"])
+    return d
+
+
+class _Examples:
+    """The example scenarios shipped with the module (the repository's assets/scenarios):
+    `dynasim.examples.names()`, `dynasim.examples.scenario("pool-box")`,
+    `dynasim.examples.text("pool-box")`."""
+
+    def __init__(self) -> None:
+        self._texts: Dict[str, str] = dict(_dynasim.example_scenarios())
+
+    def names(self) -> List[str]:
+        """Every example's name."""
+        return sorted(self._texts)
+
+    def text(self, name: str) -> str:
+        """The example's TOML text."""
+        try:
+            return self._texts[name]
+        except KeyError:
+            raise InputError(
+                f"no example scenario {name!r}: expected one of {', '.join(self.names())}"
+            ) from None
+
+    def scenario(self, name: str) -> Scenario:
+        """The example as a Scenario."""
+        return Scenario.from_toml(self.text(name), f"<example {name}>")
+
+    def __repr__(self) -> str:
+        return f"<dynasim.examples: {', '.join(self.names())}>"
+
+
+#: The example scenarios shipped with the module.
+examples = _Examples()
 
 
 def vehicles() -> List[Dict[str, Any]]:
@@ -561,9 +767,21 @@ def identify(
     return out_dict
 
 
+#: The dtype of each column the sweep writes (runs.csv and cells.csv), so that a column has
+#: the same dtype whatever its values happen to be (a float column whose values are whole
+#: stays float64): counts and indices int64, seeds uint64 (64-bit), `success` bool, labels
+#: str; every other column float64 (NaN where empty).
+_TABLE_DTYPES: Dict[str, str] = {
+    "index": "int64", "cell": "int64", "run": "int64", "steps": "int64", "runs": "int64",
+    "successes": "int64", "arrived": "int64", "seed": "uint64", "success": "bool",
+    "failure": "str", "failures": "str",
+}
+
+
 class Table:
-    """A CSV table the sweep wrote, column by column: numbers as float64 arrays (NaN where
-    empty), other columns as object arrays of str."""
+    """A CSV table the sweep wrote, column by column, each with a fixed dtype: counts and
+    indices int64, seeds uint64, `success` bool, labels (`failure`, `failures`) object arrays
+    of str, every other column float64 (NaN where empty)."""
 
     def __init__(self, path: _Path):
         self.path = path
@@ -573,23 +791,22 @@ class Table:
         body = rows[1:]
         self._data: Dict[str, np.ndarray] = {}
         for j, c in enumerate(self.columns):
-            self._data[c] = self._column([r[j] for r in body])
+            self._data[c] = self._column(c, [r[j] for r in body], path)
 
     @staticmethod
-    def _column(cells: List[str]) -> np.ndarray:
-        # Whole numbers (indices, steps, 64-bit seeds) stay exact; then floats; then text.
+    def _column(name: str, cells: List[str], path: Any = "") -> np.ndarray:
+        kind = _TABLE_DTYPES.get(name, "float64")
         try:
-            ints = [int(x) for x in cells]
-            try:
-                return np.array(ints, dtype=np.int64)
-            except OverflowError:
-                return np.array(ints, dtype=np.uint64)
-        except ValueError:
-            pass
-        try:
-            return np.array([float(x) if x != "" else np.nan for x in cells])
-        except ValueError:
-            return np.array(cells, dtype=object)
+            if kind in ("int64", "uint64"):
+                return np.array([int(x) for x in cells], dtype=kind)
+            if kind == "bool":
+                known = {"true": True, "false": False}
+                return np.array([known[x] for x in cells], dtype=bool)
+            if kind == "str":
+                return np.array(cells, dtype=object)
+            return np.array([float(x) if x != "" else np.nan for x in cells], dtype=np.float64)
+        except (KeyError, ValueError, OverflowError) as e:
+            raise InputError(f"{path}: column {name}: expected {kind} cells: {e}") from None
 
     def __getitem__(self, column: str) -> np.ndarray:
         return self._data[column]
@@ -601,6 +818,7 @@ class Table:
         return list(self.columns)
 
     def to_pandas(self):
+        """A pandas DataFrame of the columns, their dtypes kept (needs pandas)."""
         import pandas as pd
 
         return pd.DataFrame({c: self._data[c] for c in self.columns})
@@ -622,13 +840,21 @@ def sweep(
     out: Any = None,
     workers: Optional[int] = None,
     shard: Optional[Tuple[int, int]] = None,
+    verbose: bool = False,
 ) -> SweepResult:
     """`dynasim sweep STUDY --out OUT`: every run of a recovery study on `workers` threads (all
     cores when None), the GIL released; `shard=(k, n)` runs shard k of n (1-based). Writes
     what the CLI writes into `out` (a new temporary directory when None) and reads its tables
-    back."""
+    back. Nothing is printed: the lines the CLI prints (runs a second, results, the files
+    written) go to the `logging` logger "dynasim.sweep" at INFO, and are printed as well with
+    `verbose=True`."""
     out_dir = _Path(out) if out is not None else _Path(_tempfile.mkdtemp(prefix="dynasim-sweep-"))
-    _dynasim.sweep_to(_os.fspath(study), _os.fspath(out_dir), shard, workers)
+    lines = _dynasim.sweep_to(_os.fspath(study), _os.fspath(out_dir), shard, workers)
+    log = _logging.getLogger("dynasim.sweep")
+    for line in lines:
+        log.info(line)
+        if verbose:
+            print(line)
     return SweepResult(
         out=out_dir,
         runs=Table(out_dir / "runs.csv"),
