@@ -55,18 +55,43 @@ impl Slot {
 /// N independent runs stepped together (see the module's documentation).
 pub struct Batch {
     slots: Vec<Slot>,
+    /// The batch's own worker threads (one per core unless asked), apart from rayon's global
+    /// pool, which other work in the process (a sweep) may hold.
+    /// None where no thread could be started: then the calling thread steps every run.
+    pool: Option<rayon::ThreadPool>,
 }
 
 impl Batch {
     /// The runs of `scenarios` (each prepared by `dynasim_world::prepare`, with its terrain)
     /// at time 0. `endless`: step past each scenario's duration (an environment).
     pub fn new(scenarios: Vec<(Scenario, Option<Terrain>)>, endless: bool) -> Batch {
-        Batch {
-            slots: scenarios
-                .into_par_iter()
-                .map(|(s, t)| Slot::new(s, t, endless))
-                .collect(),
-        }
+        Self::with_threads(scenarios, endless, None)
+    }
+
+    /// As [`Batch::new`], stepped on `threads` worker threads (one per core when `None`).
+    pub fn with_threads(
+        scenarios: Vec<(Scenario, Option<Terrain>)>,
+        endless: bool,
+        threads: Option<usize>,
+    ) -> Batch {
+        let n = threads
+            .or_else(|| std::thread::available_parallelism().ok().map(|n| n.get()))
+            .unwrap_or(1)
+            .max(1);
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().ok();
+        let build = |(s, t): (Scenario, Option<Terrain>)| Slot::new(s, t, endless);
+        let slots = match &pool {
+            Some(p) => p.install(|| scenarios.into_par_iter().map(build).collect()),
+            None => scenarios.into_iter().map(build).collect(),
+        };
+        Batch { slots, pool }
+    }
+
+    /// How many worker threads step the batch.
+    pub fn threads(&self) -> usize {
+        self.pool
+            .as_ref()
+            .map_or(1, rayon::ThreadPool::current_num_threads)
     }
 
     /// How many runs.
@@ -107,10 +132,13 @@ impl Batch {
     /// Up to `n` steps of every run (a stopped or finished run takes none), across the cores;
     /// returns the steps each took.
     pub fn step(&mut self, n: u64) -> Vec<u64> {
-        if n.saturating_mul(self.slots.len() as u64) < PARALLEL_MIN_STEPS {
-            return self.slots.iter_mut().map(|s| s.step(n)).collect();
+        match &self.pool {
+            Some(pool) if n.saturating_mul(self.slots.len() as u64) >= PARALLEL_MIN_STEPS => {
+                let slots = &mut self.slots;
+                pool.install(|| slots.par_iter_mut().map(|s| s.step(n)).collect())
+            }
+            _ => self.slots.iter_mut().map(|s| s.step(n)).collect(),
         }
-        self.slots.par_iter_mut().map(|s| s.step(n)).collect()
     }
 
     /// Puts run `i` back to its time 0, or sets it up from `scenario` (prepared, with its

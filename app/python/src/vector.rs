@@ -62,14 +62,23 @@ impl VectorSession {
 #[pymethods]
 impl VectorSession {
     /// The runs of `scenarios` at time 0 (one each, in order). `endless`: step past each
-    /// scenario's duration (an environment).
+    /// scenario's duration (an environment). `threads`: worker threads (one per core when
+    /// None).
     #[new]
-    #[pyo3(signature = (scenarios, endless = false))]
+    #[pyo3(signature = (scenarios, endless = false, threads = None))]
     fn new(
         py: Python<'_>,
         scenarios: Vec<PyRef<'_, PyScenario>>,
         endless: bool,
+        threads: Option<usize>,
     ) -> PyResult<VectorSession> {
+        if threads.is_some_and(|t| !(1..=256).contains(&t)) {
+            return Err(errors::argument(
+                py,
+                "threads",
+                format!("expected 1 to 256 worker threads, got {threads:?}"),
+            ));
+        }
         if scenarios.is_empty() || scenarios.len() > MAX_RUNS {
             return Err(errors::argument(
                 py,
@@ -84,8 +93,14 @@ impl VectorSession {
             .iter()
             .map(|s| s.prepared(py))
             .collect::<PyResult<Vec<_>>>()?;
-        let batch = py.detach(|| Batch::new(prepared, endless));
+        let batch = py.detach(|| Batch::with_threads(prepared, endless, threads));
         Ok(VectorSession { batch })
+    }
+
+    /// How many worker threads step the batch.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.batch.threads()
     }
 
     fn __len__(&self) -> usize {

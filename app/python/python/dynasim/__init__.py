@@ -175,6 +175,7 @@ class Run:
         return len(self._data[self.columns[0]])
 
     def keys(self) -> List[str]:
+        """The column names, in the CSV's order."""
         return list(self.columns)
 
     def to_numpy(self) -> np.ndarray:
@@ -184,6 +185,7 @@ class Run:
 
     @property
     def numeric_columns(self) -> List[str]:
+        """The columns other than the text column `contact_surface`, in order."""
         return [c for i, c in enumerate(self.columns) if i != self._surface_index]
 
     def to_pandas(self, index: Optional[str] = "t_s"):
@@ -248,6 +250,7 @@ class State:
 
     @property
     def depth_m(self) -> float:
+        """Depth of the body origin (m, positive down): z of position_ned_m."""
         return float(self.position_ned_m[2])
 
 
@@ -327,22 +330,27 @@ class Session:
 
     @property
     def t_s(self) -> float:
+        """Simulated time (s)."""
         return self._s.t_s
 
     @property
     def dt_s(self) -> float:
+        """The physics step (s)."""
         return self._s.dt_s
 
     @property
     def step_index(self) -> int:
+        """Steps taken so far."""
         return self._s.step_index
 
     @property
     def finished(self) -> bool:
+        """Whether the scenario's duration has been run (never, for an endless session)."""
         return self._s.finished
 
     @property
     def state(self) -> State:
+        """The vehicle's state now (a State: position, attitude, velocities, actuators)."""
         v = self._s.state_vector()
         a = v[17:]
         names = self.actuator_names
@@ -430,10 +438,12 @@ class Session:
         self._s.start_mission(spec)
 
     def stop_mission(self) -> None:
+        """Stops the mission; the actuators keep their last commands."""
         self._s.stop_mission()
 
     @property
     def mission_active(self) -> bool:
+        """Whether a mission is being flown."""
         return self._s.mission_active
 
     @property
@@ -473,6 +483,7 @@ class Session:
 
     @property
     def events(self) -> List[str]:
+        """Every world event so far (contacts, the avoider, refused commands), as the CLI logs them."""
         return self._s.events()
 
     def row(self) -> Dict[str, Any]:
@@ -518,9 +529,11 @@ class VectorSession:
         "u", "v", "w", "p", "q", "r",
     )
 
-    def __init__(self, scenarios: Sequence[Any], endless: bool = False):
+    def __init__(self, scenarios: Sequence[Any], endless: bool = False, threads: Optional[int] = None):
         self.scenarios: List[Scenario] = [_as_scenario(s) for s in scenarios]
-        self._v = _dynasim.VectorSession(self.scenarios, endless)
+        self._v = _dynasim.VectorSession(self.scenarios, endless, threads)
+        #: Worker threads stepping the batch (one per core unless `threads` says).
+        self.threads: int = self._v.threads
         self._n = len(self.scenarios)
         self._states = np.empty((self._n, _dynasim.VectorSession.state_width))
         #: group name -> actuator indices, for each run
@@ -815,6 +828,7 @@ class Table:
         return len(next(iter(self._data.values()))) if self._data else 0
 
     def keys(self) -> List[str]:
+        """The column names, in the table's order."""
         return list(self.columns)
 
     def to_pandas(self):
