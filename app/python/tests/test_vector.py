@@ -185,3 +185,44 @@ def test_drive_commands_steps_and_reports_in_one_call():
         vs._v.drive(["rudder", "stern_plane"], bad.tobytes(), 1)
     with pytest.raises(dynasim.InputError, match="no actuator group `flaps`"):
         vs._v.drive(["flaps"], np.zeros(3).tobytes(), 1)
+
+
+def test_each_path_following_vector_env_is_the_single_env_with_its_seed():
+    from dynasim.gym import PathFollowingEnv, PathFollowingVectorEnv
+
+    n, steps, max_time_s = 2, 900, 70.0  # an episode of 700 control periods, then a new one
+
+    def policy(obs):  # steer onto the leg: the heading error and the cross-track
+        rudder = np.clip(1.2 * obs[..., 1] + 0.05 * obs[..., 0], -1.0, 1.0)
+        planes = np.clip(-0.1 * obs[..., 2] + 1.0 * obs[..., 5], -1.0, 1.0)
+        return np.stack([rudder, planes], axis=-1).astype(np.float32)
+
+    env = PathFollowingVectorEnv(num_envs=n, max_time_s=max_time_s)
+    obs, _ = env.reset(seed=40)
+    got = [[(obs[i].copy(), 0.0, False, False)] for i in range(n)]
+    legs = []
+    for _ in range(steps):
+        obs, rew, term, trunc, info = env.step(policy(obs))
+        legs.append(info["leg"].copy())
+        for i in range(n):
+            got[i].append((obs[i].copy(), rew[i], term[i], trunc[i]))
+    assert max(int(l.max()) for l in legs) >= 1, "a leg was passed"
+    for i in range(n):
+        single = PathFollowingEnv(max_time_s=max_time_s)
+        o, _ = single.reset(seed=40 + i)
+        want = [(o, 0.0, False, False)]
+        for _ in range(steps):
+            if want[-1][2] or want[-1][3]:
+                o, _ = single.reset()
+                want.append((o, 0.0, False, False))
+                continue
+            o, r, te, tr, _ = single.step(policy(want[-1][0]))
+            want.append((o, r, te, tr))
+        for k, (w, g) in enumerate(zip(want, got[i])):
+            assert np.array_equal(w[0], g[0]), (i, k)
+            assert w[1] == g[1] and bool(w[2]) == bool(g[2]) and bool(w[3]) == bool(g[3]), (i, k)
+    made = gymnasium.make_vec(
+        "dynasim/PathFollowing-v0", num_envs=3, vectorization_mode="vector_entry_point"
+    )
+    o, _ = made.reset(seed=1)
+    assert made.observation_space.contains(o) and made.unwrapped.max_episode_steps == 3000

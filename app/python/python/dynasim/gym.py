@@ -32,6 +32,7 @@ __all__ = [
     "DepthHeadingEnv",
     "DepthHeadingVectorEnv",
     "PathFollowingEnv",
+    "PathFollowingVectorEnv",
     "RecoveryEnv",
     "register",
 ]
@@ -42,6 +43,12 @@ __all__ = [
 #: distance (m) no run of the environments' length can pass at the guard's speed.
 _MPS, _RADPS, _RAD = 50.0, 20.0, math.pi
 _M = 50.0 * 300.0 + 100.0
+
+
+def _sq(x):
+    """x squared as one product (Python's `x ** 2` goes through pow(), which may differ from it
+    in the last bit): the single and the vector environments square alike."""
+    return x * x
 
 
 def _depth_heading_space(control_period_s: float) -> spaces.Box:
@@ -251,7 +258,7 @@ class DepthHeadingEnv(_FinEnv):
             return self._obs(), -100.0, True, False, {"error": str(e)}
         obs = self._obs()
         e_z, e_psi = float(obs[0]), float(obs[1])
-        reward = -((e_z / 10.0) ** 2) - (e_psi / math.pi) ** 2 - 0.01 * float(np.sum(a * a))
+        reward = -_sq(e_z / 10.0) - _sq(e_psi / math.pi) - 0.01 * float(np.sum(a * a))
         assert self.sim is not None
         terminated = abs(e_z) > 50.0
         truncated = self.sim.t_s >= self.max_time_s - 1e-9
@@ -393,7 +400,7 @@ class DepthHeadingVectorEnv(VectorEnv):
         obs = self._observe(raw)
         e_z = obs[:, 0].astype(np.float64)
         e_psi = obs[:, 1].astype(np.float64)
-        rewards = -((e_z / 10.0) ** 2) - (e_psi / math.pi) ** 2 - 0.01 * np.einsum("ij,ij->i", a, a)
+        rewards = -_sq(e_z / 10.0) - _sq(e_psi / math.pi) - 0.01 * np.einsum("ij,ij->i", a, a)
         terminated = np.abs(e_z) > 50.0
         t = self._states[:, self._t].copy()
         truncated = t >= self.max_time_s - 1e-9
@@ -451,15 +458,14 @@ class PathFollowingEnv(_FinEnv):
     def _leg_errors(self) -> Tuple[float, float, float, float]:
         assert self.sim is not None
         s = self.sim.state
-        a, b = self.waypoints[self.leg], self.waypoints[self.leg + 1]
-        d = b[:2] - a[:2]
-        length = float(np.hypot(*d))
-        t = d / length
-        rel = s.position_ned_m[:2] - a[:2]
-        along = float(rel @ t)
-        cross = float(t[0] * rel[1] - t[1] * rel[0])
-        heading_err = _wrap(float(s.attitude_rad[2]) - math.atan2(t[1], t[0]))
-        return cross, heading_err, along, length
+        return _leg_errors(
+            self.waypoints[self.leg],
+            self._legs[1][self.leg],
+            float(self._legs[2][self.leg]),
+            float(s.position_ned_m[0]),
+            float(s.position_ned_m[1]),
+            float(s.attitude_rad[2]),
+        ) + (float(self._legs[0][self.leg]),)
 
     def _obs(self) -> np.ndarray:
         assert self.sim is not None
@@ -483,31 +489,15 @@ class PathFollowingEnv(_FinEnv):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
-        depth = float(self.np_random.uniform(5.0, 20.0))
-        heading = 0.0
-        p = np.array([0.0, 0.0, depth])
-        points = [p.copy()]
-        for _ in range(3):
-            length = float(self.np_random.uniform(40.0, 80.0))
-            p = p + length * np.array([math.cos(heading), math.sin(heading), 0.0])
-            points.append(p.copy())
-            heading += float(self.np_random.uniform(-math.pi / 3, math.pi / 3))
-        self.waypoints = np.array(points)
+        depth, self.waypoints = _draw_path(self.np_random)
+        self._legs = _legs(self.waypoints)
         self.leg = 0
-        self._progress = 0.0
-        self._start(
-            {"x_m": 0.0, "y_m": 0.0, "z_m": depth, "yaw_deg": 0.0, "u_mps": 1.5, "rpm": self.rpm},
-            int(self.np_random.integers(0, 2**31)),
-        )
+        self._start(_path_start(depth, self.rpm), int(self.np_random.integers(0, 2**31)))
         return self._obs(), {"waypoints_ned_m": self.waypoints.copy()}
 
     def _path_progress(self) -> float:
         _, _, along, length = self._leg_errors()
-        done = sum(
-            float(np.hypot(*(self.waypoints[i + 1][:2] - self.waypoints[i][:2])))
-            for i in range(self.leg)
-        )
-        return done + min(along, length)
+        return float(self._legs[3][self.leg]) + min(along, length)
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64)
@@ -527,13 +517,228 @@ class PathFollowingEnv(_FinEnv):
             self.leg += 1
         obs = self._obs()
         reward = (self._path_progress() - before) / 10.0
-        reward -= (float(obs[0]) / 10.0) ** 2 + (float(obs[2]) / 5.0) ** 2
+        reward -= _sq(float(obs[0]) / 10.0) + _sq(float(obs[2]) / 5.0)
         if arrived:
             reward += 10.0
         assert self.sim is not None
         terminated = arrived or abs(float(obs[0])) > 50.0
         truncated = (not terminated) and self.sim.t_s >= self.max_time_s - 1e-9
         return obs, reward, terminated, truncated, {"leg": self.leg, "t_s": self.sim.t_s}
+
+
+def _draw_path(rng: np.random.Generator) -> Tuple[float, np.ndarray]:
+    """PathFollowing's path: a depth from 5 to 20 m, then three legs of 40 to 80 m from the
+    origin, heading north first and turning up to 60 degrees each way at each waypoint."""
+    depth = float(rng.uniform(5.0, 20.0))
+    heading = 0.0
+    p = np.array([0.0, 0.0, depth])
+    points = [p.copy()]
+    for _ in range(3):
+        length = float(rng.uniform(40.0, 80.0))
+        p = p + length * np.array([math.cos(heading), math.sin(heading), 0.0])
+        points.append(p.copy())
+        heading += float(rng.uniform(-math.pi / 3, math.pi / 3))
+    return depth, np.array(points)
+
+
+def _path_start(depth: float, rpm: float) -> Dict[str, Any]:
+    return {"x_m": 0.0, "y_m": 0.0, "z_m": depth, "yaw_deg": 0.0, "u_mps": 1.5, "rpm": rpm}
+
+
+def _legs(points: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Each leg's length (m), unit direction (north, east) and direction (rad), and the path's
+    length before each leg (m; one more: the whole path's)."""
+    lengths, units, angles, before = [], [], [], [0.0]
+    for a, b in zip(points[:-1], points[1:]):
+        dx, dy = float(b[0] - a[0]), float(b[1] - a[1])
+        length = math.hypot(dx, dy)
+        tx, ty = dx / length, dy / length
+        lengths.append(length)
+        units.append((tx, ty))
+        angles.append(math.atan2(ty, tx))
+        before.append(before[-1] + length)
+    return np.array(lengths), np.array(units), np.array(angles), np.array(before)
+
+
+def _leg_errors(start, unit, angle, x, y, yaw):
+    """Cross-track (m, positive to starboard), heading error (rad) and distance along a leg
+    from `start` in direction `unit` (`angle`), for the vehicle at x, y heading `yaw`: numbers
+    or arrays alike, the same arithmetic for both."""
+    rx = x - start[..., 0]
+    ry = y - start[..., 1]
+    tx, ty = unit[..., 0], unit[..., 1]
+    along = rx * tx + ry * ty
+    cross = tx * ry - ty * rx
+    heading_err = (yaw - angle + math.pi) % (2.0 * math.pi) - math.pi
+    return cross, heading_err, along
+
+
+class PathFollowingVectorEnv(VectorEnv):
+    """`num_envs` PathFollowing-v0 environments stepped together in Rust (one
+    `dynasim.VectorSession`), the legs followed for the batch at once with numpy. Environment i
+    after `reset(seed=s)` is `PathFollowing-v0` after `reset(seed=s + i)`, bit for bit, under
+    the same actions; autoreset `NEXT_STEP`. Each new episode builds its start (the depth is
+    drawn), so a reset costs a scenario and a run (about 0.4 ms), once per episode of up to
+    3000 steps. `info["leg"]`, `info["t_s"]`: each environment's leg and time.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        vehicle: str = "remus100",
+        rpm: float = 1500.0,
+        control_period_s: float = 0.1,
+        max_time_s: float = 300.0,
+        max_episode_steps: Optional[int] = None,
+        dt_s: float = 0.01,
+    ):
+        if int(num_envs) < 1:
+            raise dynasim.InputError(f"num_envs: expected at least 1, got {num_envs}")
+        n = self.num_envs = int(num_envs)
+        _fin_timing(self, vehicle, rpm, control_period_s, max_time_s, dt_s)
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = None
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.single_observation_space = _box(
+            _M, _RAD, _M, _M, _RAD, _RAD, _MPS, _MPS, _RADPS, _RADPS
+        )
+        self.action_space = batch_space(self.single_action_space, n)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        start = _fin_scenario(self, _path_start(10.0, self.rpm))
+        self.sim = dynasim.VectorSession([start] * n, endless=True)
+        groups, acts = self.sim.groups[0], self.sim.actuators[0]
+        if not groups.get("rudder") or not groups.get("stern_plane"):
+            raise dynasim.InputError(
+                f"vehicle {vehicle}: the environment needs rudder and stern_plane groups"
+            )
+        self._limits = np.array(
+            [acts[groups["rudder"][0]][2], acts[groups["stern_plane"][0]][2]]
+        )
+        self._rngs: List[Optional[np.random.Generator]] = [None] * n
+        self.waypoints = np.zeros((n, 4, 3))
+        self._lengths = np.ones((n, 3))
+        self._units = np.zeros((n, 3, 2))
+        self._angles = np.zeros((n, 3))
+        self._before = np.zeros((n, 4))
+        self.leg = np.zeros(n, dtype=np.int64)
+        self._idx = np.arange(n)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._states = np.empty((n, len(dynasim.VectorSession.STATE_COLUMNS)))
+        self._obs = np.empty((n, 10), dtype=np.float32)
+        c = dynasim.VectorSession.column
+        self._xyz = [c("x"), c("y"), c("z")]
+        self._rest = [c(k) for k in ("roll", "pitch", "u", "v", "q", "r")]
+        self._yaw, self._t = c("yaw"), c("t_s")
+        self._groups = ["rudder", "stern_plane"]
+
+    def _reset_one(self, i: int, seed: Optional[int]) -> None:
+        """Env i's new episode: PathFollowingEnv.reset's draws from env i's generator."""
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = seeding.np_random(seed)
+        rng = self._rngs[i]
+        depth, self.waypoints[i] = _draw_path(rng)
+        legs = _legs(self.waypoints[i])
+        self._lengths[i], self._units[i], self._angles[i], self._before[i] = legs
+        rng.integers(0, 2**31)  # PathFollowingEnv's scenario seed (nothing random in it)
+        self.sim._v.restart(i, _fin_scenario(self, _path_start(depth, self.rpm)))
+        self.leg[i] = 0
+        self._steps[i] = 0
+
+    def _errors(self):
+        s, i, leg = self._states, self._idx, self.leg
+        cross, heading_err, along = _leg_errors(
+            self.waypoints[i, leg],
+            self._units[i, leg],
+            self._angles[i, leg],
+            s[:, self._xyz[0]],
+            s[:, self._xyz[1]],
+            s[:, self._yaw],
+        )
+        return cross, heading_err, along, self._lengths[i, leg]
+
+    def _progress(self) -> np.ndarray:
+        _, _, along, length = self._errors()
+        return self._before[self._idx, self.leg] + np.minimum(along, length)
+
+    def _observe(self) -> np.ndarray:
+        s = self._states
+        cross, heading_err, along, length = self._errors()
+        obs = self._obs
+        obs[:, 0] = cross
+        obs[:, 1] = heading_err
+        obs[:, 2] = s[:, self._xyz[2]] - self.waypoints[self._idx, self.leg, 2]
+        obs[:, 3] = length - along
+        obs[:, 4:] = s[:, self._rest]
+        return obs
+
+    def reset(self, *, seed: Optional[Any] = None, options: Optional[dict] = None):
+        if seed is None:
+            seeds: List[Optional[int]] = [None] * self.num_envs
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise dynasim.InputError(
+                    f"reset: seed: expected an int or {self.num_envs} seeds, got {len(seeds)}"
+                )
+        for i, si in enumerate(seeds):
+            self._reset_one(i, si)
+        self._autoreset[:] = False
+        self.sim.states(self._states)
+        return self._observe().copy(), {"waypoints_ned_m": self.waypoints.copy()}
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        before = self._progress()
+        fins = np.clip(a, -1.0, 1.0) * self._limits
+        raw, stopped = self.sim._v.drive(self._groups, fins.tobytes(), self.steps_per_action)
+        np.copyto(self._states, np.frombuffer(raw, dtype=np.float64).reshape(self.num_envs, -1))
+        self._steps += 1
+        resetting = self._autoreset
+        # The legs passed, as PathFollowingEnv.step goes on from leg to leg.
+        arrived = np.zeros(self.num_envs, dtype=bool)
+        for _ in range(3):
+            _, _, along, length = self._errors()
+            passed = (along >= length) & ~arrived
+            last = self.leg + 2 >= 4
+            arrived |= passed & last
+            self.leg[passed & ~last] += 1
+        if resetting.any():
+            for i in np.flatnonzero(resetting):
+                self._reset_one(int(i), None)
+            self.sim.states(self._states)
+        obs = self._observe()
+        o0 = obs[:, 0].astype(np.float64)
+        o2 = obs[:, 2].astype(np.float64)
+        rewards = (self._progress() - before) / 10.0 - (_sq(o0 / 10.0) + _sq(o2 / 5.0))
+        rewards[arrived] += 10.0
+        terminated = arrived | (np.abs(o0) > 50.0)
+        t = self._states[:, self._t].copy()
+        truncated = ~terminated & (t >= self.max_time_s - 1e-9)
+        if self.max_episode_steps is not None:
+            truncated |= self._steps >= self.max_episode_steps
+        info: Dict[str, Any] = {"leg": self.leg.copy(), "t_s": t}
+        if stopped:
+            errors = self.sim._v.errors()
+            failed = [i for i, e in enumerate(errors) if e is not None and not resetting[i]]
+            if failed:
+                info["error"] = np.array([e or "" for e in errors], dtype=object)
+                info["_error"] = np.array([e is not None for e in errors])
+                rewards[failed] = -100.0
+                terminated[failed] = True
+                truncated[failed] = False
+        rewards[resetting] = 0.0
+        terminated[resetting] = False
+        truncated[resetting] = False
+        self._autoreset = terminated | truncated
+        return obs.copy(), rewards, terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.sim = None  # type: ignore[assignment]
 
 
 class RecoveryEnv(gymnasium.Env):
@@ -705,7 +910,7 @@ def register() -> None:
     """Registers the environments with Gymnasium (done on import)."""
     ids = {
         "dynasim/DepthHeading-v0": (DepthHeadingEnv, DepthHeadingVectorEnv, 600),
-        "dynasim/PathFollowing-v0": (PathFollowingEnv, None, 3000),
+        "dynasim/PathFollowing-v0": (PathFollowingEnv, PathFollowingVectorEnv, 3000),
         "dynasim/Recovery-v0": (RecoveryEnv, None, None),
     }
     for env_id, (cls, vector_cls, steps) in ids.items():
