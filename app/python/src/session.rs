@@ -214,6 +214,15 @@ pub fn run_columns<'py>(
     let Some(log) = log else {
         return Err(errors::DynasimError::new_err("the run never started"));
     };
+    columns_dict(py, &log, &summary)
+}
+
+/// The log and summary of a run as `run_columns` returns them.
+fn columns_dict<'py>(
+    py: Python<'py>,
+    log: &ColumnLog,
+    summary: &RunSummary,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("columns", &log.names)?;
     d.set_item("surface_index", log.surface_at)?;
@@ -223,7 +232,7 @@ pub fn run_columns<'py>(
     }
     d.set_item("numeric", numeric)?;
     d.set_item("surface", &log.surface)?;
-    let sd = summary_dict(py, &summary)?;
+    let sd = summary_dict(py, summary)?;
     sd.set_item("rows", log.surface.len())?;
     d.set_item("summary", sd)?;
     d.set_item("events", &summary.events)?;
@@ -268,6 +277,34 @@ pub struct Session {
     /// The `.rrd` being written, if asked for (behind a lock only so that the session is
     /// `Sync`: it is reached through `&mut self`).
     stream: Option<Mutex<RerunStream>>,
+    /// The rows recorded as it steps (`record=True`), every `.1` steps, and the run's
+    /// distance and deepest point so far, for `to_run`.
+    record: Option<Recording>,
+}
+
+/// What a recording session keeps for `Session.to_run`: the CSV's rows as `dynasim.run`
+/// gathers them, at the same steps.
+struct Recording {
+    log: ColumnLog,
+    every: u64,
+    distance_m: f64,
+    max_depth_m: f64,
+    last_ned_m: [f64; 3],
+}
+
+impl Recording {
+    /// After a step (and at time 0): the row, when one is due, and the track.
+    fn observe(&mut self, w: &mut WorldRun) {
+        if w.run.sim.step_index() % self.every == 0 {
+            self.log.record(w);
+        }
+        let p = w.run.sim.state.position_ned_m.to_array();
+        // |p - last| as `dynasim run`'s summary takes it (glam's length: (x² + y²) + z²).
+        let [dx, dy, dz] = [0, 1, 2].map(|i| p[i] - self.last_ned_m[i]);
+        self.distance_m += (dx * dx + dy * dy + dz * dz).sqrt();
+        self.last_ned_m = p;
+        self.max_depth_m = self.max_depth_m.max(p[2]);
+    }
 }
 
 /// The members of `model`'s actuator group `name`, or an error naming the groups it has.
@@ -317,21 +354,54 @@ impl Session {
     /// interactive session, an environment), else stepping stops at the end. `rerun`: save
     /// the session for rerun's viewer to this `.rrd` file at `rerun_hz` frames a simulated
     /// second as it steps (closed by `close_rerun`, or when the session goes).
+    ///
+    /// `record`: keep the CSV's rows (at `log_hz`, the scenario's rate by default) as it
+    /// steps, for `to_run()`; not with `endless` (the rows would have no end).
     #[new]
-    #[pyo3(signature = (scenario, endless = false, rerun = None, rerun_hz = 30.0))]
+    #[pyo3(signature = (scenario, endless = false, rerun = None, rerun_hz = 30.0, record = false, log_hz = None))]
     fn new(
         py: Python<'_>,
         scenario: &PyScenario,
         endless: bool,
         rerun: Option<PathBuf>,
         rerun_hz: f64,
+        record: bool,
+        log_hz: Option<f64>,
     ) -> PyResult<Session> {
+        if record && endless {
+            return Err(errors::argument(
+                py,
+                "record",
+                "an endless session has no end to record to: record a session of the scenario's \
+                 duration, or keep rows from row() as it steps",
+            ));
+        }
         let (s, terrain) = scenario.prepared(py)?;
         let options = stream_options(py, &s, rerun, rerun_hz, endless)?;
         let mut world = py.detach(|| WorldRun::new(&s, terrain));
         if endless {
             world.run.run_endlessly();
         }
+        let record = if record {
+            let hz = self::log_hz(log_hz, &s, "log_hz").map_err(|e| {
+                errors::argument(py, "log_hz", e.to_string().replacen("log_hz: ", "", 1))
+            })?;
+            let every = log_every_steps(hz, s.spec.dt_s);
+            let log =
+                ColumnLog::new(&world, every).map_err(|t| errors::argument(py, "log_hz", t.0))?;
+            let p = world.run.sim.state.position_ned_m.to_array();
+            let mut r = Recording {
+                log,
+                every,
+                distance_m: 0.0,
+                max_depth_m: p[2],
+                last_ned_m: p,
+            };
+            r.observe(&mut world);
+            Some(r)
+        } else {
+            None
+        };
         let mut tracker = Tracker::new(0.2);
         tracker.observe(&world);
         let stream = match options.sink() {
@@ -351,7 +421,39 @@ impl Session {
             endless,
             scratch: Vec::with_capacity(64),
             stream,
+            record,
         })
+    }
+
+    /// What a recording session (`record=True`) has stepped, as `run_columns` gives a whole
+    /// run: the CSV's columns at the same steps, the summary, the events.
+    fn to_run<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let Some(r) = &self.record else {
+            return Err(errors::argument(
+                py,
+                "record",
+                "the session was not made with record=True, so it kept no rows",
+            ));
+        };
+        let w = &self.world;
+        let sim = &w.run.sim;
+        let (roll, pitch, yaw) = sim.euler_rad();
+        let st = &sim.state;
+        let summary = RunSummary {
+            steps: sim.step_index(),
+            sim_time_s: sim.time_s(),
+            wall_s: 0.0,
+            rows: r.log.surface.len() as u64,
+            distance_m: r.distance_m,
+            max_depth_m: r.max_depth_m,
+            final_position_m: st.position_ned_m.to_array(),
+            final_attitude_deg: [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()],
+            final_speed_mps: (st.nu[0] * st.nu[0] + st.nu[1] * st.nu[1] + st.nu[2] * st.nu[2])
+                .sqrt(),
+            contacts: w.contacts().count(),
+            events: w.events.iter().map(|e| e.to_string()).collect(),
+        };
+        columns_dict(py, &r.log, &summary)
     }
 
     /// Writes what the rerun recording holds and closes its file; stepping on streams no more.
@@ -370,7 +472,12 @@ impl Session {
     /// released; returns the steps taken. A step the guard refuses raises `SimulationError`.
     #[pyo3(signature = (n = 1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<u64> {
-        let (world, tracker, stream) = (&mut self.world, &mut self.tracker, &mut self.stream);
+        let (world, tracker, stream, record) = (
+            &mut self.world,
+            &mut self.tracker,
+            &mut self.stream,
+            &mut self.record,
+        );
         let mut taken = 0;
         // In blocks, the GIL taken back between them to look for Ctrl-C (KeyboardInterrupt):
         // `step(2**62)` of an endless session is interrupted like any long Python call, at a
@@ -383,6 +490,9 @@ impl Session {
                     while done < block && !world.finished() {
                         world.step()?;
                         tracker.observe(world);
+                        if let Some(r) = record.as_mut() {
+                            r.observe(world);
+                        }
                         if let Some(st) = stream.as_mut() {
                             st.get_mut()
                                 .unwrap_or_else(PoisonError::into_inner)

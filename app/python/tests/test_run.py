@@ -332,3 +332,23 @@ def test_scenarios_pickle_through_their_text():
     a = dynasim.run(s, log_hz=1.0)
     b = dynasim.run(back, log_hz=1.0)
     assert np.array_equal(a.to_numpy(), b.to_numpy(), equal_nan=True)
+
+
+def test_a_recording_session_stepped_to_its_end_is_dynasim_run(repo):
+    for name in ("pool-box.toml", "platform-cage.toml"):
+        s = dynasim.Scenario.from_file(repo / "assets" / "scenarios" / name)
+        whole = dynasim.run(s, log_hz=5.0)
+        sim = dynasim.Session(s, record=True, log_hz=5.0)
+        while not sim.finished:
+            sim.step(997)  # blocks that do not line up with the rows
+        run = sim.to_run()
+        assert run.columns == whole.columns and len(run) == len(whole)
+        assert np.array_equal(run.to_numpy(), whole.to_numpy(), equal_nan=True), name
+        assert list(run["contact_surface"]) == list(whole["contact_surface"])
+        for k in ("steps", "rows", "distance_m", "max_depth_m", "final_position_ned_m", "contacts"):
+            assert run.summary[k] == whole.summary[k], (name, k)
+        assert run.events == whole.events
+    with pytest.raises(dynasim.InputError, match="record=True"):
+        dynasim.Session(s).to_run()
+    with pytest.raises(dynasim.InputError, match="endless"):
+        dynasim.Session(s, endless=True, record=True)

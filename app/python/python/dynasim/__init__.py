@@ -278,7 +278,8 @@ class Session:
     """A scenario stepped from Python. `endless=True` steps past the scenario's duration (an
     interactive session, an environment). `rerun`: save the session for rerun's viewer to this
     `.rrd` file as it steps, `rerun_hz` frames a simulated second (closed by `close_rerun()`,
-    or when the session is collected)."""
+    or when the session is collected). `record=True`: keep the CSV's rows (at `log_hz`) as it
+    steps, for `to_run()`."""
 
     def __init__(
         self,
@@ -286,9 +287,11 @@ class Session:
         endless: bool = False,
         rerun: Any = None,
         rerun_hz: float = 30.0,
+        record: bool = False,
+        log_hz: Optional[float] = None,
     ):
         self.scenario = _as_scenario(scenario)
-        self._s = _dynasim.Session(self.scenario, endless, rerun, rerun_hz)
+        self._s = _dynasim.Session(self.scenario, endless, rerun, rerun_hz, record, log_hz)
         acts = self._s.actuators()
         self.actuator_names: List[str] = [a[0] for a in acts]
         #: name -> ("fin" or "propeller", limit in rad or rpm)
@@ -411,6 +414,13 @@ class Session:
                     f"command: no `{key}`: expected one of {', '.join(_GROUP_KEYWORDS)}, a group "
                     f"({', '.join(self.groups)}) or an actuator ({', '.join(self.actuator_names)})"
                 )
+
+    def to_run(self) -> Run:
+        """What the session has stepped, as `dynasim.run` gives a whole run (the CSV's columns
+        at its rows, the summary, the events): needs `record=True` (rows at `log_hz`, the
+        scenario's by default). Stepped to its end, it is `dynasim.run(scenario)` bit for bit
+        (but for `summary["wall_s"]`)."""
+        return Run(self._s.to_run())
 
     def get_state(self) -> "_dynasim.SessionState":
         """The run as it is now, every part of it (vehicle, actuators, current, schedule,
