@@ -50,6 +50,80 @@ fn outcome_dict<'py>(py: Python<'py>, o: &Outcome) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
+/// The study `study` names (the embedded Recovery-v0 study when None) and its cell `cell`.
+fn study_cell(
+    py: Python<'_>,
+    study: Option<&Path>,
+    cell: usize,
+) -> PyResult<(Study, dynasim_sim::recovery::study::Cell)> {
+    let study = match study {
+        Some(p) => Study::read(p),
+        None => Study::from_toml(Path::new("<Recovery-v0 study>"), DEFAULT_STUDY),
+    }
+    .or_py(py)?;
+    let cells = study.cells();
+    let Some(&c) = cells.get(cell) else {
+        return Err(errors::argument(
+            py,
+            "cell",
+            format!(
+                "the study has {} cells (0 to {})",
+                cells.len(),
+                cells.len().saturating_sub(1)
+            ),
+        ));
+    };
+    Ok((study, c))
+}
+
+/// The run of `cell` whose start and noise `seed` draws, set up and started.
+fn start_flight(
+    study: &Study,
+    cell: dynasim_sim::recovery::study::Cell,
+    seed: u64,
+) -> (Setup, Option<Flight>, Option<Outcome>) {
+    let id = RunId {
+        index: 0,
+        cell,
+        run: 0,
+        seed,
+    };
+    let setup = study.setup(&id);
+    match Flight::new(&setup, seed) {
+        Ok(f) => (setup, Some(f), None),
+        Err(o) => (setup, None, Some(*o)),
+    }
+}
+
+/// What the controllers see at the next control step and the truth's attitude and rates
+/// (`RecoveryFlight.observation`'s 15 numbers); zeros without a vehicle.
+fn observe(setup: &Setup, flight: Option<&Flight>) -> [f64; 15] {
+    let Some(f) = flight else {
+        return [0.0; 15];
+    };
+    let (e, b) = f.look();
+    let s = &f.sim.state;
+    let (roll, pitch, yaw) = f.sim.euler_rad();
+    let heading = setup.platform.pose(f.time_s()).heading_rad;
+    [
+        b.x,
+        b.y,
+        b.z,
+        e.horizontal_m,
+        e.vertical_m,
+        e.yaw_rad,
+        e.climb_rad,
+        e.speed_mps,
+        e.distance_m,
+        roll,
+        pitch,
+        dynasim_sim::math::wrap_pi(yaw - heading),
+        s.nu[0],
+        s.nu[4],
+        s.nu[5],
+    ]
+}
+
 #[pymethods]
 impl RecoveryFlight {
     /// A run of `study` (a file; the embedded Recovery-v0 study when None) in its cell
@@ -64,34 +138,8 @@ impl RecoveryFlight {
         cell: usize,
         trace: bool,
     ) -> PyResult<Self> {
-        let study = match &study {
-            Some(p) => Study::read(p),
-            None => Study::from_toml(Path::new("<Recovery-v0 study>"), DEFAULT_STUDY),
-        }
-        .or_py(py)?;
-        let cells = study.cells();
-        let Some(&c) = cells.get(cell) else {
-            return Err(errors::argument(
-                py,
-                "cell",
-                format!(
-                    "the study has {} cells (0 to {})",
-                    cells.len(),
-                    cells.len().saturating_sub(1)
-                ),
-            ));
-        };
-        let id = RunId {
-            index: 0,
-            cell: c,
-            run: 0,
-            seed,
-        };
-        let setup = study.setup(&id);
-        let (flight, outcome) = match py.detach(|| Flight::new(&setup, seed)) {
-            Ok(f) => (Some(f), None),
-            Err(o) => (None, Some(*o)),
-        };
+        let (study, c) = study_cell(py, study.as_deref(), cell)?;
+        let (setup, flight, outcome) = py.detach(|| start_flight(&study, c, seed));
         Ok(RecoveryFlight {
             setup,
             flight,
@@ -151,30 +199,7 @@ impl RecoveryFlight {
     /// point), e_h, e_z (m), ξ_h, ξ_z (rad), e_v (m/s), distance to the plan point (m), then
     /// the true roll, pitch, yaw relative to the platform (rad), u (m/s), q, r (rad/s).
     fn observation(&self) -> Vec<f64> {
-        let Some(f) = &self.flight else {
-            return vec![0.0; 15];
-        };
-        let (e, b) = f.look();
-        let s = &f.sim.state;
-        let (roll, pitch, yaw) = f.sim.euler_rad();
-        let heading = self.setup.platform.pose(f.time_s()).heading_rad;
-        vec![
-            b.x,
-            b.y,
-            b.z,
-            e.horizontal_m,
-            e.vertical_m,
-            e.yaw_rad,
-            e.climb_rad,
-            e.speed_mps,
-            e.distance_m,
-            roll,
-            pitch,
-            dynasim_sim::math::wrap_pi(yaw - heading),
-            s.nu[0],
-            s.nu[4],
-            s.nu[5],
-        ]
+        observe(&self.setup, self.flight.as_ref()).to_vec()
     }
 
     /// The plan's points in the platform's frame (m).
@@ -297,5 +322,213 @@ impl RecoveryFlight {
     #[getter]
     fn start_m(&self) -> [f64; 3] {
         self.setup.start_m.to_array()
+    }
+}
+
+/// One run of a batch of recovery flights.
+struct FlightSlot {
+    setup: Setup,
+    flight: Option<Flight>,
+    outcome: Option<Outcome>,
+}
+
+/// `n` recovery flights of one study cell flown together, a control period at a time, across
+/// the cores (the GIL released): what `Recovery-v0`'s vector environment steps. Flight i after
+/// `start(i, seed)` is `RecoveryFlight(seed, study, cell)` bit for bit.
+#[pyclass(module = "dynasim._dynasim")]
+pub struct RecoveryFlights {
+    study: Study,
+    cell: dynasim_sim::recovery::study::Cell,
+    slots: Vec<FlightSlot>,
+    pool: Option<rayon::ThreadPool>,
+}
+
+#[pymethods]
+impl RecoveryFlights {
+    /// `n` flights of `study`'s cell `cell` (the embedded Recovery-v0 study when None), each
+    /// started from seed 0 until `start` gives it its own; `threads` worker threads (one per
+    /// core when None).
+    #[new]
+    #[pyo3(signature = (n, study = None, cell = 0, threads = None))]
+    fn new(
+        py: Python<'_>,
+        n: usize,
+        study: Option<PathBuf>,
+        cell: usize,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        if !(1..=65_536).contains(&n) {
+            return Err(errors::argument(
+                py,
+                "n",
+                format!("expected 1 to 65536 flights, got {n}"),
+            ));
+        }
+        if threads.is_some_and(|t| !(1..=256).contains(&t)) {
+            return Err(errors::argument(
+                py,
+                "threads",
+                format!("expected 1 to 256 worker threads, got {threads:?}"),
+            ));
+        }
+        let (study, cell) = study_cell(py, study.as_deref(), cell)?;
+        let (setup, flight, outcome) = py.detach(|| start_flight(&study, cell, 0));
+        let first = FlightSlot {
+            setup,
+            flight,
+            outcome,
+        };
+        let mut slots = Vec::with_capacity(n);
+        for _ in 1..n {
+            slots.push(FlightSlot {
+                setup: first.setup.clone(),
+                flight: first.flight.clone(),
+                outcome: first.outcome.clone(),
+            });
+        }
+        slots.push(first);
+        let workers = threads
+            .or_else(|| std::thread::available_parallelism().ok().map(|n| n.get()))
+            .unwrap_or(1);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(workers)
+            .build()
+            .ok();
+        Ok(RecoveryFlights {
+            study,
+            cell,
+            slots,
+            pool,
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Starts flight `index` anew, its start and sensor noise drawn from `seed`; returns its
+    /// outcome at once where it cannot be flown (a start inside the cage), else None.
+    fn start<'py>(
+        &mut self,
+        py: Python<'py>,
+        index: usize,
+        seed: u64,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let n = self.slots.len();
+        let (study, cell) = (&self.study, self.cell);
+        let Some(slot) = self.slots.get_mut(index) else {
+            return Err(errors::argument(
+                py,
+                "index",
+                format!("flight {index}: there are {n}"),
+            ));
+        };
+        let (setup, flight, outcome) = py.detach(|| start_flight(study, cell, seed));
+        *slot = FlightSlot {
+            setup,
+            flight,
+            outcome,
+        };
+        slot.outcome
+            .as_ref()
+            .map(|o| outcome_dict(py, o))
+            .transpose()
+    }
+
+    /// One control period of every flight: the fins of flight i at `fins[2 i]` (rudder) and
+    /// `fins[2 i + 1]` (stern planes), rad, as little-endian f64 bytes (numpy's `tobytes()` of
+    /// an (n, 2) array). Returns every flight's outcome (a dict where its run has ended, at
+    /// this step or before; else None).
+    fn advance<'py>(
+        &mut self,
+        py: Python<'py>,
+        fins: &[u8],
+    ) -> PyResult<Vec<Option<Bound<'py, PyDict>>>> {
+        let n = self.slots.len();
+        if fins.len() != n * 16 {
+            return Err(errors::argument(
+                py,
+                "fins",
+                format!(
+                    "expected {n} × 2 float64 values ({} bytes), got {} bytes",
+                    n * 16,
+                    fins.len()
+                ),
+            ));
+        }
+        let angles: Vec<f64> = fins
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+            .collect();
+        if let Some((k, v)) = angles.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(errors::argument(
+                py,
+                "fins",
+                format!("flight {}: expected finite angles, got {v}", k / 2),
+            ));
+        }
+        let fly = |(slot, a): (&mut FlightSlot, &[f64])| {
+            if slot.outcome.is_some() {
+                return;
+            }
+            if let Some(f) = slot.flight.as_mut() {
+                let over = FinOverride {
+                    rudder_rad: a[0],
+                    stern_plane_rad: a[1],
+                };
+                slot.outcome = f.advance(Some(over), None);
+            }
+        };
+        let slots = &mut self.slots;
+        py.detach(|| {
+            use rayon::prelude::*;
+            match &self.pool {
+                Some(p) => p.install(|| {
+                    slots
+                        .par_iter_mut()
+                        .zip(angles.par_chunks_exact(2))
+                        .for_each(fly)
+                }),
+                None => slots.iter_mut().zip(angles.chunks_exact(2)).for_each(fly),
+            }
+        });
+        self.slots
+            .iter()
+            .map(|s| s.outcome.as_ref().map(|o| outcome_dict(py, o)).transpose())
+            .collect()
+    }
+
+    /// Every flight's observation (`RecoveryFlight.observation`'s 15 numbers each), as
+    /// little-endian f64 bytes, flight by flight.
+    fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        let mut out = Vec::with_capacity(self.slots.len() * 15);
+        for s in &self.slots {
+            out.extend_from_slice(&observe(&s.setup, s.flight.as_ref()));
+        }
+        crate::convert::f64_bytes(py, &out)
+    }
+
+    /// Every flight's time (s).
+    fn times(&self) -> Vec<f64> {
+        self.slots
+            .iter()
+            .map(|s| s.flight.as_ref().map_or(0.0, Flight::time_s))
+            .collect()
+    }
+
+    /// The fins' limit (rad).
+    #[getter]
+    fn fin_limit_rad(&self) -> f64 {
+        self.slots
+            .first()
+            .map_or(0.0, |s| s.setup.gains.fin_limit_deg.to_radians())
+    }
+
+    /// Each flight's bow start in the platform's frame (m).
+    fn starts(&self) -> Vec<[f64; 3]> {
+        self.slots
+            .iter()
+            .map(|s| s.setup.start_m.to_array())
+            .collect()
     }
 }

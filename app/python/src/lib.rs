@@ -48,6 +48,7 @@ fn _dynasim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<session::Session>()?;
     m.add_class::<session::SessionState>()?;
     m.add_class::<flight::RecoveryFlight>()?;
+    m.add_class::<flight::RecoveryFlights>()?;
     m.add_class::<vector::VectorSession>()?;
     m.add_function(wrap_pyfunction!(extras::vehicles, m)?)?;
     m.add_function(wrap_pyfunction!(extras::trim, m)?)?;

@@ -226,3 +226,42 @@ def test_each_path_following_vector_env_is_the_single_env_with_its_seed():
     )
     o, _ = made.reset(seed=1)
     assert made.observation_space.contains(o) and made.unwrapped.max_episode_steps == 3000
+
+
+def test_each_recovery_vector_env_is_the_single_env_with_its_seed():
+    from dynasim.gym import RecoveryEnv, RecoveryVectorEnv
+
+    n = 2
+    rng = np.random.default_rng(3)
+    # Rudder and planes hard over lose the path in about 620 control periods: episodes end
+    # (lost) and start again.
+    actions = np.concatenate(
+        [np.tile([1.0, 1.0], (700, n, 1)), rng.uniform(-1, 1, (200, n, 2))]
+    ).astype(np.float32)
+    env = RecoveryVectorEnv(num_envs=n)
+    obs, info = env.reset(seed=21)
+    got = [[(obs[i].copy(), 0.0, False, False)] for i in range(n)]
+    ends = 0
+    for k in range(len(actions)):
+        obs, rew, term, trunc, info = env.step(actions[k])
+        ends += int(np.sum(term | trunc))
+        for i in range(n):
+            got[i].append((obs[i].copy(), rew[i], term[i], trunc[i]))
+    assert ends >= n, "every flight ended at least once"
+    for i in range(n):
+        single = RecoveryEnv()
+        o, _ = single.reset(seed=21 + i)
+        want = [(o, 0.0, False, False)]
+        for k in range(len(actions)):
+            if want[-1][2] or want[-1][3]:
+                o, _ = single.reset()
+                want.append((o, 0.0, False, False))
+                continue
+            o, r, te, tr, _ = single.step(actions[k, i])
+            want.append((o, r, te, tr))
+        for k, (w, g) in enumerate(zip(want, got[i])):
+            assert np.array_equal(w[0], g[0]), (i, k)
+            assert w[1] == g[1] and bool(w[2]) == bool(g[2]) and bool(w[3]) == bool(g[3]), (i, k)
+    made = gymnasium.make_vec("dynasim/Recovery-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    o, _ = made.reset(seed=2)
+    assert made.observation_space.contains(o)

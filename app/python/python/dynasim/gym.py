@@ -34,6 +34,7 @@ __all__ = [
     "PathFollowingEnv",
     "PathFollowingVectorEnv",
     "RecoveryEnv",
+    "RecoveryVectorEnv",
     "register",
 ]
 
@@ -808,20 +809,12 @@ class RecoveryEnv(gymnasium.Env):
         outcome = self.flight.advance(float(a[0]) * lim, float(a[1]) * lim)
         obs = self._obs()
         self._track.append((float(obs[0]), float(obs[1]), float(obs[2])))
-        e_h, e_z, xi_h, xi_z = (float(x) for x in obs[3:7])
-        reward = -0.01 * (e_h * e_h + e_z * e_z) - 0.1 * (xi_h * xi_h + xi_z * xi_z)
+        reward = float(_recovery_reward(obs))
         if outcome is None:
             return obs, reward, False, False, {"t_s": self.flight.t_s}
-        failure = outcome["failure"]
-        truncated = failure == "timeout"
-        if outcome["success"]:
-            reward += 100.0
-        elif failure == "missed":
-            err = math.hypot(outcome["position_error_h_m"], outcome["position_error_v_m"])
-            reward += 20.0 - 10.0 * err
-        elif not truncated:
-            reward -= 100.0
-        return obs, reward, not truncated, truncated, {"t_s": self.flight.t_s, "outcome": outcome}
+        extra, terminated, truncated = _recovery_end(outcome)
+        reward += extra
+        return obs, reward, terminated, truncated, {"t_s": self.flight.t_s, "outcome": outcome}
 
     def render(self) -> Optional[np.ndarray]:
         """The vehicle at the last control step by dynasim's offscreen renderer, (270, 480, 3)
@@ -906,12 +899,127 @@ class RecoveryEnv(gymnasium.Env):
         self.flight = None
 
 
+def _recovery_reward(obs: np.ndarray) -> np.ndarray:
+    """Recovery's reward a step for observations `obs` (float32, one row or many)."""
+    o = np.asarray(obs[..., 3:7], dtype=np.float64)
+    e_h, e_z, xi_h, xi_z = o[..., 0], o[..., 1], o[..., 2], o[..., 3]
+    return -0.01 * (e_h * e_h + e_z * e_z) - 0.1 * (xi_h * xi_h + xi_z * xi_z)
+
+
+def _recovery_end(outcome: Dict[str, Any]) -> Tuple[float, bool, bool]:
+    """What the end of a recovery run adds to the step's reward, and (terminated, truncated)."""
+    failure = outcome["failure"]
+    truncated = failure == "timeout"
+    if outcome["success"]:
+        extra = 100.0
+    elif failure == "missed":
+        err = math.hypot(outcome["position_error_h_m"], outcome["position_error_v_m"])
+        extra = 20.0 - 10.0 * err
+    elif not truncated:
+        extra = -100.0
+    else:
+        extra = 0.0
+    return extra, not truncated, truncated
+
+
+class RecoveryVectorEnv(VectorEnv):
+    """`num_envs` Recovery-v0 environments flown together in Rust (`RecoveryFlights`: the
+    physics, navigation and the study's screw controller of every flight across the cores, the
+    GIL released). Environment i after `reset(seed=s)` is `Recovery-v0` after
+    `reset(seed=s + i)`, bit for bit, under the same actions; autoreset `NEXT_STEP`. A flight's
+    end gives `info["outcome"]` (an object array, None where it goes on) as Recovery-v0's
+    `info["outcome"]`.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        study: Optional[str] = None,
+        cell: int = 0,
+        max_episode_steps: Optional[int] = None,
+    ):
+        if int(num_envs) < 1:
+            raise dynasim.InputError(f"num_envs: expected at least 1, got {num_envs}")
+        n = self.num_envs = int(num_envs)
+        self.study, self.cell = study, cell
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = None
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.single_observation_space = _box(
+            _M, _M, _M, _M, _M, _RAD, _RAD, _MPS, _M, _RAD, _RAD, _RAD, _MPS, _RADPS, _RADPS
+        )
+        self.action_space = batch_space(self.single_action_space, n)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.flights = dynasim._dynasim.RecoveryFlights(n, study, cell)
+        self._limit = self.flights.fin_limit_rad
+        self._rngs: List[Optional[np.random.Generator]] = [None] * n
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=bool)
+
+    def _reset_one(self, i: int, seed: Optional[int]) -> None:
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = seeding.np_random(seed)
+        self.flights.start(i, int(self._rngs[i].integers(0, 2**63)))
+        self._steps[i] = 0
+
+    def _observe(self) -> np.ndarray:
+        raw = np.frombuffer(self.flights.observations(), dtype=np.float64)
+        return raw.reshape(self.num_envs, 15).astype(np.float32)
+
+    def reset(self, *, seed: Optional[Any] = None, options: Optional[dict] = None):
+        if seed is None:
+            seeds: List[Optional[int]] = [None] * self.num_envs
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise dynasim.InputError(
+                    f"reset: seed: expected an int or {self.num_envs} seeds, got {len(seeds)}"
+                )
+        for i, si in enumerate(seeds):
+            self._reset_one(i, si)
+        self._autoreset[:] = False
+        return self._observe(), {"start_m": np.array(self.flights.starts())}
+
+    def step(self, actions):
+        a = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2), -1.0, 1.0)
+        outcomes = self.flights.advance((a * self._limit).tobytes())
+        self._steps += 1
+        resetting = self._autoreset
+        for i in np.flatnonzero(resetting):
+            self._reset_one(int(i), None)
+            outcomes[i] = None
+        obs = self._observe()
+        rewards = _recovery_reward(obs)
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        for i, o in enumerate(outcomes):
+            if o is not None:
+                extra, terminated[i], truncated[i] = _recovery_end(o)
+                rewards[i] += extra
+        if self.max_episode_steps is not None:
+            truncated |= ~terminated & (self._steps >= self.max_episode_steps)
+        rewards[resetting] = 0.0
+        self._autoreset = terminated | truncated
+        info: Dict[str, Any] = {"t_s": np.array(self.flights.times())}
+        if any(o is not None for o in outcomes):
+            info["outcome"] = np.array(outcomes, dtype=object)
+            info["_outcome"] = np.array([o is not None for o in outcomes])
+        return obs, rewards, terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.flights = None  # type: ignore[assignment]
+
+
 def register() -> None:
     """Registers the environments with Gymnasium (done on import)."""
     ids = {
         "dynasim/DepthHeading-v0": (DepthHeadingEnv, DepthHeadingVectorEnv, 600),
         "dynasim/PathFollowing-v0": (PathFollowingEnv, PathFollowingVectorEnv, 3000),
-        "dynasim/Recovery-v0": (RecoveryEnv, None, None),
+        "dynasim/Recovery-v0": (RecoveryEnv, RecoveryVectorEnv, None),
     }
     for env_id, (cls, vector_cls, steps) in ids.items():
         if env_id not in gymnasium.registry:
