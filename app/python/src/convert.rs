@@ -108,6 +108,15 @@ pub fn f64_bytes<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, Py
     })
 }
 
+/// Little-endian f64 bytes (numpy's `tobytes()`) as numbers; a trailing part of fewer than
+/// 8 bytes is left out (the callers check the length first).
+pub fn f64_values(bytes: &[u8]) -> Vec<f64> {
+    bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+        .collect()
+}
+
 /// A picture's size from Python's `width` and `height`, as the library checks it; the error
 /// names the argument out of range.
 pub fn picture_size(

@@ -456,10 +456,7 @@ impl RecoveryFlights {
                 ),
             ));
         }
-        let angles: Vec<f64> = fins
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
-            .collect();
+        let angles = crate::convert::f64_values(fins);
         if let Some((k, v)) = angles.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(errors::argument(
                 py,

@@ -307,6 +307,34 @@ impl Recording {
     }
 }
 
+/// Numbers of a run's state in `state_numbers` (and first in `Session.state_vector`).
+pub(crate) const STATE_WIDTH: usize = 17;
+
+/// A run's state as [`STATE_WIDTH`] numbers, appended to `out`: t_s, x, y, z (m, NED), roll,
+/// pitch, yaw (rad), the quaternion w, x, y, z (world from body), u, v, w (m/s), p, q, r
+/// (rad/s, body).
+pub(crate) fn state_numbers(w: &WorldRun, out: &mut Vec<f64>) {
+    let sim = &w.run.sim;
+    let s = &sim.state;
+    let (roll, pitch, yaw) = sim.euler_rad();
+    let q = s.world_from_body;
+    let p = s.position_ned_m;
+    out.extend_from_slice(&[
+        sim.time_s(),
+        p.x,
+        p.y,
+        p.z,
+        roll,
+        pitch,
+        yaw,
+        q.w,
+        q.x,
+        q.y,
+        q.z,
+    ]);
+    out.extend_from_slice(&s.nu);
+}
+
 /// The members of `model`'s actuator group `name`, or an error naming the groups it has.
 pub(crate) fn group_members(
     py: Python<'_>,
@@ -574,24 +602,8 @@ impl Session {
     /// each actuator's actual value and command (rad or rpm), in the vehicle file's order.
     fn state_vector(&self) -> Vec<f64> {
         let sim = &self.world.run.sim;
-        let s = &sim.state;
-        let (roll, pitch, yaw) = sim.euler_rad();
-        let q = s.world_from_body;
-        let p = s.position_ned_m;
-        let mut v = vec![
-            sim.time_s(),
-            p.x,
-            p.y,
-            p.z,
-            roll,
-            pitch,
-            yaw,
-            q.w,
-            q.x,
-            q.y,
-            q.z,
-        ];
-        v.extend_from_slice(&s.nu);
+        let mut v = Vec::with_capacity(STATE_WIDTH + 2 * sim.actuators.actuators.len());
+        state_numbers(&self.world, &mut v);
         for a in &sim.actuators.actuators {
             v.push(a.actual);
             v.push(a.command.clamp(-a.spec.limit, a.spec.limit));

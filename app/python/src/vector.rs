@@ -6,13 +6,10 @@ use crate::convert::f64_bytes;
 use crate::errors;
 use crate::scenario::PyScenario;
 use dynasim_ops::batch::Batch;
-use dynasim_world::WorldRun;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-/// Numbers per run in [`VectorSession::states`]: t_s, x, y, z (m, NED), roll, pitch, yaw (rad),
-/// the quaternion w, x, y, z, u, v, w (m/s), p, q, r (rad/s, body).
-const STATE_WIDTH: usize = 17;
+use crate::session::{state_numbers, STATE_WIDTH};
 
 /// The most runs one vector session may hold (each is a whole simulation: about 100 kB).
 const MAX_RUNS: usize = 65_536;
@@ -21,28 +18,6 @@ const MAX_RUNS: usize = 65_536;
 #[pyclass(module = "dynasim._dynasim")]
 pub struct VectorSession {
     batch: Batch,
-}
-
-fn state_row(w: &WorldRun, out: &mut Vec<f64>) {
-    let sim = &w.run.sim;
-    let s = &sim.state;
-    let (roll, pitch, yaw) = sim.euler_rad();
-    let q = s.world_from_body;
-    let p = s.position_ned_m;
-    out.extend_from_slice(&[
-        sim.time_s(),
-        p.x,
-        p.y,
-        p.z,
-        roll,
-        pitch,
-        yaw,
-        q.w,
-        q.x,
-        q.y,
-        q.z,
-    ]);
-    out.extend_from_slice(&s.nu);
 }
 
 impl VectorSession {
@@ -167,10 +142,7 @@ impl VectorSession {
                 ),
             ));
         }
-        let numbers: Vec<f64> = values
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
-            .collect();
+        let numbers = crate::convert::f64_values(values);
         if let Some((k, v)) = numbers.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(errors::argument(
                 py,
@@ -200,7 +172,7 @@ impl VectorSession {
     fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         let mut out = Vec::with_capacity(self.batch.len() * STATE_WIDTH);
         for w in self.batch.runs() {
-            state_row(w, &mut out);
+            state_numbers(w, &mut out);
         }
         f64_bytes(py, &out)
     }

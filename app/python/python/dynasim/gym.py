@@ -266,7 +266,98 @@ class DepthHeadingEnv(_FinEnv):
         return obs, reward, terminated, truncated, {"t_s": self.sim.t_s}
 
 
-class DepthHeadingVectorEnv(VectorEnv):
+def _vector_seeds(seed: Optional[Any], n: int) -> List[Optional[int]]:
+    """A vector env's `reset(seed=...)` for each of its `n` environments: s + i for an int s
+    (as Gymnasium's vector envs seed), or one each."""
+    if seed is None:
+        return [None] * n
+    if isinstance(seed, int):
+        return [seed + i for i in range(n)]
+    seeds = list(seed)
+    if len(seeds) != n:
+        raise dynasim.InputError(f"reset: seed: expected an int or {n} seeds, got {len(seeds)}")
+    return seeds
+
+
+class _FinVectorEnv(VectorEnv):
+    """Common ground of the fin environments' native vector envs: one `dynasim.VectorSession`
+    of `num_envs` runs, the fins from the actions, per-environment generators seeded as
+    Gymnasium's vector API seeds (s + i), NEXT_STEP autoreset, and a run the guard stops
+    ending its episode as the single environment ends it (reward -100, terminated)."""
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def _setup(self, num_envs, vehicle, rpm, control_period_s, max_time_s, max_episode_steps,
+               dt_s, observation_space, start: Dict[str, Any]) -> None:
+        if int(num_envs) < 1:
+            raise dynasim.InputError(f"num_envs: expected at least 1, got {num_envs}")
+        n = self.num_envs = int(num_envs)
+        _fin_timing(self, vehicle, rpm, control_period_s, max_time_s, dt_s)
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = None
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.single_observation_space = observation_space
+        self.action_space = batch_space(self.single_action_space, n)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self._scenario = _fin_scenario(self, start)
+        self.sim = dynasim.VectorSession([self._scenario] * n, endless=True)
+        groups, acts = self.sim.groups[0], self.sim.actuators[0]
+        if not groups.get("rudder") or not groups.get("stern_plane"):
+            raise dynasim.InputError(
+                f"vehicle {vehicle}: the environment needs rudder and stern_plane groups"
+            )
+        self._limits = np.array(
+            [acts[groups["rudder"][0]][2], acts[groups["stern_plane"][0]][2]]
+        )
+        self._rngs: List[Optional[np.random.Generator]] = [None] * n
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._states = np.empty((n, len(dynasim.VectorSession.STATE_COLUMNS)))
+        self._groups = ["rudder", "stern_plane"]
+
+    def _rng(self, i: int, seed: Optional[int]) -> np.random.Generator:
+        """Env i's generator: seeded anew by `seed`, else the one it has."""
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = seeding.np_random(seed)
+        rng = self._rngs[i]
+        assert rng is not None
+        return rng
+
+    def _drive(self, actions) -> Tuple[np.ndarray, int]:
+        """The fins from the actions, one control period of every run (into `_states`);
+        returns the actions (float64) and how many runs the guard has stopped."""
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        fins = np.clip(a, -1.0, 1.0) * self._limits
+        raw, stopped = self.sim._v.drive(self._groups, fins.tobytes(), self.steps_per_action)
+        np.copyto(self._states, np.frombuffer(raw, dtype=np.float64).reshape(self.num_envs, -1))
+        self._steps += 1
+        return a, stopped
+
+    def _finish(self, obs, rewards, terminated, truncated, info, stopped, resetting):
+        """The step's end: stopped runs end their episodes, resetting envs report their new
+        episode's start, the next step's autoresets."""
+        if self.max_episode_steps is not None:
+            truncated |= self._steps >= self.max_episode_steps
+        if stopped:
+            errors = self.sim._v.errors()
+            failed = [i for i, e in enumerate(errors) if e is not None and not resetting[i]]
+            if failed:
+                info["error"] = np.array([e or "" for e in errors], dtype=object)
+                info["_error"] = np.array([e is not None for e in errors])
+                rewards[failed] = -100.0
+                terminated[failed] = True
+                truncated[failed] = False
+        rewards[resetting] = 0.0
+        terminated[resetting] = False
+        truncated[resetting] = False
+        self._autoreset = terminated | truncated
+        return obs.copy(), rewards, terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.sim = None  # type: ignore[assignment]
+
+
+class DepthHeadingVectorEnv(_FinVectorEnv):
     """`num_envs` DepthHeading-v0 environments stepped together in Rust (one
     `dynasim.VectorSession`; the physics of the whole batch runs across the cores with the GIL
     released), observations, rewards, terminations and truncations computed for the batch at
@@ -297,46 +388,20 @@ class DepthHeadingVectorEnv(VectorEnv):
         max_episode_steps: Optional[int] = None,
         dt_s: float = 0.01,
     ):
-        if int(num_envs) < 1:
-            raise dynasim.InputError(f"num_envs: expected at least 1, got {num_envs}")
-        self.num_envs = int(num_envs)
-        _fin_timing(self, vehicle, rpm, control_period_s, max_time_s, dt_s)
-        self.max_episode_steps = max_episode_steps
-        self.render_mode = None
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.single_observation_space = _depth_heading_space(self.control_period_s)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        # The scenario every episode starts from (DepthHeadingEnv's), built once.
-        self._scenario = _fin_scenario(self, _initial(None, self.rpm))
+        self._setup(num_envs, vehicle, rpm, control_period_s, max_time_s, max_episode_steps,
+                    dt_s, _depth_heading_space(control_period_s), _initial(None, rpm))
         self._initial = [self._scenario] * self.num_envs
-        self.sim = dynasim.VectorSession([self._scenario] * self.num_envs, endless=True)
-        groups, acts = self.sim.groups[0], self.sim.actuators[0]
-        if not groups.get("rudder") or not groups.get("stern_plane"):
-            raise dynasim.InputError(
-                f"vehicle {vehicle}: the environment needs rudder and stern_plane groups"
-            )
-        self._limits = np.array(
-            [acts[groups["rudder"][0]][2], acts[groups["stern_plane"][0]][2]]
-        )
-        self._rngs: List[Optional[np.random.Generator]] = [None] * self.num_envs
         self.target_depth_m = np.full(self.num_envs, 10.0)
         self.target_heading_rad = np.zeros(self.num_envs)
-        self._steps = np.zeros(self.num_envs, dtype=np.int64)
-        self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._states = np.empty((self.num_envs, len(dynasim.VectorSession.STATE_COLUMNS)))
         self._obs = np.empty((self.num_envs, 9), dtype=np.float32)
         c = dynasim.VectorSession.column
         self._cols = [c(n) for n in ("z", "yaw", "roll", "pitch", "u", "v", "w", "q", "r")]
         self._t = c("t_s")
-        self._groups = ["rudder", "stern_plane"]
 
     def _reset_one(self, i: int, seed: Optional[int], scenario: Any = None) -> None:
         """Env i's new episode: DepthHeadingEnv.reset's draws from env i's generator, its run
         restarted (from `scenario` when given: a new start)."""
-        if seed is not None or self._rngs[i] is None:
-            self._rngs[i], _ = seeding.np_random(seed)
-        rng = self._rngs[i]
+        rng = self._rng(i, seed)
         self.target_depth_m[i] = float(rng.uniform(5.0, 30.0))
         self.target_heading_rad[i] = float(rng.uniform(-math.pi, math.pi))
         # DepthHeadingEnv draws its scenario's seed next; the scenario has nothing random, so
@@ -349,12 +414,8 @@ class DepthHeadingVectorEnv(VectorEnv):
             self.sim._v.restart(i, None)
         self._steps[i] = 0
 
-    def _observe(self, raw: Optional[bytes] = None) -> np.ndarray:
-        if raw is None:
-            s = self.sim.states(self._states)
-        else:
-            s = self._states
-            np.copyto(s, np.frombuffer(raw, dtype=np.float64).reshape(self.num_envs, -1))
+    def _observe(self) -> np.ndarray:
+        s = self._states
         obs = self._obs
         obs[:] = s[:, self._cols]  # z, yaw, roll, pitch, u, v, w, q, r
         obs[:, 0] = s[:, self._cols[0]] - self.target_depth_m
@@ -364,16 +425,7 @@ class DepthHeadingVectorEnv(VectorEnv):
         return obs
 
     def reset(self, *, seed: Optional[Any] = None, options: Optional[dict] = None):
-        if seed is None:
-            seeds: List[Optional[int]] = [None] * self.num_envs
-        elif isinstance(seed, int):
-            seeds = [seed + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise dynasim.InputError(
-                    f"reset: seed: expected an int or {self.num_envs} seeds, got {len(seeds)}"
-                )
+        seeds = _vector_seeds(seed, self.num_envs)
         scenario = None
         if options and options.get("initial"):
             scenario = _fin_scenario(self, _initial(options, self.rpm))
@@ -383,48 +435,28 @@ class DepthHeadingVectorEnv(VectorEnv):
             self._reset_one(i, si, scenario)
         _targets(options, self.num_envs, self.target_depth_m, self.target_heading_rad)
         self._autoreset[:] = False
+        self.sim.states(self._states)
         return self._observe().copy(), {
             "target_depth_m": self.target_depth_m.copy(),
             "target_heading_rad": self.target_heading_rad.copy(),
         }
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
-        fins = np.clip(a, -1.0, 1.0) * self._limits
-        raw, stopped = self.sim._v.drive(self._groups, fins.tobytes(), self.steps_per_action)
-        self._steps += 1
+        a, stopped = self._drive(actions)
         resetting = self._autoreset
         if resetting.any():
             for i in np.flatnonzero(resetting):
                 self._reset_one(int(i), None)
-            raw = None  # the restarted runs' states are new
-        obs = self._observe(raw)
+            self.sim.states(self._states)  # the restarted runs' states are new
+        obs = self._observe()
         e_z = obs[:, 0].astype(np.float64)
         e_psi = obs[:, 1].astype(np.float64)
         rewards = -_sq(e_z / 10.0) - _sq(e_psi / math.pi) - 0.01 * np.einsum("ij,ij->i", a, a)
         terminated = np.abs(e_z) > 50.0
         t = self._states[:, self._t].copy()
         truncated = t >= self.max_time_s - 1e-9
-        if self.max_episode_steps is not None:
-            truncated |= self._steps >= self.max_episode_steps
         info: Dict[str, Any] = {"t_s": t}
-        if stopped:
-            errors = self.sim._v.errors()
-            failed = [i for i, e in enumerate(errors) if e is not None and not resetting[i]]
-            if failed:
-                info["error"] = np.array([e or "" for e in errors], dtype=object)
-                info["_error"] = np.array([e is not None for e in errors])
-                rewards[failed] = -100.0
-                terminated[failed] = True
-                truncated[failed] = False
-        rewards[resetting] = 0.0
-        terminated[resetting] = False
-        truncated[resetting] = False
-        self._autoreset = terminated | truncated
-        return obs.copy(), rewards, terminated, truncated, info
-
-    def close_extras(self, **kwargs: Any) -> None:
-        self.sim = None  # type: ignore[assignment]
+        return self._finish(obs, rewards, terminated, truncated, info, stopped, resetting)
 
 
 class PathFollowingEnv(_FinEnv):
@@ -574,7 +606,7 @@ def _leg_errors(start, unit, angle, x, y, yaw):
     return cross, heading_err, along
 
 
-class PathFollowingVectorEnv(VectorEnv):
+class PathFollowingVectorEnv(_FinVectorEnv):
     """`num_envs` PathFollowing-v0 environments stepped together in Rust (one
     `dynasim.VectorSession`), the legs followed for the batch at once with numpy. Environment i
     after `reset(seed=s)` is `PathFollowing-v0` after `reset(seed=s + i)`, bit for bit, under
@@ -595,29 +627,10 @@ class PathFollowingVectorEnv(VectorEnv):
         max_episode_steps: Optional[int] = None,
         dt_s: float = 0.01,
     ):
-        if int(num_envs) < 1:
-            raise dynasim.InputError(f"num_envs: expected at least 1, got {num_envs}")
-        n = self.num_envs = int(num_envs)
-        _fin_timing(self, vehicle, rpm, control_period_s, max_time_s, dt_s)
-        self.max_episode_steps = max_episode_steps
-        self.render_mode = None
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.single_observation_space = _box(
-            _M, _RAD, _M, _M, _RAD, _RAD, _MPS, _MPS, _RADPS, _RADPS
-        )
-        self.action_space = batch_space(self.single_action_space, n)
-        self.observation_space = batch_space(self.single_observation_space, n)
-        start = _fin_scenario(self, _path_start(10.0, self.rpm))
-        self.sim = dynasim.VectorSession([start] * n, endless=True)
-        groups, acts = self.sim.groups[0], self.sim.actuators[0]
-        if not groups.get("rudder") or not groups.get("stern_plane"):
-            raise dynasim.InputError(
-                f"vehicle {vehicle}: the environment needs rudder and stern_plane groups"
-            )
-        self._limits = np.array(
-            [acts[groups["rudder"][0]][2], acts[groups["stern_plane"][0]][2]]
-        )
-        self._rngs: List[Optional[np.random.Generator]] = [None] * n
+        self._setup(num_envs, vehicle, rpm, control_period_s, max_time_s, max_episode_steps,
+                    dt_s, _box(_M, _RAD, _M, _M, _RAD, _RAD, _MPS, _MPS, _RADPS, _RADPS),
+                    _path_start(10.0, rpm))
+        n = self.num_envs
         self.waypoints = np.zeros((n, 4, 3))
         self._lengths = np.ones((n, 3))
         self._units = np.zeros((n, 3, 2))
@@ -625,21 +638,15 @@ class PathFollowingVectorEnv(VectorEnv):
         self._before = np.zeros((n, 4))
         self.leg = np.zeros(n, dtype=np.int64)
         self._idx = np.arange(n)
-        self._steps = np.zeros(n, dtype=np.int64)
-        self._autoreset = np.zeros(n, dtype=bool)
-        self._states = np.empty((n, len(dynasim.VectorSession.STATE_COLUMNS)))
         self._obs = np.empty((n, 10), dtype=np.float32)
         c = dynasim.VectorSession.column
         self._xyz = [c("x"), c("y"), c("z")]
         self._rest = [c(k) for k in ("roll", "pitch", "u", "v", "q", "r")]
         self._yaw, self._t = c("yaw"), c("t_s")
-        self._groups = ["rudder", "stern_plane"]
 
     def _reset_one(self, i: int, seed: Optional[int]) -> None:
         """Env i's new episode: PathFollowingEnv.reset's draws from env i's generator."""
-        if seed is not None or self._rngs[i] is None:
-            self._rngs[i], _ = seeding.np_random(seed)
-        rng = self._rngs[i]
+        rng = self._rng(i, seed)
         depth, self.waypoints[i] = _draw_path(rng)
         legs = _legs(self.waypoints[i])
         self._lengths[i], self._units[i], self._angles[i], self._before[i] = legs
@@ -676,29 +683,15 @@ class PathFollowingVectorEnv(VectorEnv):
         return obs
 
     def reset(self, *, seed: Optional[Any] = None, options: Optional[dict] = None):
-        if seed is None:
-            seeds: List[Optional[int]] = [None] * self.num_envs
-        elif isinstance(seed, int):
-            seeds = [seed + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise dynasim.InputError(
-                    f"reset: seed: expected an int or {self.num_envs} seeds, got {len(seeds)}"
-                )
-        for i, si in enumerate(seeds):
+        for i, si in enumerate(_vector_seeds(seed, self.num_envs)):
             self._reset_one(i, si)
         self._autoreset[:] = False
         self.sim.states(self._states)
         return self._observe().copy(), {"waypoints_ned_m": self.waypoints.copy()}
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
         before = self._progress()
-        fins = np.clip(a, -1.0, 1.0) * self._limits
-        raw, stopped = self.sim._v.drive(self._groups, fins.tobytes(), self.steps_per_action)
-        np.copyto(self._states, np.frombuffer(raw, dtype=np.float64).reshape(self.num_envs, -1))
-        self._steps += 1
+        _, stopped = self._drive(actions)
         resetting = self._autoreset
         # The legs passed, as PathFollowingEnv.step goes on from leg to leg.
         arrived = np.zeros(self.num_envs, dtype=bool)
@@ -720,26 +713,8 @@ class PathFollowingVectorEnv(VectorEnv):
         terminated = arrived | (np.abs(o0) > 50.0)
         t = self._states[:, self._t].copy()
         truncated = ~terminated & (t >= self.max_time_s - 1e-9)
-        if self.max_episode_steps is not None:
-            truncated |= self._steps >= self.max_episode_steps
         info: Dict[str, Any] = {"leg": self.leg.copy(), "t_s": t}
-        if stopped:
-            errors = self.sim._v.errors()
-            failed = [i for i, e in enumerate(errors) if e is not None and not resetting[i]]
-            if failed:
-                info["error"] = np.array([e or "" for e in errors], dtype=object)
-                info["_error"] = np.array([e is not None for e in errors])
-                rewards[failed] = -100.0
-                terminated[failed] = True
-                truncated[failed] = False
-        rewards[resetting] = 0.0
-        terminated[resetting] = False
-        truncated[resetting] = False
-        self._autoreset = terminated | truncated
-        return obs.copy(), rewards, terminated, truncated, info
-
-    def close_extras(self, **kwargs: Any) -> None:
-        self.sim = None  # type: ignore[assignment]
+        return self._finish(obs, rewards, terminated, truncated, info, stopped, resetting)
 
 
 class RecoveryEnv(gymnasium.Env):
@@ -961,7 +936,9 @@ class RecoveryVectorEnv(VectorEnv):
     def _reset_one(self, i: int, seed: Optional[int]) -> None:
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
-        self.flights.start(i, int(self._rngs[i].integers(0, 2**63)))
+        rng = self._rngs[i]
+        assert rng is not None
+        self.flights.start(i, int(rng.integers(0, 2**63)))
         self._steps[i] = 0
 
     def _observe(self) -> np.ndarray:
@@ -969,17 +946,7 @@ class RecoveryVectorEnv(VectorEnv):
         return raw.reshape(self.num_envs, 15).astype(np.float32)
 
     def reset(self, *, seed: Optional[Any] = None, options: Optional[dict] = None):
-        if seed is None:
-            seeds: List[Optional[int]] = [None] * self.num_envs
-        elif isinstance(seed, int):
-            seeds = [seed + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise dynasim.InputError(
-                    f"reset: seed: expected an int or {self.num_envs} seeds, got {len(seeds)}"
-                )
-        for i, si in enumerate(seeds):
+        for i, si in enumerate(_vector_seeds(seed, self.num_envs)):
             self._reset_one(i, si)
         self._autoreset[:] = False
         return self._observe(), {"start_m": np.array(self.flights.starts())}
