@@ -167,6 +167,12 @@ impl VectorSession {
         Ok((self.states(py)?, stopped))
     }
 
+    /// Whether each run flies a mission (which takes the fins and screws back at its next
+    /// update).
+    fn missions_active(&self) -> Vec<bool> {
+        self.batch.runs().map(|w| w.run.mission.is_some()).collect()
+    }
+
     /// Every run's state, run by run, [`STATE_WIDTH`] numbers each (t_s, x, y, z, roll, pitch,
     /// yaw, qw, qx, qy, qz, u, v, w, p, q, r), as little-endian f64 bytes.
     fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {

@@ -265,3 +265,16 @@ def test_each_recovery_vector_env_is_the_single_env_with_its_seed():
     made = gymnasium.make_vec("dynasim/Recovery-v0", num_envs=2, vectorization_mode="vector_entry_point")
     o, _ = made.reset(seed=2)
     assert made.observation_space.contains(o)
+
+
+def test_a_command_while_missions_fly_warns_and_the_readme_example_turns():
+    free = dynasim.Scenario.build("remus100", 60.0, z_m=10.0, u_mps=1.5, rpm=1500.0)
+    vs = dynasim.VectorSession([free] * 4)
+    vs.command(rudder_deg=np.linspace(-10, 10, 4))
+    vs.step(500)
+    yaw = vs.states()[:, vs.column("yaw")]
+    assert len(set(yaw.tolist())) == 4, "each run turns as its rudder says"
+    flying = dynasim.examples.scenario("pool-box")
+    vm = dynasim.VectorSession([flying, free])
+    with pytest.warns(dynasim.MissionOverrideWarning, match="1 of the 2 runs"):
+        vm.command(rudder_deg=5.0)

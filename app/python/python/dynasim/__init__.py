@@ -570,7 +570,17 @@ class VectorSession:
     def command(self, **commands: Any) -> None:
         """Commands actuator groups of every run, as `Session.command` does (`rudder_deg`,
         `rudder_rad`, `stern_plane_deg`, `rpm`, ... or a group's name): each value one number
-        for all runs or one per run."""
+        for all runs or one per run. As `Session.command`, it warns
+        (`MissionOverrideWarning`) where runs fly a mission, which takes the fins and screws
+        back at its next update."""
+        flying = sum(self._v.missions_active())
+        if commands and flying:
+            _warnings.warn(
+                f"command({', '.join(commands)}): {flying} of the {self._n} runs fly a mission, "
+                "which takes the fins and screws back at its next update",
+                MissionOverrideWarning,
+                stacklevel=2,
+            )
         for key, value in commands.items():
             if key in _GROUP_KEYWORDS:
                 group, factor = _GROUP_KEYWORDS[key]
