@@ -346,7 +346,7 @@ pub struct RecoveryFlights {
 #[pymethods]
 impl RecoveryFlights {
     /// `n` flights of `study`'s cell `cell` (the embedded Recovery-v0 study when None), each
-    /// started from seed 0 until `start` gives it its own; `threads` worker threads (one per
+    /// flying the run of the zero seed until `start` gives it its own; `threads` worker threads (one per
     /// core when None).
     #[new]
     #[pyo3(signature = (n, study = None, cell = 0, threads = None))]

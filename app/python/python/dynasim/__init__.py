@@ -380,8 +380,9 @@ class Session:
         rpm); and DYNASIM's holds (the vehicle's autopilot, its file's `[autopilot]`):
         `depth_m`, `heading_deg` (or `heading_rad`), `speed_mps`, each a number to hold,
         "current" to hold what the vehicle has now, or "off" (None) to stop; a hold flies the
-        fins or screws it needs over the manual commands (`holds` says which are on). A mission in flight takes fins and screws back at its next update, so a command
-        given while one flies warns (`MissionOverrideWarning`); `stop_mission()` first."""
+        fins or screws it needs over the manual commands (`holds` says which are on). A
+        mission in flight takes fins and screws back at its next update, so a command given
+        while one flies warns (`MissionOverrideWarning`); `stop_mission()` first."""
         if commands and self.mission_active:
             _warnings.warn(
                 f"command({', '.join(commands)}): a mission is flying and takes the fins and "

@@ -145,6 +145,8 @@ class _FinEnv(gymnasium.Env):
         _fin_timing(self, vehicle, rpm, control_period_s, max_time_s, dt_s)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.sim: Optional[dynasim.Session] = None
+        #: Scenarios built for the starts seen so far (at most 64), by their initial fields.
+        self._scenarios: Dict[Any, "dynasim.Scenario"] = {}
         self._fin_limits: Tuple[float, float] = (0.0, 0.0)
 
     def _start(self, initial: Dict[str, Any], seed: int) -> None:
@@ -152,9 +154,7 @@ class _FinEnv(gymnasium.Env):
         # for these initial fields serves every episode that starts from them: a reset costs
         # a new session, not a new scenario (`seed` is kept for the day one is random).
         key = tuple(sorted(initial.items()))
-        cache = getattr(self, "_scenarios", None)
-        if cache is None:
-            cache = self._scenarios = {}
+        cache = self._scenarios
         scenario = cache.get(key)
         if scenario is None:
             scenario = _fin_scenario(self, initial)
@@ -375,8 +375,6 @@ class DepthHeadingVectorEnv(_FinVectorEnv):
     `target_heading_rad` a number or one per environment. `info["t_s"]` holds each
     environment's time.
     """
-
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(
         self,
@@ -614,8 +612,6 @@ class PathFollowingVectorEnv(_FinVectorEnv):
     drawn), so a reset costs a scenario and a run (about 0.4 ms), once per episode of up to
     3000 steps. `info["leg"]`, `info["t_s"]`: each environment's leg and time.
     """
-
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(
         self,
